@@ -1,0 +1,39 @@
+# ironfit: magnetometer calibration by nonlinear least squares.
+#
+# One library per layer, linked bottom-up so that a lower layer cannot use a higher one:
+#   common  (Status)  <-  sensors (counts -> uT)  <-  io (files, formats)  <-  tools (CLI)
+#   common            <-  solver  (mathematics)   <-  io
+# tests/layering_test.sh also checks the #include lines, which linking alone cannot see.
+cmake_minimum_required(VERSION 3.18)
+project(ironfit VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(gflags REQUIRED)
+find_package(glog REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_definitions(IRONFIT_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(common)
+add_subdirectory(sensors)
+add_subdirectory(solver)
+add_subdirectory(io)
+add_subdirectory(tools)
+
+option(IRONFIT_BUILD_TESTS "Build the test suite and benchmarks" ON)
+if(IRONFIT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests)
+endif()

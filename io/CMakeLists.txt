@@ -1,0 +1,10 @@
+add_library(ironfit_io
+  atomic_file.cc
+  calibration_json.cc
+  imu_samples.cc
+  line_reader.cc
+  samples_csv.cc
+  text_report.cc
+  text_table.cc
+)
+target_link_libraries(ironfit_io PUBLIC ironfit_sensors ironfit_solver nlohmann_json::nlohmann_json)

@@ -1,0 +1,30 @@
+// A sample table turned into one set of field samples per IMU by the sensor chain.
+#ifndef IRONFIT_IO_IMU_SAMPLES_H_
+#define IRONFIT_IO_IMU_SAMPLES_H_
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/samples_csv.h"
+#include "sensors/sensor_chain.h"
+
+namespace ironfit {
+
+struct ImuSamples {
+  std::string name;                       // "0" when the file has no IMU column.
+  std::vector<Eigen::Vector3d> field_ut;  // Unsaturated samples after the sensor chain.
+  std::vector<Eigen::Vector3d> raw;       // The same samples as written in the file.
+  std::vector<int64_t> lines;             // File line of each.
+  std::size_t read = 0;                   // Rows of this IMU, saturated ones included.
+  std::size_t saturated = 0;
+};
+
+// Saturated rows (at the output limit or with the overflow flag set) are counted, not kept.
+std::vector<ImuSamples> SplitByImu(const SampleTable& table, const SensorChain& chain);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_IO_IMU_SAMPLES_H_

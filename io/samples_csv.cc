@@ -1,0 +1,397 @@
+#include "io/samples_csv.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string_view>
+#include <unordered_map>
+
+#include "io/line_reader.h"
+
+namespace ironfit {
+namespace {
+
+constexpr std::size_t kMaxLineBytes = 65536;
+constexpr std::size_t kMaxImus = 256;
+// A separator of kWhitespace splits on runs of spaces and tabs.
+constexpr char kWhitespace = ' ';
+
+// Alias sets tried, in order, when --columns is not given; the first is the documented default.
+const std::vector<std::array<std::string, 3>>& ColumnAliases() {
+  static const std::vector<std::array<std::string, 3>> aliases = {
+      {"x", "y", "z"},          {"mx", "my", "mz"},         {"mag_x", "mag_y", "mag_z"},
+      {"magx", "magy", "magz"}, {"m_x", "m_y", "m_z"},      {"bx", "by", "bz"},
+      {"hx", "hy", "hz"},       {"mag.x", "mag.y", "mag.z"}};
+  return aliases;
+}
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
+  return s;
+}
+
+std::string Lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// A field as it may be shown in a message: printable, short.
+std::string Quote(std::string_view s) {
+  std::string out = "'";
+  const std::size_t shown = std::min<std::size_t>(s.size(), 40);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02x", c);
+      out += hex;
+    }
+  }
+  if (shown < s.size()) out += "...";
+  return out + "'";
+}
+
+bool IsSkipped(std::string_view line) {
+  const std::string_view trimmed = Trim(line);
+  return trimmed.empty() || trimmed.front() == '#';
+}
+
+char DetectSeparator(std::string_view header) {
+  if (header.find(',') != std::string_view::npos) return ',';
+  if (header.find(';') != std::string_view::npos) return ';';
+  if (header.find('\t') != std::string_view::npos) return '\t';
+  return kWhitespace;
+}
+
+// Splits a line into fields; returns the number of fields, filling at most fields->size().
+std::size_t Split(std::string_view line, char separator, std::vector<std::string_view>* fields) {
+  std::size_t count = 0;
+  if (separator == kWhitespace) {
+    std::size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+      if (i == line.size()) break;
+      const std::size_t start = i;
+      while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+      if (count < fields->size()) (*fields)[count] = line.substr(start, i - start);
+      ++count;
+    }
+    return count;
+  }
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t end = line.find(separator, start);
+    const std::string_view field =
+        line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
+    if (count < fields->size()) (*fields)[count] = field;
+    ++count;
+    if (end == std::string_view::npos) break;
+    start = end + 1;
+  }
+  return count;
+}
+
+enum class NumberError { kNone, kEmpty, kNotANumber, kNotFinite, kOutOfRange };
+
+// Parses a whole field as a double. from_chars is locale-independent and the fastest parse the
+// standard library has; decimal_comma lets "1,5" mean 1.5.
+NumberError ParseNumber(std::string_view field, bool decimal_comma, double* value) {
+  field = Trim(field);
+  if (field.empty()) return NumberError::kEmpty;
+  if (field.front() == '+') field.remove_prefix(1);
+  char copy[64];
+  if (decimal_comma && field.find(',') != std::string_view::npos && field.size() < sizeof(copy)) {
+    std::copy(field.begin(), field.end(), copy);
+    std::replace(copy, copy + field.size(), ',', '.');
+    field = std::string_view(copy, field.size());
+  }
+  const char* end = field.data() + field.size();
+  const auto [ptr, ec] = std::from_chars(field.data(), end, *value);
+  if (ec == std::errc::result_out_of_range) return NumberError::kOutOfRange;
+  if (ec != std::errc() || ptr != end) return NumberError::kNotANumber;
+  if (!std::isfinite(*value)) return NumberError::kNotFinite;
+  return NumberError::kNone;
+}
+
+class Reader {
+ public:
+  Reader(const std::string& source, const SamplesCsvOptions& options, SampleTable* table)
+      : source_(source), options_(options), table_(table) {}
+
+  Status Read(std::istream& in);
+
+ private:
+  Status Error(int64_t line, const std::string& message) const {
+    return Status::BadInput(source_ + ":" + std::to_string(line) + ": " + message);
+  }
+  Status ParseHeader(std::string_view header, int64_t line);
+  Status ParseRow(std::string_view row, int64_t line);
+  Status ChooseFieldColumns(const std::vector<std::string>& names, int64_t line);
+
+  const std::string& source_;
+  const SamplesCsvOptions& options_;
+  SampleTable* table_;
+
+  char separator_ = ',';
+  std::size_t field_count_ = 0;
+  std::vector<std::string> header_names_;
+  std::array<std::size_t, 3> field_index_ = {0, 0, 0};
+  std::ptrdiff_t imu_index_ = -1;
+  std::ptrdiff_t overflow_index_ = -1;
+  uint32_t overflow_mask_ = 0;  // 0: any non-zero value is an overflow.
+  std::vector<std::string_view> fields_;
+  std::unordered_map<std::string, uint32_t> imu_ids_;
+};
+
+Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t line) {
+  auto find = [&](const std::string& name) -> std::ptrdiff_t {
+    const std::string wanted = Lower(name);
+    std::ptrdiff_t found = -1;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (Lower(names[i]) == wanted) {
+        if (found >= 0) return -2;  // Named twice.
+        found = static_cast<std::ptrdiff_t>(i);
+      }
+    }
+    return found;
+  };
+  std::string header_list;
+  for (const std::string& n : names) header_list += (header_list.empty() ? "" : ",") + n;
+
+  std::array<std::string, 3> chosen;
+  if (!options_.columns.empty()) {
+    for (int k = 0; k < 3; ++k) chosen[k] = options_.columns[k];
+  } else {
+    int matches = 0;
+    std::string matched_sets;
+    for (const auto& set : ColumnAliases()) {
+      if (find(set[0]) >= 0 && find(set[1]) >= 0 && find(set[2]) >= 0) {
+        if (matches == 0) chosen = set;
+        matched_sets += (matches ? " and " : "") + set[0] + "," + set[1] + "," + set[2];
+        ++matches;
+      }
+    }
+    if (matches == 0) {
+      return Error(line, "no field columns x,y,z (or mx,my,mz, mag_x,...) in the header '" +
+                             header_list + "': name them with --columns=X,Y,Z");
+    }
+    if (matches > 1) {
+      return Error(line, "the header has both " + matched_sets +
+                             ": say which are the field with --columns=X,Y,Z");
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    const std::ptrdiff_t index = find(chosen[k]);
+    if (index == -2) return Error(line, "column '" + chosen[k] + "' appears twice in the header");
+    if (index < 0) {
+      return Error(line, "no column '" + chosen[k] + "' in the header '" + header_list + "'");
+    }
+    field_index_[k] = static_cast<std::size_t>(index);
+    table_->columns[k] = names[index];
+  }
+  if (!options_.imu_column.empty()) {
+    imu_index_ = find(options_.imu_column);
+    if (imu_index_ == -2) return Error(line, "column '" + options_.imu_column + "' appears twice");
+    if (imu_index_ < 0) {
+      return Error(
+          line, "no IMU column '" + options_.imu_column + "' in the header '" + header_list + "'");
+    }
+  }
+  std::vector<std::string> overflow_candidates;
+  if (!options_.overflow_column.empty()) {
+    overflow_candidates.push_back(options_.overflow_column);
+  } else if (options_.find_overflow_column) {
+    overflow_candidates = {"hofl", "st2"};
+  }
+  for (const std::string& candidate : overflow_candidates) {
+    const std::ptrdiff_t index = find(candidate);
+    if (index >= 0) {
+      overflow_index_ = index;
+      // ST2 is the AK8963 status byte: HOFL is its bit 3.
+      overflow_mask_ = Lower(candidate) == "st2" ? 0x08 : 0;
+      table_->overflow_column = names[index];
+      break;
+    }
+  }
+  if (!options_.overflow_column.empty() && overflow_index_ < 0) {
+    return Error(line, "no overflow column '" + options_.overflow_column + "' in the header '" +
+                           header_list + "'");
+  }
+  return Status::Ok();
+}
+
+Status Reader::ParseHeader(std::string_view header, int64_t line) {
+  separator_ = DetectSeparator(header);
+  fields_.assign(4096, std::string_view());
+  field_count_ = Split(header, separator_, &fields_);
+  if (field_count_ > fields_.size()) return Error(line, "the header has too many columns");
+  bool all_numeric = true;
+  for (std::size_t i = 0; i < field_count_; ++i) {
+    header_names_.emplace_back(Trim(fields_[i]));
+    double ignored;
+    if (ParseNumber(fields_[i], separator_ != ',', &ignored) != NumberError::kNone) {
+      all_numeric = false;
+    }
+  }
+  if (all_numeric) {
+    return Error(line,
+                 "this line holds numbers, not a header: add a first line naming the "
+                 "columns, such as x,y,z");
+  }
+  fields_.resize(field_count_ + 1);  // One spare slot: a row with more fields is counted.
+  return ChooseFieldColumns(header_names_, line);
+}
+
+Status Reader::ParseRow(std::string_view row, int64_t line) {
+  const std::size_t count = Split(row, separator_, &fields_);
+  if (count != field_count_) {
+    return Error(line, "has " + std::to_string(count) + " fields, the header has " +
+                           std::to_string(field_count_) +
+                           (count < field_count_ ? " (a missing field or a truncated line?)"
+                                                 : " (extra fields or a stray separator?)"));
+  }
+  Eigen::Vector3d value;
+  const bool decimal_comma = separator_ != ',';
+  for (int k = 0; k < 3; ++k) {
+    const std::string_view field = fields_[field_index_[k]];
+    // Built only on error: a string per field would cost more than the parse.
+    auto where = [&] {
+      return "column '" + table_->columns[k] + "' (field " + std::to_string(field_index_[k] + 1) +
+             "): ";
+    };
+    switch (ParseNumber(field, decimal_comma, &value[k])) {
+      case NumberError::kNone:
+        break;
+      case NumberError::kEmpty:
+        return Error(line, where() + "empty field");
+      case NumberError::kNotANumber:
+        return Error(line, where() + Quote(field) + " is not a number");
+      case NumberError::kNotFinite:
+        return Error(line, where() + Quote(Trim(field)) + " is not a finite number");
+      case NumberError::kOutOfRange:
+        return Error(line, where() + Quote(Trim(field)) + " is out of the range of a double");
+    }
+    if (options_.integers_only && value[k] != std::floor(value[k])) {
+      return Error(
+          line,
+          where() + Quote(Trim(field)) + " is not a whole count" +
+              (options_.range_description.empty() ? "" : " (" + options_.range_description + ")"));
+    }
+    if (value[k] < options_.min_value || value[k] > options_.max_value) {
+      std::ostringstream range;
+      range << Quote(Trim(field)) << " is outside " << options_.min_value << ".."
+            << options_.max_value;
+      if (!options_.range_description.empty()) range << ", " << options_.range_description;
+      return Error(line, where() + range.str());
+    }
+  }
+  if (imu_index_ >= 0) {
+    const std::string id(Trim(fields_[imu_index_]));
+    if (id.empty()) return Error(line, "empty IMU id in column '" + options_.imu_column + "'");
+    auto [it, inserted] = imu_ids_.emplace(id, static_cast<uint32_t>(table_->imu_names.size()));
+    if (inserted) {
+      if (table_->imu_names.size() >= kMaxImus) {
+        return Error(line, "column '" + options_.imu_column + "' has more than " +
+                               std::to_string(kMaxImus) + " different values: is it a sensor id?");
+      }
+      table_->imu_names.push_back(id);
+    }
+    table_->imu.push_back(it->second);
+  }
+  if (overflow_index_ >= 0) {
+    double flag;
+    const std::string_view field = fields_[overflow_index_];
+    if (ParseNumber(field, decimal_comma, &flag) != NumberError::kNone || flag < 0 || flag > 255 ||
+        flag != std::floor(flag)) {
+      return Error(line, "overflow column '" + table_->overflow_column + "': " + Quote(field) +
+                             " is not a flag or status byte (0..255)");
+    }
+    const uint32_t bits = static_cast<uint32_t>(flag);
+    table_->overflow.push_back(overflow_mask_ ? (bits & overflow_mask_) != 0 : bits != 0);
+  }
+  table_->values.push_back(value);
+  table_->lines.push_back(line);
+  return Status::Ok();
+}
+
+Status Reader::Read(std::istream& in) {
+  table_->source = source_;
+  LineReader lines(in, kMaxLineBytes);
+  bool have_header = false;
+  std::string_view line;
+  for (;;) {
+    const LineReader::Result result = lines.Next(&line);
+    if (result == LineReader::Result::kEnd) break;
+    if (result == LineReader::Result::kReadError) {
+      return Status::BadInput(source_ + ": read error after line " +
+                              std::to_string(lines.line_number()));
+    }
+    if (result == LineReader::Result::kTooLong) {
+      return Error(lines.line_number(), "line is longer than " + std::to_string(kMaxLineBytes) +
+                                            " bytes: not a samples CSV?");
+    }
+    if (!have_header && lines.line_number() == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") {
+      line.remove_prefix(3);  // UTF-8 byte-order mark, as spreadsheet programs write.
+    }
+    if (IsSkipped(line)) continue;
+    Status status =
+        have_header ? ParseRow(line, lines.line_number()) : ParseHeader(line, lines.line_number());
+    if (!status.ok()) return status;
+    have_header = true;
+  }
+  if (!have_header) {
+    return Status::BadInput(source_ + ": empty file: no header line and no samples");
+  }
+  if (table_->values.empty()) {
+    return Status::BadInput(source_ + ": has a header but no samples");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status SamplesCsvOptions::Check() const {
+  if (!columns.empty()) {
+    if (columns.size() != 3) {
+      return Status::BadInput("--columns needs three column names, such as x,y,z");
+    }
+    for (const std::string& name : columns) {
+      if (name.empty()) return Status::BadInput("--columns: empty column name");
+    }
+  }
+  if (!(min_value <= max_value)) return Status::BadInput("empty range of valid values");
+  return Status::Ok();
+}
+
+Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
+                      const SamplesCsvOptions& options, SampleTable* table) {
+  Status status = options.Check();
+  if (!status.ok()) return status;
+  *table = SampleTable();
+  Reader reader(source_name, options, table);
+  return reader.Read(in);
+}
+
+Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
+                          SampleTable* table) {
+  if (path == "-") return ReadSamplesCsv(std::cin, "stdin", options, table);
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
+  }
+  return ReadSamplesCsv(file, path, options, table);
+}
+
+}  // namespace ironfit

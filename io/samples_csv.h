@@ -1,0 +1,63 @@
+// Reading magnetometer samples from CSV.
+//
+// A header line names the columns; the three field columns are chosen by name (--columns, or
+// x,y,z, or one unambiguous set of common aliases such as mx,my,mz). Separators: comma,
+// semicolon, tab or runs of spaces, detected from the header; with a separator other than the
+// comma, a decimal comma is accepted. `#` comments, blank lines, CRLF, a UTF-8 byte-order mark
+// and surrounding quotes are accepted; everything else that is not a number in a field column
+// stops the read with an error naming file, line and column.
+#ifndef IRONFIT_IO_SAMPLES_CSV_H_
+#define IRONFIT_IO_SAMPLES_CSV_H_
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <iosfwd>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace ironfit {
+
+struct SamplesCsvOptions {
+  // The three field columns; empty: x,y,z or an unambiguous alias set.
+  std::vector<std::string> columns;
+  // A column naming the sensor a row belongs to; empty: all rows are one IMU.
+  std::string imu_column;
+  // A column with the AK8963 overflow flag: "hofl" (0/1) or "st2" (the status byte, HOFL =
+  // bit 3). Empty with find_overflow_column: a column named hofl or st2 is used if present.
+  std::string overflow_column;
+  bool find_overflow_column = false;
+  // Raw counts: each field value must be an integer within [min_value, max_value].
+  bool integers_only = false;
+  double min_value = -std::numeric_limits<double>::infinity();
+  double max_value = std::numeric_limits<double>::infinity();
+  // For messages about the range, e.g. "the AK8963's 16-bit output".
+  std::string range_description;
+
+  Status Check() const;
+};
+
+struct SampleTable {
+  std::string source;                   // File name as given ("-" reads as "stdin").
+  std::array<std::string, 3> columns;   // Header names of the field columns used.
+  std::vector<Eigen::Vector3d> values;  // Field values as written in the file.
+  std::vector<int64_t> lines;           // 1-based line of each sample.
+  std::vector<uint32_t> imu;            // Index into imu_names; empty without an IMU column.
+  std::vector<std::string> imu_names;   // In order of first appearance.
+  std::vector<uint8_t> overflow;        // 1 where the overflow flag is set; empty without one.
+  std::string overflow_column;          // The overflow column used, if any.
+};
+
+// source_name is used in messages. On error the table is left unspecified.
+Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
+                      const SamplesCsvOptions& options, SampleTable* table);
+// "-" reads standard input.
+Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
+                          SampleTable* table);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_IO_SAMPLES_CSV_H_

@@ -1,0 +1,19 @@
+// The report `ironfit fit` prints for people: per IMU, the samples, the min/max parameters and
+// the residual statistics side by side, and the warnings.
+#ifndef IRONFIT_IO_TEXT_REPORT_H_
+#define IRONFIT_IO_TEXT_REPORT_H_
+
+#include <string>
+#include <vector>
+
+#include "sensors/sensor_chain.h"
+#include "solver/imu_calibration.h"
+
+namespace ironfit {
+
+std::string FormatTextReport(const std::string& source, const SensorChain& chain,
+                             const std::vector<ImuCalibration>& imus);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_IO_TEXT_REPORT_H_

@@ -1,0 +1,2 @@
+add_library(ironfit_sensors sensor_chain.cc)
+target_link_libraries(ironfit_sensors PUBLIC ironfit_common Eigen3::Eigen)

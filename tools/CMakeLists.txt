@@ -1,0 +1,9 @@
+# The command's own sources are compiled into the executable, not a library: gflags' DEFINE_*
+# registrations in an unreferenced archive member would be dropped by the linker.
+add_executable(ironfit
+  command_line.cc
+  fit_command.cc
+  ironfit_main.cc
+)
+target_link_libraries(ironfit PRIVATE ironfit_io gflags glog::glog)
+set_target_properties(ironfit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

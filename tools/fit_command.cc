@@ -1,0 +1,162 @@
+#include "tools/fit_command.h"
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "io/atomic_file.h"
+#include "io/calibration_json.h"
+#include "io/imu_samples.h"
+#include "io/samples_csv.h"
+#include "io/text_report.h"
+#include "solver/imu_calibration.h"
+#include "tools/command_line.h"
+
+DEFINE_string(sensor, "generic",
+              "generic: values already in a unit of field (see --input_scale); ak8963, lis2mdl: "
+              "raw int16 counts");
+DEFINE_string(asa, "128,128,128", "AK8963 fuse-ROM sensitivity adjustment values ASAX,ASAY,ASAZ");
+DEFINE_int32(ak8963_bits, 16, "AK8963 output bit depth (CNTL1 BIT): 16 or 14");
+DEFINE_double(sensitivity_ut, 0.0,
+              "µT per LSB, overriding the datasheet value (AK8963 16-bit and LIS2MDL: 0.15)");
+DEFINE_double(input_scale, 1.0, "generic sensor: µT per input unit (100 for gauss)");
+DEFINE_string(columns, "", "the three field columns of the CSV header (default x,y,z or mx,my,mz)");
+DEFINE_string(imu_column, "", "a column naming the sensor of each row; each is fitted on its own");
+DEFINE_string(hofl_column, "",
+              "AK8963 overflow column: 0/1, or the ST2 status byte if named st2 (default: a "
+              "column named hofl or st2)");
+DEFINE_double(field_ut, 0.0, "local field magnitude in µT: the radius of the reference sphere");
+DEFINE_string(json, "", "write the calibration file here ('-': stdout, the report goes to stderr)");
+
+namespace ironfit {
+namespace {
+
+Status ParseAsa(const std::string& text, std::array<int, 3>* asa) {
+  const std::vector<std::string> items = SplitList(text);
+  if (items.size() != 3) return Status::BadInput("--asa needs three values, such as 176,178,165");
+  for (int i = 0; i < 3; ++i) {
+    std::size_t used = 0;
+    int value = -1;
+    try {
+      value = std::stoi(items[i], &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != items[i].size()) {
+      return Status::BadInput("--asa: '" + items[i] + "' is not a whole number 0..255");
+    }
+    (*asa)[i] = value;
+  }
+  return Status::Ok();
+}
+
+Status SensorFromFlags(SensorChain* chain) {
+  SensorOptions options;
+  if (!ParseSensorModel(FLAGS_sensor, &options.model)) {
+    return Status::BadInput("--sensor: '" + FLAGS_sensor + "' is not generic, ak8963 or lis2mdl");
+  }
+  Status status = ParseAsa(FLAGS_asa, &options.asa);
+  if (!status.ok()) return status;
+  options.ak8963_bits = FLAGS_ak8963_bits;
+  options.sensitivity_ut_per_lsb = FLAGS_sensitivity_ut;
+  options.input_scale = FLAGS_input_scale;
+  if (FLAGS_sensitivity_ut < 0.0) {
+    return Status::BadInput("--sensitivity_ut must be a positive number of µT per LSB");
+  }
+  return SensorChain::Create(options, chain);
+}
+
+SamplesCsvOptions CsvOptionsFor(const SensorChain& chain) {
+  SamplesCsvOptions options;
+  options.columns = SplitList(FLAGS_columns);
+  options.imu_column = FLAGS_imu_column;
+  options.overflow_column = FLAGS_hofl_column;
+  options.find_overflow_column = chain.model() == SensorModel::kAk8963;
+  if (chain.reads_counts()) {
+    options.integers_only = true;
+    options.min_value = chain.min_raw();
+    options.max_value = chain.max_raw();
+    options.range_description =
+        chain.model() == SensorModel::kAk8963
+            ? "the AK8963's " + std::to_string(chain.ak8963_bits()) + "-bit output counts"
+            : "the LIS2MDL's int16 output counts";
+  }
+  return options;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+int Fail(const Status& status) {
+  std::cerr << "ironfit: " << status.message() << "\n";
+  return status.exit_status();
+}
+
+}  // namespace
+
+const char* FitUsage() {
+  return "  --sensor=generic|ak8963|lis2mdl   how to read the values (default generic)\n"
+         "  --asa=X,Y,Z          AK8963 fuse-ROM sensitivity adjustment (0..255 each)\n"
+         "  --ak8963_bits=16|14  AK8963 output bit depth (default 16)\n"
+         "  --sensitivity_ut=S   µT per LSB instead of the datasheet's 0.15\n"
+         "  --input_scale=U      generic: µT per input unit (100 for gauss)\n"
+         "  --columns=X,Y,Z      field columns (default x,y,z, or mx,my,mz, mag_x,...)\n"
+         "  --imu_column=NAME    a column naming each row's sensor; each is fitted on its own\n"
+         "  --hofl_column=NAME   AK8963 overflow flag column (default: hofl or st2 if present)\n"
+         "  --field_ut=F         local field in µT (radius of the reference sphere)\n"
+         "  --json=PATH          write the calibration file ('-': stdout)\n";
+}
+
+int RunFitCommand(const std::vector<std::string>& files) {
+  if (files.size() != 1) {
+    return Fail(Status::BadInput(files.empty() ? "fit needs a samples file (or - for stdin)"
+                                               : "fit takes one samples file"));
+  }
+  if (!(FLAGS_field_ut >= 0.0) || !std::isfinite(FLAGS_field_ut)) {
+    return Fail(Status::BadInput("--field_ut must be a positive field in µT"));
+  }
+  SensorChain chain;
+  Status status = SensorFromFlags(&chain);
+  if (!status.ok()) return Fail(status);
+
+  const auto start = std::chrono::steady_clock::now();
+  SampleTable table;
+  status = ReadSamplesCsvFile(files[0], CsvOptionsFor(chain), &table);
+  if (!status.ok()) return Fail(status);
+  LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "
+            << SecondsSince(start) << " s";
+
+  CalibrateOptions calibrate_options;
+  calibrate_options.field_ut = FLAGS_field_ut;
+  std::vector<ImuCalibration> results;
+  int exit_status = 0;
+  for (const ImuSamples& imu : SplitByImu(table, chain)) {
+    SampleCounts counts;
+    counts.read = imu.read;
+    counts.saturated = imu.saturated;
+    results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, calibrate_options));
+    exit_status = std::max(exit_status, results.back().status.exit_status());
+  }
+  LOG(INFO) << "calibrated " << results.size() << " IMU(s) in " << SecondsSince(start) << " s";
+
+  const bool json_to_stdout = FLAGS_json == "-";
+  std::ostream& report_stream = json_to_stdout ? std::cerr : std::cout;
+  report_stream << FormatTextReport(table.source, chain, results) << std::flush;
+
+  if (!FLAGS_json.empty()) {
+    status = WriteFileAtomically(FLAGS_json, CalibrationToJson(chain, results).dump(2) + "\n");
+    if (!status.ok()) return Fail(status);
+  }
+  for (const ImuCalibration& imu : results) {
+    if (!imu.status.ok())
+      std::cerr << "ironfit: IMU " << imu.imu << ": " << imu.status.message() << "\n";
+  }
+  return exit_status;
+}
+
+}  // namespace ironfit

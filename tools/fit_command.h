@@ -1,0 +1,18 @@
+// `ironfit fit`: read samples, calibrate each IMU, print the report, write the outputs.
+#ifndef IRONFIT_TOOLS_FIT_COMMAND_H_
+#define IRONFIT_TOOLS_FIT_COMMAND_H_
+
+#include <string>
+#include <vector>
+
+namespace ironfit {
+
+// Returns the process exit status (interface.md).
+int RunFitCommand(const std::vector<std::string>& files);
+
+// The flags of `fit`, for `ironfit help`.
+const char* FitUsage();
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_TOOLS_FIT_COMMAND_H_

@@ -1,0 +1,55 @@
+// ironfit: calibrates magnetometers from raw samples recorded while the device is turned
+// through many orientations. This file only dispatches to the commands; see interface.md.
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <iostream>
+
+#include "tools/command_line.h"
+#include "tools/fit_command.h"
+
+namespace {
+
+void PrintUsage(std::ostream& out) {
+  out << "ironfit " IRONFIT_VERSION
+         " - magnetometer hard- and soft-iron calibration\n\n"
+         "usage:\n"
+         "  ironfit fit [flags] SAMPLES.csv   calibrate, print a report, write the outputs\n"
+         "  ironfit help | ironfit --version\n\n"
+         "fit flags:\n"
+      << ironfit::FitUsage()
+      << "\nexit status: 0 calibrated; 2 bad input or usage; 3 the data cannot determine the\n"
+         "calibration (the message says why and what to do).\n"
+         "Diagnostics: --minloglevel=0 shows glog's INFO lines on stderr.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Diagnostics go to stderr; the report owns stdout. INFO lines only when asked for.
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_WARNING;
+  google::InitGoogleLogging(argv[0]);
+
+  ironfit::CommandLine command_line;
+  const ironfit::Status status = ironfit::ParseCommandLine(argc, argv, &command_line);
+  if (!status.ok()) {
+    std::cerr << "ironfit: " << status.message() << "\n";
+    return status.exit_status();
+  }
+  if (command_line.version) {
+    std::cout << "ironfit " IRONFIT_VERSION "\n";
+    return 0;
+  }
+  if (command_line.help || command_line.command == "help") {
+    PrintUsage(std::cout);
+    return 0;
+  }
+  if (command_line.command == "fit") return ironfit::RunFitCommand(command_line.positional);
+  if (command_line.command.empty()) {
+    std::cerr << "ironfit: no command given (see 'ironfit help')\n";
+  } else {
+    std::cerr << "ironfit: unknown command '" << command_line.command << "' (see 'ironfit help')\n";
+  }
+  return 2;
+}
