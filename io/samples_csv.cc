@@ -177,7 +177,7 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
     int matches = 0;
     std::string matched_sets;
     for (const auto& set : ColumnAliases()) {
-      if (find(set[0]) >= 0 && find(set[1]) >= 0 && find(set[2]) >= 0) {
+      if (find(set[0]) != -1 && find(set[1]) != -1 && find(set[2]) != -1) {
         if (matches == 0) chosen = set;
         matched_sets += (matches ? " and " : "") + set[0] + "," + set[1] + "," + set[2];
         ++matches;

@@ -83,7 +83,8 @@ Status SensorChain::Create(const SensorOptions& options, SensorChain* chain) {
     case SensorModel::kAk8963: {
       const bool bits16 = options.ak8963_bits == 16;
       result.sensitivity_ut_per_lsb_ = bits16 ? kAk8963Sensitivity16Bit : kAk8963Sensitivity14Bit;
-      result.saturation_count_ = bits16 ? kAk8963Limit16Bit : kAk8963Limit14Bit;
+      result.saturation_high_ = bits16 ? kAk8963Limit16Bit : kAk8963Limit14Bit;
+      result.saturation_low_ = -result.saturation_high_;
       // A 14-bit value is sign-extended into the 16-bit register.
       result.min_raw_ = bits16 ? kInt16Min : -8192;
       result.max_raw_ = bits16 ? kInt16Max : 8191;
@@ -92,7 +93,9 @@ Status SensorChain::Create(const SensorOptions& options, SensorChain* chain) {
     }
     case SensorModel::kLis2mdl:
       result.sensitivity_ut_per_lsb_ = kLis2mdlSensitivity;
-      result.saturation_count_ = kInt16Max;  // -32768 also clips: see IsSaturated.
+      // Full scale is exactly ±32768 LSB (±49.152 gauss): the register clips at its extremes.
+      result.saturation_low_ = kInt16Min;
+      result.saturation_high_ = kInt16Max;
       result.min_raw_ = kInt16Min;
       result.max_raw_ = kInt16Max;
       break;
@@ -110,7 +113,7 @@ Status SensorChain::Create(const SensorOptions& options, SensorChain* chain) {
 bool SensorChain::IsSaturated(const Eigen::Vector3d& raw) const {
   if (model_ == SensorModel::kGeneric) return false;
   for (int i = 0; i < 3; ++i) {
-    if (std::abs(raw[i]) >= saturation_count_ || raw[i] <= min_raw_) return true;
+    if (raw[i] >= saturation_high_ || raw[i] <= saturation_low_) return true;
   }
   return false;
 }

@@ -60,8 +60,9 @@ class SensorChain {
   // file was not written by this sensor in this mode. Infinite for generic input.
   double min_raw() const { return min_raw_; }
   double max_raw() const { return max_raw_; }
-  // The register's clipping level: a count with |count| >= this is saturated.
-  double saturation_count() const { return saturation_count_; }
+  // The register's clipping levels: a count at or beyond either is saturated.
+  double saturation_low() const { return saturation_low_; }
+  double saturation_high() const { return saturation_high_; }
   const std::array<int, 3>& asa() const { return asa_; }
   const Eigen::Vector3d& adjustment() const { return adjustment_; }
   double sensitivity_ut_per_lsb() const { return sensitivity_ut_per_lsb_; }
@@ -87,7 +88,8 @@ class SensorChain {
   double sensitivity_ut_per_lsb_ = 1.0;
   double min_raw_ = -std::numeric_limits<double>::infinity();
   double max_raw_ = std::numeric_limits<double>::infinity();
-  double saturation_count_ = std::numeric_limits<double>::infinity();
+  double saturation_low_ = -std::numeric_limits<double>::infinity();
+  double saturation_high_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace ironfit

@@ -1,5 +1,6 @@
 #include "solver/imu_calibration.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -20,7 +21,12 @@ std::string Format(const char* format, double a, double b = 0, double c = 0) {
   return buffer;
 }
 
-std::size_t CountRepeats(const std::vector<Eigen::Vector3d>& samples) {
+// Samples equal to an earlier one. Sorting a copy is O(n log n) and needs no hash of doubles.
+std::size_t CountRepeats(std::vector<Eigen::Vector3d> samples) {
+  auto less = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  };
+  std::sort(samples.begin(), samples.end(), less);
   std::size_t repeats = 0;
   for (std::size_t i = 1; i < samples.size(); ++i) repeats += samples[i] == samples[i - 1];
   return repeats;
@@ -67,8 +73,8 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   const std::size_t repeats = CountRepeats(samples_ut);
   if (repeats > kRepeatWarningFraction * samples_ut.size()) {
     result.warnings.push_back(
-        Format("%.0f %% of samples repeat the previous reading exactly: the logger reads faster "
-               "than the sensor updates, so those orientations weigh more",
+        Format("%.0f %% of samples repeat an earlier reading exactly: the device rested, or the "
+               "logger read faster than the sensor updates; those orientations weigh more",
                100.0 * repeats / samples_ut.size()));
   }
   if (options.field_ut > 0.0) {

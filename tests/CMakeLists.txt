@@ -1,1 +1,27 @@
+include(GoogleTest)
 
+add_executable(ironfit_tests
+  calibration_json_test.cc
+  firmware_formula_test.cc
+  imu_calibration_test.cc
+  imu_samples_test.cc
+  ironfit_cli_test.cc
+  line_reader_test.cc
+  minmax_test.cc
+  residual_stats_test.cc
+  samples_csv_test.cc
+  sensor_chain_test.cc
+  text_table_test.cc
+)
+target_link_libraries(ironfit_tests PRIVATE ironfit_io GTest::gtest_main)
+target_compile_definitions(ironfit_tests PRIVATE
+  IRONFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  IRONFIT_BINARY="$<TARGET_FILE:ironfit>")
+add_dependencies(ironfit_tests ironfit)
+gtest_discover_tests(ironfit_tests DISCOVERY_TIMEOUT 60)
+
+add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PROJECT_SOURCE_DIR})
+
+# Benchmarks are built but not run by ctest: speed is measured, not asserted.
+add_executable(csv_read_benchmark csv_read_benchmark.cc)
+target_link_libraries(csv_read_benchmark PRIVATE ironfit_io benchmark::benchmark)

@@ -1,0 +1,52 @@
+#include "io/imu_samples.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace ironfit {
+namespace {
+
+SampleTable Table(const std::string& text, SamplesCsvOptions options = {}) {
+  std::istringstream in(text);
+  SampleTable table;
+  EXPECT_TRUE(ReadSamplesCsv(in, "t.csv", options, &table).ok());
+  return table;
+}
+
+TEST(ImuSamplesTest, SaturatedSamplesAreCountedNotKept) {
+  SensorOptions options;
+  options.model = SensorModel::kAk8963;
+  options.asa = {176, 128, 128};
+  SensorChain chain;
+  ASSERT_TRUE(SensorChain::Create(options, &chain).ok());
+  SamplesCsvOptions csv;
+  csv.find_overflow_column = true;
+  const SampleTable table =
+      Table("x,y,z,hofl\n100,0,0,0\n32760,0,0,0\n5,5,5,1\n-32767,1,1,0\n200,0,0,0\n", csv);
+  const std::vector<ImuSamples> imus = SplitByImu(table, chain);
+  ASSERT_EQ(imus.size(), 1u);
+  EXPECT_EQ(imus[0].name, "0");
+  EXPECT_EQ(imus[0].read, 5u);
+  EXPECT_EQ(imus[0].saturated, 3u);  // At the limit, beyond it, and flagged by HOFL.
+  ASSERT_EQ(imus[0].field_ut.size(), 2u);
+  EXPECT_DOUBLE_EQ(imus[0].field_ut[0].x(), 100 * (176 + 128) / 256.0 * 0.15);
+  EXPECT_EQ(imus[0].lines, (std::vector<int64_t>{2, 6}));
+  EXPECT_EQ(imus[0].raw[1], Eigen::Vector3d(200, 0, 0));
+}
+
+TEST(ImuSamplesTest, SplitsByImuInOrderOfAppearance) {
+  SamplesCsvOptions csv;
+  csv.imu_column = "id";
+  const SampleTable table = Table("id,x,y,z\n7,1,0,0\n3,2,0,0\n7,3,0,0\n", csv);
+  const std::vector<ImuSamples> imus = SplitByImu(table, SensorChain());
+  ASSERT_EQ(imus.size(), 2u);
+  EXPECT_EQ(imus[0].name, "7");
+  EXPECT_EQ(imus[0].field_ut.size(), 2u);
+  EXPECT_EQ(imus[0].field_ut[1].x(), 3.0);
+  EXPECT_EQ(imus[1].name, "3");
+  EXPECT_EQ(imus[1].lines, (std::vector<int64_t>{3}));
+}
+
+}  // namespace
+}  // namespace ironfit

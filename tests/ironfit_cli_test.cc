@@ -1,0 +1,179 @@
+// End-to-end: the ironfit binary on bundled recordings and on files made here.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "io/imu_samples.h"
+#include "io/samples_csv.h"
+#include "solver/minmax.h"
+
+namespace ironfit {
+namespace {
+
+const std::string kSource = IRONFIT_SOURCE_DIR;
+const std::string kWwr = kSource + "/datasets/wwr-magcal/samples.csv";
+
+struct CliRun {
+  int exit_status = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string TempPath(const std::string& name) { return testing::TempDir() + "/" + name; }
+
+CliRun Ironfit(const std::string& arguments) {
+  const std::string out = TempPath("cli_stdout.txt");
+  const std::string err = TempPath("cli_stderr.txt");
+  const std::string command =
+      std::string(IRONFIT_BINARY) + " " + arguments + " >" + out + " 2>" + err + " </dev/null";
+  const int status = std::system(command.c_str());
+  CliRun run;
+  run.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.out = Slurp(out);
+  run.err = Slurp(err);
+  return run;
+}
+
+void Write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+TEST(IronfitCliTest, FitsABundledRecordingAndWritesTheCalibrationFile) {
+  const std::string json_path = TempPath("wwr.json");
+  std::remove(json_path.c_str());
+  const CliRun run = Ironfit("fit --sensor=ak8963 --json=" + json_path + " " + kWwr);
+  ASSERT_EQ(run.exit_status, 0) << run.err;
+  EXPECT_NE(run.out.find("IMU 0: 1139 samples read, 1139 used, 0 saturated"), std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("min/max"), std::string::npos);
+
+  const nlohmann::json file = nlohmann::json::parse(Slurp(json_path));
+  EXPECT_EQ(file["format"], "ironfit.calibration/1");
+  EXPECT_EQ(file["sensor"]["model"], "ak8963");
+  const nlohmann::json& imu = file["imus"][0];
+  EXPECT_EQ(imu["samples"]["read"], 1139);
+
+  // The same numbers the library computes from the same file.
+  SampleTable table;
+  ASSERT_TRUE(ReadSamplesCsvFile(kWwr, {}, &table).ok());
+  MinMaxCalibration minmax;
+  std::vector<Eigen::Vector3d> field_ut;
+  for (const Eigen::Vector3d& raw : table.values) field_ut.push_back(raw * 0.15);
+  ASSERT_TRUE(ComputeMinMax(field_ut, &minmax).ok());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(imu["minmax"]["offset_ut"][i].get<double>(), minmax.offset_ut[i], 1e-9);
+    EXPECT_NEAR(imu["minmax"]["scale_ut"][i].get<double>(), minmax.scale_ut[i], 1e-9);
+  }
+  // Min/max removes some of the distortion that the offset alone leaves.
+  EXPECT_LT(imu["minmax"]["residuals"]["rms_ut"].get<double>(),
+            imu["raw"]["residuals"]["rms_ut"].get<double>());
+  EXPECT_GT(imu["minmax"]["radius_ut"].get<double>(), 22.0);  // Earth's field in µT.
+  EXPECT_LT(imu["minmax"]["radius_ut"].get<double>(), 67.0);
+}
+
+TEST(IronfitCliTest, JsonToStdoutMovesTheReportToStderr) {
+  const CliRun run = Ironfit("fit --input_scale=100 --json=- " + kSource +
+                             "/datasets/ckexplorer-lsm9ds1/samples.csv");
+  ASSERT_EQ(run.exit_status, 0) << run.err;
+  const nlohmann::json file = nlohmann::json::parse(run.out);
+  EXPECT_EQ(file["imus"][0]["samples"]["used"], 12000);
+  EXPECT_NE(run.err.find("IMU 0: 12000 samples read"), std::string::npos);
+}
+
+TEST(IronfitCliTest, EachImuIsFittedOnItsOwnAndOneFailureSetsTheStatus) {
+  // Two IMUs of wwr data, one shifted by a known offset, and a third with two samples.
+  SampleTable table;
+  ASSERT_TRUE(ReadSamplesCsvFile(kWwr, {}, &table).ok());
+  std::string csv = "sensor,x,y,z\n";
+  for (const Eigen::Vector3d& v : table.values) {
+    csv += "a," + std::to_string(v.x()) + "," + std::to_string(v.y()) + "," +
+           std::to_string(v.z()) + "\n";
+    csv += "b," + std::to_string(v.x() + 1000) + "," + std::to_string(v.y()) + "," +
+           std::to_string(v.z() - 500) + "\n";
+  }
+  csv += "c,1,2,3\nc,4,5,6\n";
+  const std::string path = TempPath("three_imus.csv");
+  Write(path, csv);
+  const std::string json_path = TempPath("three_imus.json");
+  const CliRun run =
+      Ironfit("fit --sensor=ak8963 --imu_column=sensor --json=" + json_path + " " + path);
+  EXPECT_EQ(run.exit_status, 3) << run.err;
+  EXPECT_NE(run.err.find("IMU c: only 2 usable samples"), std::string::npos) << run.err;
+  const nlohmann::json file = nlohmann::json::parse(Slurp(json_path));
+  ASSERT_EQ(file["imus"].size(), 3u);
+  const nlohmann::json& a = file["imus"][0]["minmax"]["offset_ut"];
+  const nlohmann::json& b = file["imus"][1]["minmax"]["offset_ut"];
+  EXPECT_NEAR(b[0].get<double>() - a[0].get<double>(), 1000 * 0.15, 1e-9);
+  EXPECT_NEAR(b[2].get<double>() - a[2].get<double>(), -500 * 0.15, 1e-9);
+  EXPECT_EQ(file["imus"][2]["samples"]["read"], 2);
+  EXPECT_TRUE(file["imus"][2].contains("error"));
+}
+
+TEST(IronfitCliTest, MalformedRowStopsTheRunWithFileAndLine) {
+  const std::string path = TempPath("bad.csv");
+  Write(path, "x,y,z\n1,2,3\n4,five,6\n");
+  const std::string json_path = TempPath("bad.json");
+  std::remove(json_path.c_str());
+  const CliRun run = Ironfit("fit --json=" + json_path + " " + path);
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find(path + ":3: column 'y' (field 2): 'five' is not a number"),
+            std::string::npos)
+      << run.err;
+  EXPECT_TRUE(run.out.empty());
+  EXPECT_FALSE(std::ifstream(json_path).good()) << "nothing may be written on bad input";
+}
+
+TEST(IronfitCliTest, CountsOutsideTheSensorRangeAreBadInput) {
+  const std::string path = TempPath("big.csv");
+  Write(path, "x,y,z\n1,2,3\n1,2,40000\n");
+  const CliRun run = Ironfit("fit --sensor=lis2mdl " + path);
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find(":3: column 'z' (field 3): '40000' is outside -32768..32767"),
+            std::string::npos)
+      << run.err;
+}
+
+TEST(IronfitCliTest, ReadsStandardInput) {
+  const std::string out = TempPath("stdin_out.txt");
+  const std::string command =
+      "cat " + kWwr + " | " + IRONFIT_BINARY + " fit --sensor=ak8963 - >" + out + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  EXPECT_NE(Slurp(out).find("ironfit " IRONFIT_VERSION "  stdin"), std::string::npos);
+}
+
+TEST(IronfitCliTest, UsageErrorsExit2WithOneLine) {
+  for (const std::string& arguments :
+       {std::string("fit --no_such_flag " + kWwr), std::string("fit --field_ut=abc " + kWwr),
+        std::string("fit --field_ut=-5 " + kWwr), std::string("fit --sensor=hmc " + kWwr),
+        std::string("fit --sensor=ak8963 --asa=1,2 " + kWwr),
+        std::string("fit --sensor=ak8963 --asa=300,128,128 " + kWwr), std::string("fit"),
+        std::string("frobnicate"), std::string(""), std::string("fit /nonexistent.csv")}) {
+    const CliRun run = Ironfit(arguments);
+    EXPECT_EQ(run.exit_status, 2) << arguments << "\n" << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << arguments << "\n" << run.err;
+    EXPECT_EQ(run.err.rfind("ironfit: ", 0), 0u) << run.err;
+  }
+}
+
+TEST(IronfitCliTest, HelpAndVersion) {
+  const CliRun help = Ironfit("help");
+  EXPECT_EQ(help.exit_status, 0);
+  EXPECT_NE(help.out.find("--sensor"), std::string::npos);
+  EXPECT_EQ(Ironfit("--help").exit_status, 0);
+  const CliRun version = Ironfit("--version");
+  EXPECT_EQ(version.exit_status, 0);
+  EXPECT_EQ(version.out, "ironfit " IRONFIT_VERSION "\n");
+}
+
+}  // namespace
+}  // namespace ironfit

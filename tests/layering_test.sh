@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Fails when a lower layer includes a header of a higher one. Linking catches a use of a
+# higher layer's symbols; this catches the include that would start it.
+#   common <- sensors, solver <- io <- tools
+set -u
+top=${1:-$(dirname "$0")/..}
+status=0
+check() {  # check LAYER FORBIDDEN...
+  local layer=$1; shift
+  for forbidden in "$@"; do
+    if grep -rnE "#include \"$forbidden/" "$top/$layer" --include='*.h' --include='*.cc'; then
+      echo "layering: $layer/ must not include $forbidden/"
+      status=1
+    fi
+  done
+}
+check common sensors solver io tools
+check sensors solver io tools
+check solver sensors io tools
+check io tools
+[ $status -eq 0 ] && echo "layering: ok"
+exit $status

@@ -1,0 +1,64 @@
+#include "solver/residual_stats.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/test_sphere.h"
+
+namespace ironfit {
+namespace {
+
+TEST(ResidualStatsTest, KnownValues) {
+  const ResidualStats s = ComputeResidualStats({1, -1, 1, -1, 2, -2}, 50.0);
+  EXPECT_EQ(s.count, 6u);
+  EXPECT_DOUBLE_EQ(s.mean_ut, 0.0);
+  EXPECT_DOUBLE_EQ(s.rms_ut, std::sqrt(12.0 / 6));
+  EXPECT_DOUBLE_EQ(s.stddev_ut, std::sqrt(12.0 / 6));
+  EXPECT_DOUBLE_EQ(s.max_abs_ut, 2.0);
+  EXPECT_DOUBLE_EQ(s.rms_percent, 100.0 * std::sqrt(2.0) / 50.0);
+}
+
+TEST(ResidualStatsTest, MeanAndStddevCompose) {
+  const ResidualStats s = ComputeResidualStats({3, 5, 3, 5}, 10.0);
+  EXPECT_DOUBLE_EQ(s.mean_ut, 4.0);
+  EXPECT_DOUBLE_EQ(s.stddev_ut, 1.0);
+  EXPECT_NEAR(s.rms_ut * s.rms_ut, s.mean_ut * s.mean_ut + s.stddev_ut * s.stddev_ut, 1e-12);
+}
+
+// Nearest rank: of 1..20 the 95th percentile is the 19th value; of 1..100 the 95th.
+TEST(ResidualStatsTest, Percentile95IsNearestRank) {
+  std::vector<double> twenty;
+  for (int i = 20; i >= 1; --i) twenty.push_back(i % 2 ? i : -i);
+  EXPECT_DOUBLE_EQ(ComputeResidualStats(twenty, 1.0).p95_abs_ut, 19.0);
+  std::vector<double> hundred;
+  for (int i = 1; i <= 100; ++i) hundred.push_back(i);
+  EXPECT_DOUBLE_EQ(ComputeResidualStats(hundred, 1.0).p95_abs_ut, 95.0);
+  EXPECT_DOUBLE_EQ(ComputeResidualStats({7.0}, 1.0).p95_abs_ut, 7.0);
+}
+
+TEST(ResidualStatsTest, EmptyIsAllZero) {
+  const ResidualStats s = ComputeResidualStats({}, 1.0);
+  EXPECT_EQ(s.count, 0u);
+  EXPECT_EQ(s.rms_ut, 0.0);
+}
+
+TEST(ResidualStatsTest, PerfectCalibrationHasZeroResiduals) {
+  Calibration truth;
+  truth.offset_ut = Eigen::Vector3d(5, -3, 20);
+  truth.soft_iron << 1.1, 0.05, 0.0, 0.05, 0.95, 0.02, 0.0, 0.02, 1.0;
+  truth.radius_ut = 48.0;
+  const std::vector<double> residuals =
+      SphereResiduals(Distort(FibonacciSphere(500), truth), truth);
+  const ResidualStats s = ComputeResidualStats(residuals, truth.radius_ut);
+  EXPECT_LT(s.max_abs_ut, 1e-10);
+  // Scaling the matrix by 1 % makes every residual +1 % of the radius.
+  Calibration scaled = truth;
+  scaled.soft_iron *= 1.01;
+  const ResidualStats off = ComputeResidualStats(
+      SphereResiduals(Distort(FibonacciSphere(500), truth), scaled), truth.radius_ut);
+  EXPECT_NEAR(off.mean_ut, 0.48, 1e-9);
+  EXPECT_NEAR(off.stddev_ut, 0.0, 1e-9);
+  EXPECT_NEAR(off.rms_percent, 1.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace ironfit

@@ -1,0 +1,150 @@
+#include "io/samples_csv.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace ironfit {
+namespace {
+
+Status Read(const std::string& text, SampleTable* table, SamplesCsvOptions options = {}) {
+  std::istringstream in(text);
+  return ReadSamplesCsv(in, "f.csv", options, table);
+}
+
+SampleTable ReadOk(const std::string& text, SamplesCsvOptions options = {}) {
+  SampleTable table;
+  const Status status = Read(text, &table, options);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return table;
+}
+
+// The message of a read that must fail with kBadInput.
+std::string ReadError(const std::string& text, SamplesCsvOptions options = {}) {
+  SampleTable table;
+  const Status status = Read(text, &table, options);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput) << "read succeeded: " << text;
+  return status.message();
+}
+
+TEST(SamplesCsvTest, ReadsCommaSeparatedWithLineNumbers) {
+  const SampleTable t = ReadOk("x,y,z\n1,2,3\n# a comment\n\n-4.5,5e1,+6\n");
+  ASSERT_EQ(t.values.size(), 2u);
+  EXPECT_EQ(t.values[1], Eigen::Vector3d(-4.5, 50, 6));
+  EXPECT_EQ(t.lines, (std::vector<int64_t>{2, 5}));
+  EXPECT_EQ(t.columns[0], "x");
+}
+
+TEST(SamplesCsvTest, PicksColumnsByNameAndIgnoresOthers) {
+  const SampleTable t = ReadOk("time,mz,ax,my,mx\n0.1,3,9,2,1\n");
+  EXPECT_EQ(t.values[0], Eigen::Vector3d(1, 2, 3));
+  SamplesCsvOptions options;
+  options.columns = {"ax", "mx", "my"};
+  EXPECT_EQ(ReadOk("time,mz,ax,my,mx\n0.1,3,9,2,1\n", options).values[0], Eigen::Vector3d(9, 1, 2));
+}
+
+TEST(SamplesCsvTest, AcceptsSeparatorsAndLineEndings) {
+  const Eigen::Vector3d expected(1.5, -2, 3);
+  EXPECT_EQ(ReadOk("x;y;z\r\n1.5;-2;3\r\n").values[0], expected);
+  EXPECT_EQ(ReadOk("x;y;z\n1,5;-2;3\n").values[0], expected);  // Decimal comma.
+  EXPECT_EQ(ReadOk("x\ty\tz\n1.5\t-2\t3\n").values[0], expected);
+  EXPECT_EQ(ReadOk("x y   z\n  1.5  -2 3  \n").values[0], expected);
+  EXPECT_EQ(ReadOk("\xEF\xBB\xBFx, y, z\n 1.5 , -2 , 3\n").values[0], expected);
+  EXPECT_EQ(ReadOk("\"x\",\"y\",\"z\"\n1.5,-2,3").values[0], expected);  // No final newline.
+  EXPECT_EQ(ReadOk("X,Y,Z\n1.5,-2,3\r\n1,1,1\n").values.size(), 2u);     // Mixed endings.
+}
+
+TEST(SamplesCsvTest, AmbiguousOrMissingColumnsAreNamed) {
+  EXPECT_NE(ReadError("x,y,z,mx,my,mz\n1,2,3,4,5,6\n").find("--columns"), std::string::npos);
+  const std::string missing = ReadError("a,b,c\n1,2,3\n");
+  EXPECT_NE(missing.find("f.csv:1:"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("a,b,c"), std::string::npos) << missing;
+  SamplesCsvOptions options;
+  options.columns = {"x", "y", "w"};
+  EXPECT_NE(ReadError("x,y,z\n1,2,3\n", options).find("'w'"), std::string::npos);
+  EXPECT_NE(ReadError("x,y,z,x\n1,2,3,4\n").find("twice"), std::string::npos);
+}
+
+TEST(SamplesCsvTest, ErrorsNameFileLineAndColumn) {
+  struct Case {
+    std::string text;
+    std::string fragment;
+  };
+  const std::vector<Case> cases = {
+      {"x,y,z\n1,2,3\n1,2\n", "f.csv:3: has 2 fields"},
+      {"x,y,z\n1,2,3,4\n", "f.csv:2: has 4 fields"},
+      {"x,y,z\n1,abc,3\n", "f.csv:2: column 'y' (field 2): 'abc' is not a number"},
+      {"x,y,z\n1,2,nan\n", "f.csv:2: column 'z' (field 3): 'nan' is not a finite number"},
+      {"x,y,z\n1,2,3\n-inf,2,3\n", "f.csv:3: column 'x' (field 1): '-inf' is not a finite"},
+      {"x,y,z\n1e400,2,3\n", "f.csv:2: column 'x' (field 1): '1e400' is out of the range"},
+      {"x,y,z\n1,,3\n", "f.csv:2: column 'y' (field 2): empty field"},
+      {"x,y,z\n1,2\x01,3\n", "'2\\x01' is not a number"},
+      {"x,y,z\n1,2,3 4\n", "'3 4' is not a number"},
+      {"x;y;z\n1;2\t3;4\n", "is not a number"},
+      {"", "f.csv: empty file"},
+      {"# only a comment\n\n", "f.csv: empty file"},
+      {"x,y,z\n", "f.csv: has a header but no samples"},
+      {"1,2,3\n4,5,6\n", "f.csv:1: this line holds numbers, not a header"},
+      {"x,y,z\n" + std::string(70000, '1') + "\n", "f.csv:2: line is longer than"},
+  };
+  for (const Case& c : cases) {
+    const std::string message = ReadError(c.text);
+    EXPECT_NE(message.find(c.fragment), std::string::npos)
+        << "message: " << message << "\nexpected: " << c.fragment;
+  }
+}
+
+TEST(SamplesCsvTest, CountsMustBeWholeAndInRange) {
+  SamplesCsvOptions counts;
+  counts.integers_only = true;
+  counts.min_value = -32768;
+  counts.max_value = 32767;
+  counts.range_description = "int16 counts";
+  EXPECT_EQ(ReadOk("x,y,z\n-32768,0,32767\n", counts).values.size(), 1u);
+  const std::string fraction = ReadError("x,y,z\n1,2.5,3\n", counts);
+  EXPECT_NE(fraction.find("f.csv:2: column 'y' (field 2): '2.5' is not a whole count"),
+            std::string::npos)
+      << fraction;
+  const std::string range = ReadError("x,y,z\n1,2,3\n1,2,40000\n", counts);
+  EXPECT_NE(range.find("f.csv:3: column 'z' (field 3): '40000' is outside -32768..32767"),
+            std::string::npos)
+      << range;
+}
+
+TEST(SamplesCsvTest, GroupsRowsByImu) {
+  SamplesCsvOptions options;
+  options.imu_column = "imu";
+  const SampleTable t = ReadOk("imu,x,y,z\nB,1,1,1\nA,2,2,2\nB,3,3,3\n", options);
+  EXPECT_EQ(t.imu_names, (std::vector<std::string>{"B", "A"}));
+  EXPECT_EQ(t.imu, (std::vector<uint32_t>{0, 1, 0}));
+  options.imu_column = "sensor";
+  EXPECT_NE(ReadError("imu,x,y,z\nB,1,1,1\n", options).find("no IMU column 'sensor'"),
+            std::string::npos);
+  options.imu_column = "imu";
+  EXPECT_NE(ReadError("imu,x,y,z\n,1,1,1\n", options).find("f.csv:2: empty IMU id"),
+            std::string::npos);
+}
+
+TEST(SamplesCsvTest, ReadsOverflowFlagsAndStatusBytes) {
+  SamplesCsvOptions options;
+  options.find_overflow_column = true;
+  const SampleTable hofl = ReadOk("x,y,z,hofl\n1,2,3,0\n1,2,3,1\n", options);
+  EXPECT_EQ(hofl.overflow, (std::vector<uint8_t>{0, 1}));
+  EXPECT_EQ(hofl.overflow_column, "hofl");
+  // ST2: HOFL is bit 3 (0x08); bit 4 (BITM, 0x10) is not an overflow.
+  const SampleTable st2 = ReadOk("x,y,z,ST2\n1,2,3,16\n1,2,3,24\n1,2,3,8\n", options);
+  EXPECT_EQ(st2.overflow, (std::vector<uint8_t>{0, 1, 1}));
+  EXPECT_NE(ReadError("x,y,z,hofl\n1,2,3,yes\n", options).find("f.csv:2: overflow column"),
+            std::string::npos);
+  EXPECT_TRUE(ReadOk("x,y,z,hofl\n1,2,3,1\n").overflow.empty());  // Not asked for.
+}
+
+TEST(SamplesCsvTest, MissingFileIsBadInput) {
+  SampleTable table;
+  const Status status = ReadSamplesCsvFile("/nonexistent/samples.csv", {}, &table);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_NE(status.message().find("/nonexistent/samples.csv: cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ironfit
