@@ -2,6 +2,7 @@ add_library(ironfit_io
   atomic_file.cc
   calibration_json.cc
   imu_samples.cc
+  json_format.cc
   line_reader.cc
   samples_csv.cc
   text_report.cc

@@ -21,6 +21,29 @@ std::vector<std::string> StatsRow(const std::string& label, const ResidualStats&
           FormatFixed(s.rms_percent, 2)};
 }
 
+// Words of text on lines of at most width characters, the first after first_prefix.
+std::string WrapText(const std::string& text, const std::string& first_prefix,
+                     const std::string& prefix, std::size_t width) {
+  std::string out;
+  std::string line = first_prefix;
+  std::size_t start = 0;
+  bool line_has_word = false;
+  while (start < text.size()) {
+    std::size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string word = text.substr(start, end - start);
+    if (line_has_word && DisplayWidth(line) + 1 + DisplayWidth(word) > width) {
+      out += line + "\n";
+      line = prefix;
+      line_has_word = false;
+    }
+    line += (line_has_word ? " " : "") + word;
+    line_has_word = true;
+    start = end + 1;
+  }
+  return out + line + "\n";
+}
+
 std::string FormatImu(const ImuCalibration& imu) {
   std::string out = "IMU " + imu.imu + ": " + std::to_string(imu.samples.read) + " samples read, " +
                     std::to_string(imu.samples.used) + " used, " +
@@ -47,7 +70,7 @@ std::string FormatImu(const ImuCalibration& imu) {
   }
   if (!imu.warnings.empty()) {
     out += "\n  warnings\n";
-    for (const std::string& warning : imu.warnings) out += "  - " + warning + "\n";
+    for (const std::string& warning : imu.warnings) out += WrapText(warning, "  - ", "    ", 96);
   }
   return out;
 }

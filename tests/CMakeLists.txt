@@ -5,6 +5,7 @@ add_executable(ironfit_tests
   firmware_formula_test.cc
   imu_calibration_test.cc
   imu_samples_test.cc
+  json_format_test.cc
   ironfit_cli_test.cc
   line_reader_test.cc
   minmax_test.cc

@@ -11,6 +11,7 @@
 #include "io/atomic_file.h"
 #include "io/calibration_json.h"
 #include "io/imu_samples.h"
+#include "io/json_format.h"
 #include "io/samples_csv.h"
 #include "io/text_report.h"
 #include "solver/imu_calibration.h"
@@ -149,7 +150,7 @@ int RunFitCommand(const std::vector<std::string>& files) {
   report_stream << FormatTextReport(table.source, chain, results) << std::flush;
 
   if (!FLAGS_json.empty()) {
-    status = WriteFileAtomically(FLAGS_json, CalibrationToJson(chain, results).dump(2) + "\n");
+    status = WriteFileAtomically(FLAGS_json, FormatJson(CalibrationToJson(chain, results)));
     if (!status.ok()) return Fail(status);
   }
   for (const ImuCalibration& imu : results) {

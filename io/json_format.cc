@@ -1,0 +1,52 @@
+#include "io/json_format.h"
+
+namespace ironfit {
+namespace {
+
+bool IsFlat(const nlohmann::ordered_json& value) {
+  if (!value.is_array()) return false;
+  for (const auto& element : value) {
+    if (element.is_structured()) return false;
+  }
+  return true;
+}
+
+void Append(const nlohmann::ordered_json& value, int depth, std::string* out) {
+  const std::string indent(2 * (depth + 1), ' ');
+  const std::string closing_indent(2 * depth, ' ');
+  if (value.is_object() && !value.empty()) {
+    *out += "{\n";
+    bool first = true;
+    for (const auto& [key, member] : value.items()) {
+      if (!first) *out += ",\n";
+      first = false;
+      *out += indent + nlohmann::ordered_json(key).dump() + ": ";
+      Append(member, depth + 1, out);
+    }
+    *out += "\n" + closing_indent + "}";
+  } else if (value.is_array() && !value.empty() && !IsFlat(value)) {
+    *out += "[\n";
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (i > 0) *out += ",\n";
+      *out += indent;
+      Append(value[i], depth + 1, out);
+    }
+    *out += "\n" + closing_indent + "]";
+  } else if (value.is_array()) {
+    *out += "[";
+    for (std::size_t i = 0; i < value.size(); ++i) *out += (i ? ", " : "") + value[i].dump();
+    *out += "]";
+  } else {
+    *out += value.dump();
+  }
+}
+
+}  // namespace
+
+std::string FormatJson(const nlohmann::ordered_json& document) {
+  std::string out;
+  Append(document, 0, &out);
+  return out + "\n";
+}
+
+}  // namespace ironfit
