@@ -1,5 +1,5 @@
-// Points of known truth for tests: near-uniform directions on the unit sphere, and a
-// calibration's inverse to distort them as a magnetometer would.
+// Points of known truth for tests: a calibration's inverse distorts directions as a
+// magnetometer would.
 #ifndef IRONFIT_TESTS_TEST_SPHERE_H_
 #define IRONFIT_TESTS_TEST_SPHERE_H_
 
@@ -8,20 +8,9 @@
 #include <vector>
 
 #include "solver/calibration.h"
+#include "solver/sphere_directions.h"
 
 namespace ironfit {
-
-// A Fibonacci lattice: n directions spread evenly over the sphere.
-inline std::vector<Eigen::Vector3d> FibonacciSphere(int n) {
-  std::vector<Eigen::Vector3d> points;
-  const double golden_angle = M_PI * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / n;
-    const double r = std::sqrt(1.0 - z * z);
-    points.emplace_back(r * std::cos(golden_angle * i), r * std::sin(golden_angle * i), z);
-  }
-  return points;
-}
 
 // The measurements that `truth` calibrates onto its reference sphere.
 inline std::vector<Eigen::Vector3d> Distort(const std::vector<Eigen::Vector3d>& directions,

@@ -1,0 +1,444 @@
+#include "solver/ellipsoid_fit.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+namespace ironfit {
+namespace {
+
+// Robust loss scale per robust standard deviation: the usual 95 %-efficiency constants.
+constexpr double kCauchyScale = 2.3849;
+constexpr double kHuberScale = 1.345;
+// Median absolute deviation to standard deviation for Gaussian residuals.
+constexpr double kMadToSigma = 1.4826;
+
+using Vector = Eigen::VectorXd;
+
+// The parameter blocks Ceres optimises: offset and soft iron, at a fixed radius.
+struct Parameters {
+  double offset[3];
+  double soft_iron[6];
+};
+
+Parameters ToParameters(EllipsoidModel model, const Vector& theta) {
+  Parameters p{};
+  for (int i = 0; i < 3; ++i) p.offset[i] = theta[i];
+  for (int j = 0; j < SoftIronParameterCount(model); ++j) p.soft_iron[j] = theta[3 + j];
+  return p;
+}
+
+Vector FromParameters(EllipsoidModel model, const Parameters& p) {
+  Vector theta(ParameterCount(model));
+  for (int i = 0; i < 3; ++i) theta[i] = p.offset[i];
+  for (int j = 0; j < SoftIronParameterCount(model); ++j) theta[3 + j] = p.soft_iron[j];
+  return theta;
+}
+
+// Residuals of the samples at theta; +∞ where undefined (a sample at the centre), which makes
+// it an outlier rather than a reason to stop.
+void Residuals(const std::vector<Eigen::Vector3d>& samples, double radius, EllipsoidModel model,
+               ResidualSpace space, const Vector& theta, std::vector<double>* residuals) {
+  const Parameters p = ToParameters(model, theta);
+  residuals->resize(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (!EvaluateEllipsoidResidual(samples[i], radius, model, space, p.offset, p.soft_iron,
+                                   &(*residuals)[i], nullptr)) {
+      (*residuals)[i] = std::numeric_limits<double>::infinity();
+    }
+  }
+}
+
+// kMadToSigma · median |r − median r|: a standard deviation that outliers do not move.
+// Residuals of a fit of p parameters are smaller than the noise by about sqrt((N − p)/N),
+// which at N = 20 would make a 5σ threshold a 3.7σ one; the factor undoes that.
+double RobustSigma(std::vector<double> r, int parameters) {
+  const double n = static_cast<double>(r.size());
+  const double dof = n > parameters ? std::sqrt(n / (n - parameters)) : 1.0;
+  const auto median = [](std::vector<double>* v) {
+    auto middle = v->begin() + v->size() / 2;
+    std::nth_element(v->begin(), middle, v->end());
+    return *middle;
+  };
+  const double center = median(&r);
+  for (double& x : r) x = std::abs(x - center);
+  return kMadToSigma * median(&r) * dof;
+}
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double sigma) {
+  switch (loss) {
+    case RobustLoss::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(kCauchyScale * sigma);
+    case RobustLoss::kHuber:
+      return std::make_unique<ceres::HuberLoss>(kHuberScale * sigma);
+    case RobustLoss::kNone:
+      break;
+  }
+  return nullptr;
+}
+
+// Every stride-th sample, for the warm start.
+std::vector<Eigen::Vector3d> Subsample(const std::vector<Eigen::Vector3d>& samples,
+                                       std::size_t target) {
+  if (samples.size() <= target) return samples;
+  std::vector<Eigen::Vector3d> subsample;
+  subsample.reserve(target);
+  const double stride = static_cast<double>(samples.size()) / target;
+  for (std::size_t i = 0; i < target; ++i) {
+    subsample.push_back(samples[static_cast<std::size_t>(i * stride)]);
+  }
+  return subsample;
+}
+
+struct SolveResult {
+  bool usable = false;
+  bool converged = false;
+  int iterations = 0;
+  double cost = 0.0;            // ½ Σ ρ(r²)
+  Eigen::MatrixXd information;  // JᵀJ at the solution (only when asked for).
+  Eigen::MatrixXd covariance;   // (JᵀJ)⁻¹ from Ceres (only when asked for).
+  bool covariance_ok = false;
+  std::string message;
+};
+
+// Levenberg–Marquardt over the samples from theta (updated in place).
+SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
+                  const EllipsoidFitOptions& options, const ceres::LossFunction* loss,
+                  bool with_covariance, Vector* theta) {
+  const EllipsoidModel model = options.model;
+  Parameters p = ToParameters(model, *theta);
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  for (std::size_t begin = 0; begin < samples.size(); begin += options.block_samples) {
+    const std::size_t count = std::min(options.block_samples, samples.size() - begin);
+    problem.AddResidualBlock(new EllipsoidBlockCost(samples.data() + begin, count, radius, model,
+                                                    options.residual_space, loss),
+                             nullptr, p.offset, p.soft_iron);
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.minimizer_type = ceres::TRUST_REGION;
+  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver_options.linear_solver_type = ceres::DENSE_QR;  // A few rows per block, ≤ 9 columns.
+  solver_options.num_threads = options.num_threads;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = 1e-12;
+  solver_options.gradient_tolerance = 1e-14;
+  solver_options.parameter_tolerance = 1e-12;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+
+  SolveResult result;
+  result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.usable = summary.IsSolutionUsable();
+  result.cost = summary.final_cost;
+  result.message = summary.message;
+  *theta = FromParameters(model, p);
+  if (!result.usable || !with_covariance) return result;
+
+  // JᵀJ from the compressed Jacobian: exactly the per-sample problem's (ellipsoid_cost.h).
+  ceres::CRSMatrix crs;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
+      jacobian(row, crs.cols[k]) = crs.values[k];
+  }
+  result.information = jacobian.transpose() * jacobian;
+
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.num_threads = options.num_threads;
+  ceres::Covariance covariance(covariance_options);
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {p.offset, p.offset}, {p.offset, p.soft_iron}, {p.soft_iron, p.soft_iron}};
+  if (covariance.Compute(blocks, &problem)) {
+    const int n = ParameterCount(model);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(n, n);
+    result.covariance_ok = covariance.GetCovarianceMatrix({p.offset, p.soft_iron}, c.data());
+    result.covariance = c;
+  }
+  return result;
+}
+
+// Smallest singular value of the Jacobian once its columns have unit norm.
+double Conditioning(const Eigen::MatrixXd& information) {
+  const Eigen::VectorXd d = information.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd normalized = d.asDiagonal() * information * d.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normalized, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, eigen.eigenvalues().minCoeff()));
+}
+
+// 1σ direction uncertainty over the sphere: for each calibrated direction u, the covariance
+// of c = S·(m − b) projected perpendicular to u, as an angle.
+DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& theta, double radius,
+                                         const Eigen::MatrixXd& covariance) {
+  const Parameters p = ToParameters(model, theta);
+  const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
+  const Eigen::Matrix3d S_inverse = S.inverse();
+  const int n = ParameterCount(model);
+  DirectionDifference result;
+  double sum = 0.0;
+  const std::vector<Eigen::Vector3d> directions = FibonacciSphere(500);
+  for (const Eigen::Vector3d& u : directions) {
+    const Eigen::Vector3d d = S_inverse * (radius * u);  // m − b
+    Eigen::MatrixXd J(3, n);
+    J.leftCols(3) = -S;
+    for (int j = 0; j < n - 3; ++j) J.col(3 + j) = SoftIronBasis(model, j) * d;
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - u * u.transpose();
+    const double variance = (P * J * covariance * J.transpose() * P).trace();
+    const double angle = std::sqrt(std::max(0.0, variance)) / radius * 180.0 / M_PI;
+    result.max_deg = std::max(result.max_deg, angle);
+    sum += angle * angle;
+  }
+  result.rms_deg = std::sqrt(sum / directions.size());
+  return result;
+}
+
+// Replaces S by the positive-definite root of S², which gives the same |S·d| for every d.
+bool MakePositiveDefinite(EllipsoidModel model, Vector* theta) {
+  Parameters p = ToParameters(model, *theta);
+  const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(S);
+  if (eigen.eigenvalues().minCoeff() > 0.0) return false;
+  const Eigen::Matrix3d root = eigen.eigenvectors() * eigen.eigenvalues().cwiseAbs().asDiagonal() *
+                               eigen.eigenvectors().transpose();
+  theta->tail(SoftIronParameterCount(model)) = SoftIronToParameters(model, root);
+  return true;
+}
+
+std::string Advice(EllipsoidModel model) {
+  return model == EllipsoidModel::kSphere
+             ? "turn the device about more axes"
+             : "turn the device about another axis so that the field is seen from all sides, "
+               "or use --model=auto to fit only what the data determine";
+}
+
+}  // namespace
+
+std::string RobustLossName(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kNone:
+      return "none";
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kCauchy:
+      break;
+  }
+  return "cauchy";
+}
+
+bool ParseRobustLoss(const std::string& name, RobustLoss* loss) {
+  for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kCauchy, RobustLoss::kHuber}) {
+    if (name == RobustLossName(l)) {
+      *loss = l;
+      return true;
+    }
+  }
+  return false;
+}
+
+Status EllipsoidFitOptions::Check() const {
+  if (!(field_ut >= 0.0) || !std::isfinite(field_ut)) {
+    return Status::BadInput("--field_ut must be a positive field in µT");
+  }
+  if (!(outlier_sigmas > 0.0)) return Status::BadInput("the outlier threshold must be positive");
+  CHECK_GT(warm_start_samples, 0u);
+  CHECK_GT(block_samples, 0u);
+  CHECK_GT(num_threads, 0);
+  CHECK_GT(max_iterations, 0);
+  return Status::Ok();
+}
+
+Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMaxCalibration& start,
+                    const EllipsoidFitOptions& options, EllipsoidFit* fit) {
+  Status status = options.Check();
+  if (!status.ok()) return status;
+  const EllipsoidModel model = options.model;
+  const int n_parameters = ParameterCount(model);
+  const std::string model_name = EllipsoidModelName(model);
+  // Twice as many samples as parameters: fewer leave no degrees of freedom for σ̂.
+  if (samples_ut.size() < static_cast<std::size_t>(2 * n_parameters)) {
+    return Status::Undetermined(
+        "the " + model_name + " model has " + std::to_string(n_parameters) +
+        " parameters and needs at least " + std::to_string(2 * n_parameters) + " samples, not " +
+        std::to_string(samples_ut.size()) + ": record more, or use --model=sphere");
+  }
+
+  // A plane (a device turned about one axis) leaves the ellipsoid's extent across it free
+  // for every model; say so before a fit wanders along that freedom.
+  {
+    const Calibration calibration = start.AsCalibration();
+    Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d& m : samples_ut) {
+      const Eigen::Vector3d c = calibration.Apply(m);
+      const double norm = c.norm();
+      if (norm > 0.0) moment += (c / norm) * (c / norm).transpose();
+    }
+    moment /= static_cast<double>(samples_ut.size());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(moment);
+    if (!(eigen.eigenvalues()[0] >= options.min_direction_spread)) {
+      const Eigen::Vector3d normal = eigen.eigenvectors().col(0);
+      char axis[96];
+      std::snprintf(axis, sizeof(axis), "(%.2f, %.2f, %.2f)", normal.x(), normal.y(), normal.z());
+      return Status::Undetermined(
+          std::string("the samples lie near one plane, normal ") + axis +
+          ": the device was turned about one axis only, and no model is determined; turn it "
+          "about another axis too");
+    }
+  }
+
+  EllipsoidFit result;
+  result.model = model;
+  // Fit at the min/max radius: the radius convention is applied at the end (step 4).
+  const double radius = start.average_ut;
+  result.internal_radius_ut = radius;
+  Vector theta(n_parameters);
+  theta.head(3) = start.offset_ut;
+  theta.tail(n_parameters - 3) = SoftIronToParameters(model, start.AsCalibration().soft_iron);
+
+  const std::vector<Eigen::Vector3d> subsample = Subsample(samples_ut, options.warm_start_samples);
+  int iterations = 0;
+  std::vector<double> residuals;
+  const std::vector<Eigen::Vector3d>* used = &samples_ut;
+  std::vector<Eigen::Vector3d> inliers;
+  result.outlier.assign(samples_ut.size(), 0);
+
+  // 1 and 2: warm start, robust.
+  if (options.loss != RobustLoss::kNone) {
+    const double sigma_floor = 1e-9 * radius;
+    for (int pass = 0; pass < 2; ++pass) {
+      Residuals(subsample, radius, model, options.residual_space, theta, &residuals);
+      const double sigma = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
+      const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options.loss, sigma);
+      const SolveResult solved = Solve(subsample, radius, options, loss.get(), false, &theta);
+      iterations += solved.iterations;
+      if (!solved.usable) {
+        return Status::Undetermined("the robust " + model_name + " fit failed (" + solved.message +
+                                    "): " + Advice(model));
+      }
+    }
+    Residuals(subsample, radius, model, options.residual_space, theta, &residuals);
+    result.loss_scale_ut = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
+    Residuals(samples_ut, radius, model, options.residual_space, theta, &residuals);
+    const double threshold = options.outlier_sigmas * result.loss_scale_ut;
+    inliers.reserve(samples_ut.size());
+    for (std::size_t i = 0; i < samples_ut.size(); ++i) {
+      if (std::abs(residuals[i]) > threshold) {
+        result.outlier[i] = 1;
+        ++result.outliers;
+      } else {
+        inliers.push_back(samples_ut[i]);
+      }
+    }
+    used = &inliers;
+    if (inliers.size() < static_cast<std::size_t>(2 * n_parameters)) {
+      return Status::Undetermined("only " + std::to_string(inliers.size()) +
+                                  " samples are left after rejecting " +
+                                  std::to_string(result.outliers) + " outliers: " + Advice(model));
+    }
+  } else if (samples_ut.size() > options.warm_start_samples) {
+    iterations += Solve(subsample, radius, options, nullptr, false, &theta).iterations;
+  }
+
+  // 3: least squares on the samples used, with covariance.
+  SolveResult solved = Solve(*used, radius, options, nullptr, true, &theta);
+  iterations += solved.iterations;
+  if (solved.usable && MakePositiveDefinite(model, &theta)) {
+    solved = Solve(*used, radius, options, nullptr, true, &theta);
+    iterations += solved.iterations;
+  }
+  if (!solved.usable || !theta.allFinite()) {
+    return Status::Undetermined("the " + model_name + " fit failed (" + solved.message +
+                                "): " + Advice(model));
+  }
+  result.converged = solved.converged;
+  result.iterations = iterations;
+  result.used = used->size();
+  result.rss = 2.0 * solved.cost;
+  result.sigma_ut = std::sqrt(result.rss / (result.used - n_parameters));
+  result.conditioning = Conditioning(solved.information);
+  if (!(result.conditioning >= options.min_conditioning)) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof(buffer), "%.2g", result.conditioning);
+    return Status::Undetermined(
+        "the samples do not determine the " + model_name + " model (conditioning " + buffer +
+        ", needs " + std::to_string(options.min_conditioning).substr(0, 6) +
+        "): they lie near a plane, a single circle or a small cap; " + Advice(model));
+  }
+  if (!result.converged) {
+    return Status::Undetermined("the " + model_name + " fit did not converge (" + solved.message +
+                                ")");
+  }
+  if (!solved.covariance_ok) {
+    return Status::Undetermined("the " + model_name +
+                                " fit's covariance is singular: the data do not determine it; " +
+                                Advice(model));
+  }
+  result.parameters = theta;
+  result.covariance = solved.covariance * (result.sigma_ut * result.sigma_ut);
+  result.direction_uncertainty = DirectionUncertainty(model, theta, radius, result.covariance);
+  if (!(result.direction_uncertainty.max_deg <= options.max_direction_uncertainty_deg)) {
+    char buffer[160];
+    std::snprintf(buffer, sizeof(buffer),
+                  "the data determine the %s model's directions only to ±%.2g° (1σ, worst "
+                  "direction; the limit is %.2g°): ",
+                  model_name.c_str(), result.direction_uncertainty.max_deg,
+                  options.max_direction_uncertainty_deg);
+    return Status::Undetermined(buffer + std::string("record more samples over more "
+                                                     "orientations, or use --model=auto"));
+  }
+
+  // 4: the radius convention, with the covariance carried through its Jacobian.
+  const Parameters p = ToParameters(model, theta);
+  const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
+  const int k = SoftIronParameterCount(model);
+  double c;
+  Eigen::RowVectorXd dc = Eigen::RowVectorXd::Zero(n_parameters);  // ∂c/∂θ
+  if (options.field_ut > 0.0) {
+    c = options.field_ut / radius;
+  } else {
+    const double det = S.determinant();
+    if (!(det > 0.0)) {
+      return Status::Undetermined("the fitted soft-iron matrix is singular: " + Advice(model));
+    }
+    c = std::cbrt(1.0 / det);
+    // ∂det/∂s_j = det·tr(S⁻¹E_j), so ∂c/∂s_j = −c/3·tr(S⁻¹E_j).
+    const Eigen::Matrix3d S_inverse = S.inverse();
+    for (int j = 0; j < k; ++j) {
+      dc[3 + j] = -c / 3.0 * (S_inverse * SoftIronBasis(model, j)).trace();
+    }
+  }
+  // Output parameters: b, c·s, c·radius.
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(n_parameters + 1, n_parameters);
+  T.topLeftCorner(3, 3).setIdentity();
+  for (int j = 0; j < k; ++j) {
+    T.row(3 + j) = theta[3 + j] * dc;
+    T(3 + j, 3 + j) += c;
+  }
+  T.row(n_parameters) = radius * dc;
+  const Eigen::MatrixXd output_covariance = T * result.covariance * T.transpose();
+  result.calibration.offset_ut = theta.head(3);
+  result.calibration.soft_iron = c * S;
+  result.calibration.radius_ut = options.field_ut > 0.0 ? options.field_ut : c * radius;
+  for (int i = 0; i < 3; ++i) result.offset_stddev_ut[i] = std::sqrt(output_covariance(i, i));
+  double s_stddev[6];
+  for (int j = 0; j < k; ++j) s_stddev[j] = std::sqrt(output_covariance(3 + j, 3 + j));
+  result.soft_iron_stddev = SoftIronFromParameters(model, s_stddev);
+  if (model == EllipsoidModel::kSphere) result.soft_iron_stddev.setZero();  // Fixed by det S = 1.
+  result.radius_stddev_ut =
+      options.field_ut > 0.0 ? 0.0 : std::sqrt(output_covariance(n_parameters, n_parameters));
+  *fit = std::move(result);
+  return Status::Ok();
+}
+
+}  // namespace ironfit

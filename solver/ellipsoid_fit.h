@@ -1,0 +1,95 @@
+// The full ellipsoid fit: hard-iron offset b and symmetric positive-definite soft iron S such
+// that S·(m − b) lies on a sphere, by Ceres Levenberg–Marquardt from the min/max start.
+//
+// Steps, each there for a reason:
+//  1. Warm start on an even subsample (at most warm_start_samples), so that the iterations
+//     over a million samples are only the last one or two.
+//  2. Robust loss (Cauchy or Huber), its scale from the median absolute residual, refitted
+//     once with the scale of the robust fit's own residuals; then samples beyond
+//     outlier_sigmas robust standard deviations are outliers and leave the fit.
+//  3. Plain least squares on the remaining samples: the efficient estimate under Gaussian
+//     noise, with the covariance (JᵀJ)⁻¹·σ̂² from Ceres and σ̂² = RSS/(N − p).
+//  4. The radius convention (below), and the checks that the data determine the model.
+//
+// Radius: with field_ut given, radius_ut = field_ut and S carries the scale. Otherwise S is
+// normalised to det S = 1 (as MATLAB's magcal does), so S is a pure shape and radius_ut is the
+// field in the sensor's own µT scale (the geometric mean of the ellipsoid's semi-axes).
+#ifndef IRONFIT_SOLVER_ELLIPSOID_FIT_H_
+#define IRONFIT_SOLVER_ELLIPSOID_FIT_H_
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "solver/calibration.h"
+#include "solver/ellipsoid_cost.h"
+#include "solver/ellipsoid_model.h"
+#include "solver/minmax.h"
+#include "solver/sphere_directions.h"
+
+namespace ironfit {
+
+enum class RobustLoss { kNone, kCauchy, kHuber };
+std::string RobustLossName(RobustLoss loss);
+bool ParseRobustLoss(const std::string& name, RobustLoss* loss);
+
+struct EllipsoidFitOptions {
+  EllipsoidModel model = EllipsoidModel::kFull;
+  RobustLoss loss = RobustLoss::kCauchy;
+  ResidualSpace residual_space = ResidualSpace::kMeasurement;
+  double field_ut = 0.0;        // 0: estimate the radius (det S = 1).
+  double outlier_sigmas = 5.0;  // Rejection threshold in robust standard deviations.
+  std::size_t warm_start_samples = 20000;
+  std::size_t block_samples = 2048;  // Samples per Ceres residual block.
+  int num_threads = 2;
+  int max_iterations = 200;
+  // The smallest singular value of the Jacobian with unit-norm columns below which the model
+  // is not determined by the data (see ellipsoid_fit.cc for how it was chosen).
+  double min_conditioning = 1e-3;
+  // Samples whose calibrated directions have a second moment with an eigenvalue below this lie
+  // near one plane (0 for a plane, 1/3 for the whole sphere, 0.034 for a ±5° band).
+  double min_direction_spread = 0.005;
+  // Above this 1σ direction uncertainty (max over the sphere, degrees) the data do not
+  // determine the calibration well enough to use it.
+  double max_direction_uncertainty_deg = 2.0;
+
+  Status Check() const;
+};
+
+struct EllipsoidFit {
+  EllipsoidModel model = EllipsoidModel::kFull;
+  Calibration calibration;  // In the radius convention above.
+  Eigen::Vector3d offset_stddev_ut = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d soft_iron_stddev = Eigen::Matrix3d::Zero();  // Per entry; 0 where fixed.
+  double radius_stddev_ut = 0.0;                               // 0 when field_ut was given.
+  // The fitted residual's estimated standard deviation, sqrt(RSS / (N − p)), in µT (of the
+  // measured field for measurement-space residuals).
+  double sigma_ut = 0.0;
+  double rss = 0.0;            // Sum of squared fitted residuals over the samples used.
+  double loss_scale_ut = 0.0;  // The robust standard deviation; 0 without a robust loss.
+  std::size_t used = 0;
+  std::size_t outliers = 0;
+  std::vector<uint8_t> outlier;  // Per input sample: 1 if rejected.
+  bool converged = false;
+  int iterations = 0;
+  // Smallest singular value of the column-normalised Jacobian, 0..1 (1: orthogonal columns).
+  double conditioning = 0.0;
+  // What the fit's own uncertainty leaves in the calibrated direction (1σ, over the sphere).
+  DirectionDifference direction_uncertainty;
+  // Internal parameters [b, s] at fixed radius internal_radius_ut, and their covariance.
+  Eigen::VectorXd parameters;
+  Eigen::MatrixXd covariance;
+  double internal_radius_ut = 0.0;
+};
+
+// Fits options.model to the samples, starting from their min/max calibration. kUndetermined
+// with the reason and what to do when the data cannot determine the model.
+Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMaxCalibration& start,
+                    const EllipsoidFitOptions& options, EllipsoidFit* fit);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_SOLVER_ELLIPSOID_FIT_H_

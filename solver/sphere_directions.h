@@ -1,0 +1,32 @@
+// Directions over the whole sphere, and how far apart two calibrations point over them.
+#ifndef IRONFIT_SOLVER_SPHERE_DIRECTIONS_H_
+#define IRONFIT_SOLVER_SPHERE_DIRECTIONS_H_
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "solver/calibration.h"
+
+namespace ironfit {
+
+// n unit vectors spread evenly over the sphere (a Fibonacci lattice): deterministic, and each
+// covers about the same area, so a mean over them is a mean over the sphere.
+std::vector<Eigen::Vector3d> FibonacciSphere(int n);
+
+// Angle in degrees between two vectors.
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+struct DirectionDifference {
+  double max_deg = 0.0;
+  double rms_deg = 0.0;
+};
+
+// For each direction u of the reference's calibrated sphere, the measurement m that reference
+// maps to radius·u; the angle between u and other.Apply(m). Over a Fibonacci lattice.
+DirectionDifference CompareDirections(const Calibration& reference, const Calibration& other,
+                                      int directions = 2000);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_SOLVER_SPHERE_DIRECTIONS_H_

@@ -1,0 +1,144 @@
+#include "solver/synthetic.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+#include <random>
+
+namespace ironfit {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+// A direction of the chosen coverage. z is drawn uniformly where the region is a zone, which
+// makes the directions uniform over its area (Archimedes).
+Eigen::Vector3d Direction(const SyntheticOptions& options, std::mt19937_64* random) {
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double phi = 2.0 * M_PI * uniform(*random);
+  double z_min = -1.0;
+  double z_max = 1.0;
+  switch (options.coverage) {
+    case Coverage::kFull:
+      break;
+    case Coverage::kHemisphere:
+      z_min = 0.0;
+      break;
+    case Coverage::kBand:
+      z_max = std::sin(options.band_deg * kDegToRad);
+      z_min = -z_max;
+      break;
+    case Coverage::kCap:
+      z_min = std::cos(options.cap_deg * kDegToRad);
+      break;
+    case Coverage::kPlane:
+      z_min = z_max = 0.0;
+      break;
+  }
+  const double z = z_min + (z_max - z_min) * uniform(*random);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+}
+
+Eigen::Vector3d RandomUnit(std::mt19937_64* random) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  Eigen::Vector3d v;
+  do {
+    v = Eigen::Vector3d(gauss(*random), gauss(*random), gauss(*random));
+  } while (v.norm() < 1e-6);
+  return v.normalized();
+}
+
+}  // namespace
+
+std::string CoverageName(Coverage coverage) {
+  switch (coverage) {
+    case Coverage::kHemisphere:
+      return "hemisphere";
+    case Coverage::kBand:
+      return "band";
+    case Coverage::kCap:
+      return "cap";
+    case Coverage::kPlane:
+      return "plane";
+    case Coverage::kFull:
+      break;
+  }
+  return "full";
+}
+
+bool ParseCoverage(const std::string& name, Coverage* coverage) {
+  for (Coverage c : {Coverage::kFull, Coverage::kHemisphere, Coverage::kBand, Coverage::kCap,
+                     Coverage::kPlane}) {
+    if (name == CoverageName(c)) {
+      *coverage = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+Status SyntheticOptions::Check() const {
+  if (samples < 1) return Status::BadInput("--samples must be at least 1");
+  if (!(field_ut > 0.0) || !std::isfinite(field_ut)) {
+    return Status::BadInput("--field_ut must be a positive field in µT");
+  }
+  if (!offset_ut.allFinite()) return Status::BadInput("--offset_ut must be finite");
+  if (!distortion.allFinite() || !(std::abs(distortion.determinant()) > 1e-9)) {
+    return Status::BadInput("the soft-iron distortion must be an invertible matrix");
+  }
+  if (!(noise_ut >= 0.0)) return Status::BadInput("--noise_ut must not be negative");
+  if (!(band_deg > 0.0 && band_deg <= 90.0)) return Status::BadInput("--band_deg: 0 < b ≤ 90");
+  if (!(cap_deg > 0.0 && cap_deg <= 180.0)) return Status::BadInput("--cap_deg: 0 < c ≤ 180");
+  if (!(outlier_fraction >= 0.0 && outlier_fraction <= 1.0)) {
+    return Status::BadInput("--outlier_fraction must be within 0..1");
+  }
+  if (!(outlier_min_ut >= 0.0 && outlier_max_ut >= outlier_min_ut)) {
+    return Status::BadInput("spike magnitudes need 0 ≤ min ≤ max");
+  }
+  return Status::Ok();
+}
+
+Eigen::Matrix3d DistortionFromAxes(const Eigen::Vector3d& scales,
+                                   const Eigen::Vector3d& rotation_deg) {
+  const Eigen::Matrix3d R =
+      (Eigen::AngleAxisd(rotation_deg.z() * kDegToRad, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(rotation_deg.y() * kDegToRad, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(rotation_deg.x() * kDegToRad, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  return R * scales.asDiagonal() * R.transpose();
+}
+
+Eigen::Matrix3d SoftIronUndoing(const Eigen::Matrix3d& distortion) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(distortion * distortion.transpose());
+  return eigen.operatorInverseSqrt();
+}
+
+SyntheticSamples MakeSyntheticSamples(const SyntheticOptions& options) {
+  std::mt19937_64 random(options.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  SyntheticSamples result;
+  result.truth.offset_ut = options.offset_ut;
+  result.truth.soft_iron = SoftIronUndoing(options.distortion);
+  result.truth.radius_ut = options.field_ut;
+  result.field_ut.reserve(options.samples);
+  result.outlier.reserve(options.samples);
+  for (int i = 0; i < options.samples; ++i) {
+    const Eigen::Vector3d field = options.field_ut * Direction(options, &random);
+    Eigen::Vector3d m = options.distortion * field + options.offset_ut;
+    m += options.noise_ut * Eigen::Vector3d(gauss(random), gauss(random), gauss(random));
+    const bool spike = uniform(random) < options.outlier_fraction;
+    if (spike) {
+      const double magnitude = options.outlier_min_ut +
+                               (options.outlier_max_ut - options.outlier_min_ut) * uniform(random);
+      m += magnitude * RandomUnit(&random);
+      ++result.outliers;
+    }
+    result.field_ut.push_back(m);
+    result.outlier.push_back(spike);
+  }
+  return result;
+}
+
+}  // namespace ironfit
