@@ -7,5 +7,6 @@ add_library(ironfit_io
   samples_csv.cc
   text_report.cc
   text_table.cc
+  truth_json.cc
 )
 target_link_libraries(ironfit_io PUBLIC ironfit_sensors ironfit_solver nlohmann_json::nlohmann_json)

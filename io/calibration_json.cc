@@ -29,6 +29,56 @@ Json SensorToJson(const SensorChain& chain) {
   return sensor;
 }
 
+Json DirectionsToJson(const DirectionDifference& d) {
+  return {{"max", d.max_deg}, {"rms", d.rms_deg}};
+}
+
+Json ErrorToJson(const CalibrationError& e) {
+  return {{"offset_error_ut", VectorToJson(e.offset_error_ut)},
+          {"offset_error_norm_ut", e.offset_error_ut.norm()},
+          {"shape_error", e.shape_error},
+          {"direction_error_deg", DirectionsToJson(e.direction)}};
+}
+
+Json FitToJson(const ImuCalibration& imu) {
+  const EllipsoidFit& fit = imu.fit;
+  Json entry = {{"model", EllipsoidModelName(fit.model)},
+                {"offset_ut", VectorToJson(fit.calibration.offset_ut)},
+                {"soft_iron", MatrixToJson(fit.calibration.soft_iron)},
+                {"radius_ut", fit.calibration.radius_ut},
+                {"residuals", ResidualStatsToJson(imu.fit_residuals)},
+                {"offset_stddev_ut", VectorToJson(fit.offset_stddev_ut)},
+                {"soft_iron_stddev", MatrixToJson(fit.soft_iron_stddev)},
+                {"radius_stddev_ut", fit.radius_stddev_ut},
+                {"direction_uncertainty_deg", DirectionsToJson(fit.direction_uncertainty)},
+                {"converged", fit.converged},
+                {"iterations", fit.iterations},
+                {"residual_space",
+                 fit.residual_space == ResidualSpace::kMeasurement ? "measurement" : "calibrated"},
+                {"sigma_ut", fit.sigma_ut},
+                {"loss", RobustLossName(fit.loss)},
+                {"loss_scale_ut", fit.loss_scale_ut},
+                {"conditioning", fit.conditioning}};
+  if (imu.model_selection) {
+    Json candidates = Json::array();
+    for (const ModelCandidate& c : imu.model_selection->candidates) {
+      candidates.push_back({{"model", EllipsoidModelName(c.model)},
+                            {"determined", c.determined},
+                            {"rss", c.rss},
+                            {"p_value", c.p_value},
+                            {"note", c.reason}});
+    }
+    entry["model_selection"] = {{"criterion", "likelihood ratio, reject below p = 0.001"},
+                                {"reference", EllipsoidModelName(imu.model_selection->reference)},
+                                {"candidates", candidates}};
+  }
+  return entry;
+}
+
+Json CoverageToJson(const Coverage100& coverage) {
+  return {{"fraction", coverage.fraction}, {"missing", coverage.missing}};
+}
+
 Json ImuToJson(const ImuCalibration& imu) {
   Json entry;
   entry["imu"] = imu.imu;
@@ -36,22 +86,32 @@ Json ImuToJson(const ImuCalibration& imu) {
                       {"used", imu.samples.used},
                       {"saturated", imu.samples.saturated},
                       {"outliers", imu.samples.outliers}};
-  if (!imu.status.ok()) {
-    entry["error"] = imu.status.message();
-    entry["warnings"] = imu.warnings;
-    return entry;
+  if (!imu.status.ok()) entry["error"] = imu.status.message();
+  if (imu.minmax_ok) {
+    const MinMaxCalibration& minmax = imu.minmax;
+    const Calibration as_calibration = minmax.AsCalibration();
+    entry["minmax"] = {{"offset_ut", VectorToJson(minmax.offset_ut)},
+                       {"scale_ut", VectorToJson(minmax.scale_ut)},
+                       {"average_ut", minmax.average_ut},
+                       {"soft_iron", MatrixToJson(as_calibration.soft_iron)},
+                       {"radius_ut", as_calibration.radius_ut},
+                       {"min_ut", VectorToJson(minmax.min_ut)},
+                       {"max_ut", VectorToJson(minmax.max_ut)},
+                       {"residuals", ResidualStatsToJson(imu.minmax_residuals)},
+                       {"coverage", CoverageToJson(imu.minmax_coverage)}};
+    entry["raw"] = {{"residuals", ResidualStatsToJson(imu.raw_residuals)}};
   }
-  const MinMaxCalibration& minmax = imu.minmax;
-  const Calibration as_calibration = minmax.AsCalibration();
-  entry["minmax"] = {{"offset_ut", VectorToJson(minmax.offset_ut)},
-                     {"scale_ut", VectorToJson(minmax.scale_ut)},
-                     {"average_ut", minmax.average_ut},
-                     {"soft_iron", MatrixToJson(as_calibration.soft_iron)},
-                     {"radius_ut", as_calibration.radius_ut},
-                     {"min_ut", VectorToJson(minmax.min_ut)},
-                     {"max_ut", VectorToJson(minmax.max_ut)},
-                     {"residuals", ResidualStatsToJson(imu.minmax_residuals)}};
-  entry["raw"] = {{"residuals", ResidualStatsToJson(imu.raw_residuals)}};
+  if (imu.fit_ok) {
+    entry["fit"] = FitToJson(imu);
+    entry["comparison"] = {{"minmax_vs_fit_direction_deg", DirectionsToJson(imu.minmax_vs_fit)}};
+  }
+  if (imu.minmax_ok) entry["coverage"] = CoverageToJson(imu.coverage);
+  if (imu.minmax_truth_error || imu.fit_truth_error) {
+    Json truth;
+    if (imu.minmax_truth_error) truth["minmax"] = ErrorToJson(*imu.minmax_truth_error);
+    if (imu.fit_truth_error) truth["fit"] = ErrorToJson(*imu.fit_truth_error);
+    entry["truth"] = truth;
+  }
   entry["warnings"] = imu.warnings;
   return entry;
 }

@@ -1,5 +1,7 @@
 #include "io/text_report.h"
 
+#include <cstdio>
+
 #include "io/text_table.h"
 
 namespace ironfit {
@@ -44,29 +46,97 @@ std::string WrapText(const std::string& text, const std::string& first_prefix,
   return out + line + "\n";
 }
 
+std::string Printf(const char* format, double a, double b = 0, double c = 0, double d = 0) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof(buffer), format, a, b, c, d);
+  return buffer;
+}
+
+// Parameters of min/max and the fit side by side, with the fit's standard errors.
+std::string ParameterTable(const ImuCalibration& imu) {
+  const MinMaxCalibration& minmax = imu.minmax;
+  const Calibration mm = minmax.AsCalibration();
+  TextTable table;
+  if (imu.fit_ok) {
+    const EllipsoidFit& fit = imu.fit;
+    table.AddRow({"parameters", "min/max", "fit (" + EllipsoidModelName(fit.model) + ")", "±1σ"});
+    static const char* const kAxis[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+      table.AddRow({std::string("offset ") + kAxis[i] + " µT", FormatFixed(mm.offset_ut[i], 3),
+                    FormatFixed(fit.calibration.offset_ut[i], 3),
+                    FormatFixed(fit.offset_stddev_ut[i], 3)});
+    }
+    for (int r = 0; r < 3; ++r) {
+      for (int c = r; c < 3; ++c) {
+        table.AddRow({std::string("soft iron ") + kAxis[r] + kAxis[c],
+                      FormatFixed(mm.soft_iron(r, c), 5),
+                      FormatFixed(fit.calibration.soft_iron(r, c), 5),
+                      FormatFixed(fit.soft_iron_stddev(r, c), 5)});
+      }
+    }
+    table.AddRow({"radius µT", FormatFixed(mm.radius_ut, 3),
+                  FormatFixed(fit.calibration.radius_ut, 3), FormatFixed(fit.radius_stddev_ut, 3)});
+  } else {
+    table.AddRow({"min/max (seed method)", "x", "y", "z"});
+    table.AddRow(VectorRow("offset µT", minmax.offset_ut, 3));
+    table.AddRow(VectorRow("scale µT (half range)", minmax.scale_ut, 3));
+    table.AddRow(VectorRow("soft iron (average/scale)", mm.soft_iron.diagonal(), 5));
+    table.AddRow({"radius µT (average)", FormatFixed(minmax.average_ut, 3), "", ""});
+  }
+  return table.Render("  ");
+}
+
+void ErrorRow(TextTable* table, const std::string& label, const CalibrationError& e) {
+  table->AddRow({label, FormatFixed(e.offset_error_ut.norm(), 4),
+                 FormatFixed(100.0 * e.shape_error, 4), FormatFixed(e.direction.max_deg, 4),
+                 FormatFixed(e.direction.rms_deg, 4)});
+}
+
 std::string FormatImu(const ImuCalibration& imu) {
   std::string out = "IMU " + imu.imu + ": " + std::to_string(imu.samples.read) + " samples read, " +
                     std::to_string(imu.samples.used) + " used, " +
-                    std::to_string(imu.samples.saturated) + " saturated\n";
-  if (!imu.status.ok()) {
-    out += "  not calibrated: " + imu.status.message() + "\n";
-  } else {
-    const MinMaxCalibration& minmax = imu.minmax;
-    const Eigen::Vector3d diagonal = minmax.AsCalibration().soft_iron.diagonal();
-    TextTable parameters;
-    parameters.AddRow({"min/max (seed method)", "x", "y", "z"});
-    parameters.AddRow(VectorRow("offset µT", minmax.offset_ut, 3));
-    parameters.AddRow(VectorRow("scale µT (half range)", minmax.scale_ut, 3));
-    parameters.AddRow(VectorRow("soft iron (average/scale)", diagonal, 5));
-    out += "\n" + parameters.Render("  ");
-    out += "  radius (average of scales)  " + FormatFixed(minmax.average_ut, 3) + " µT\n";
-
+                    std::to_string(imu.samples.saturated) + " saturated, " +
+                    std::to_string(imu.samples.outliers) + " outliers\n";
+  if (!imu.status.ok())
+    out += WrapText("not calibrated: " + imu.status.message(), "  ", "    ", 96);
+  if (imu.minmax_ok) {
+    out += "\n" + ParameterTable(imu);
     TextTable residuals;
     residuals.AddRow(
         {"residual |cal| − radius", "rms µT", "mean µT", "stddev µT", "max µT", "p95 µT", "rms %"});
     residuals.AddRow(StatsRow("raw, offset removed", imu.raw_residuals));
     residuals.AddRow(StatsRow("min/max", imu.minmax_residuals));
+    if (imu.fit_ok) residuals.AddRow(StatsRow("fit", imu.fit_residuals));
     out += "\n" + residuals.Render("  ");
+    out += "\n  coverage (100 equal-area cells)  min/max " +
+           Printf("%.0f %%", 100.0 * imu.minmax_coverage.fraction);
+    if (imu.fit_ok) out += Printf(", fit %.0f %%", 100.0 * imu.coverage.fraction);
+    out += "\n";
+  }
+  if (imu.fit_ok) {
+    const EllipsoidFit& fit = imu.fit;
+    out += Printf("  direction uncertainty of the fit (1σ)  rms %.3f°, max %.3f°\n",
+                  fit.direction_uncertainty.rms_deg, fit.direction_uncertainty.max_deg);
+    out += Printf("  min/max points away from the fit by  rms %.2f°, max %.2f°\n",
+                  imu.minmax_vs_fit.rms_deg, imu.minmax_vs_fit.max_deg);
+    std::string details =
+        "  fit: " + EllipsoidModelName(fit.model) + " model, " + RobustLossName(fit.loss) + " loss";
+    if (fit.loss != RobustLoss::kNone) details += Printf(" (σ %.3g µT)", fit.loss_scale_ut);
+    details += Printf(", %.0f iterations, conditioning %.2g, residual σ %.3g µT\n", fit.iterations,
+                      fit.conditioning, fit.sigma_ut);
+    out += details;
+    if (imu.model_selection) {
+      for (const ModelCandidate& c : imu.model_selection->candidates) {
+        if (!c.reason.empty()) out += WrapText("auto: " + c.reason, "  ", "    ", 96);
+      }
+    }
+  }
+  if (imu.minmax_truth_error || imu.fit_truth_error) {
+    TextTable truth;
+    truth.AddRow({"against the truth", "offset µT", "shape %", "max dir °", "rms dir °"});
+    if (imu.minmax_truth_error) ErrorRow(&truth, "min/max", *imu.minmax_truth_error);
+    if (imu.fit_truth_error) ErrorRow(&truth, "fit", *imu.fit_truth_error);
+    out += "\n" + truth.Render("  ");
   }
   if (!imu.warnings.empty()) {
     out += "\n  warnings\n";

@@ -1,10 +1,13 @@
 add_library(ironfit_solver
+  calibration_error.cc
+  coverage.cc
   ellipsoid_cost.cc
   ellipsoid_fit.cc
   ellipsoid_model.cc
   firmware_formula.cc
   imu_calibration.cc
   minmax.cc
+  model_selection.cc
   residual_stats.cc
   sphere_directions.cc
   synthetic.cc

@@ -299,6 +299,8 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
 
   EllipsoidFit result;
   result.model = model;
+  result.loss = options.loss;
+  result.residual_space = options.residual_space;
   // Fit at the min/max radius: the radius convention is applied at the end (step 4).
   const double radius = start.average_ut;
   result.internal_radius_ut = radius;

@@ -61,6 +61,8 @@ struct EllipsoidFitOptions {
 
 struct EllipsoidFit {
   EllipsoidModel model = EllipsoidModel::kFull;
+  RobustLoss loss = RobustLoss::kCauchy;
+  ResidualSpace residual_space = ResidualSpace::kMeasurement;
   Calibration calibration;  // In the radius convention above.
   Eigen::Vector3d offset_stddev_ut = Eigen::Vector3d::Zero();
   Eigen::Matrix3d soft_iron_stddev = Eigen::Matrix3d::Zero();  // Per entry; 0 where fixed.

@@ -32,6 +32,49 @@ std::size_t CountRepeats(std::vector<Eigen::Vector3d> samples) {
   return repeats;
 }
 
+std::vector<Eigen::Vector3d> Calibrated(const std::vector<Eigen::Vector3d>& samples,
+                                        const Calibration& calibration,
+                                        const std::vector<uint8_t>* outlier) {
+  std::vector<Eigen::Vector3d> calibrated;
+  calibrated.reserve(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (outlier == nullptr || outlier->empty() || !(*outlier)[i]) {
+      calibrated.push_back(calibration.Apply(samples[i]));
+    }
+  }
+  return calibrated;
+}
+
+ResidualStats StatsOf(const std::vector<Eigen::Vector3d>& calibrated, double radius) {
+  std::vector<double> residuals;
+  residuals.reserve(calibrated.size());
+  for (const Eigen::Vector3d& c : calibrated) residuals.push_back(c.norm() - radius);
+  return ComputeResidualStats(residuals, radius);
+}
+
+void AddFitWarnings(const CalibrateOptions& options, ImuCalibration* result) {
+  const EllipsoidFit& fit = result->fit;
+  if (result->coverage.fraction < 0.5) {
+    result->warnings.push_back(
+        Format("the samples cover only %.0f %% of the sphere of "
+               "directions: the soft iron is poorly determined",
+               100.0 * result->coverage.fraction));
+  }
+  for (const std::string& missing : result->coverage.missing) result->warnings.push_back(missing);
+  if (fit.direction_uncertainty.max_deg > options.warn_direction_uncertainty_deg) {
+    result->warnings.push_back(
+        Format("the fit's own uncertainty leaves directions uncertain by up to %.2f° (1σ): record "
+               "more samples over more orientations",
+               fit.direction_uncertainty.max_deg));
+  }
+  if (fit.outliers > 0.05 * result->samples.read) {
+    result->warnings.push_back(
+        Format("%.0f samples (%.1f %%) were rejected as outliers: check "
+               "for a nearby motor, magnet or a loose connection",
+               fit.outliers, 100.0 * fit.outliers / result->samples.read));
+  }
+}
+
 }  // namespace
 
 ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vector3d>& samples_ut,
@@ -56,15 +99,19 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   }
   result.status = ComputeMinMax(samples_ut, &result.minmax);
   if (!result.status.ok()) return result;
+  result.minmax_ok = true;
 
   const MinMaxCalibration& minmax = result.minmax;
+  const Calibration minmax_calibration = minmax.AsCalibration();
   Calibration offset_only;
   offset_only.offset_ut = minmax.offset_ut;
   offset_only.radius_ut = minmax.average_ut;
   result.raw_residuals =
       ComputeResidualStats(SphereResiduals(samples_ut, offset_only), minmax.average_ut);
-  result.minmax_residuals =
-      ComputeResidualStats(SphereResiduals(samples_ut, minmax.AsCalibration()), minmax.average_ut);
+  const std::vector<Eigen::Vector3d> minmax_calibrated =
+      Calibrated(samples_ut, minmax_calibration, nullptr);
+  result.minmax_residuals = StatsOf(minmax_calibrated, minmax.average_ut);
+  result.minmax_coverage = ComputeCoverage(minmax_calibrated);
 
   if (samples_ut.size() < kFewSamples) {
     result.warnings.push_back("only " + std::to_string(samples_ut.size()) +
@@ -77,13 +124,14 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
                "logger read faster than the sensor updates; those orientations weigh more",
                100.0 * repeats / samples_ut.size()));
   }
-  if (options.field_ut > 0.0) {
-    const double ratio = minmax.average_ut / options.field_ut;
+  const double field_ut = options.fit.field_ut;
+  if (field_ut > 0.0) {
+    const double ratio = minmax.average_ut / field_ut;
     if (std::abs(ratio - 1.0) > 0.10) {
       result.warnings.push_back(Format(
           "the min/max radius %.3g µT is %.0f %% off --field_ut=%.4g µT: check the sensor chain "
           "(--sensitivity_ut, --input_scale) or the local field",
-          minmax.average_ut, 100.0 * (ratio - 1.0), options.field_ut));
+          minmax.average_ut, 100.0 * (ratio - 1.0), field_ut));
     }
   } else if (minmax.average_ut < kEarthFieldMinUt || minmax.average_ut > kEarthFieldMaxUt) {
     result.warnings.push_back(Format(
@@ -91,6 +139,34 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
         "µT, give --input_scale (µT per unit: 100 for gauss, 0.1 for mG) or the right --sensor",
         minmax.average_ut));
   }
+  if (options.truth) result.minmax_truth_error = CompareToTruth(*options.truth, minmax_calibration);
+
+  // The full fit.
+  Status fit_status;
+  if (options.auto_model) {
+    ModelSelection selection;
+    fit_status = FitAutoModel(samples_ut, minmax, options.fit, &result.fit, &selection);
+    result.model_selection = selection;
+  } else {
+    fit_status = FitEllipsoid(samples_ut, minmax, options.fit, &result.fit);
+  }
+  if (!fit_status.ok()) {
+    result.status = fit_status;
+    result.coverage = result.minmax_coverage;
+    for (const std::string& missing : result.coverage.missing) result.warnings.push_back(missing);
+    return result;
+  }
+  result.fit_ok = true;
+  const EllipsoidFit& fit = result.fit;
+  result.samples.used = fit.used;
+  result.samples.outliers = fit.outliers;
+  const std::vector<Eigen::Vector3d> fit_calibrated =
+      Calibrated(samples_ut, fit.calibration, &fit.outlier);
+  result.fit_residuals = StatsOf(fit_calibrated, fit.calibration.radius_ut);
+  result.coverage = ComputeCoverage(fit_calibrated);
+  result.minmax_vs_fit = CompareDirections(fit.calibration, minmax_calibration);
+  if (options.truth) result.fit_truth_error = CompareToTruth(*options.truth, fit.calibration);
+  AddFitWarnings(options, &result);
   return result;
 }
 

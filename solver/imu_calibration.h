@@ -1,43 +1,66 @@
-// Everything ironfit works out for one IMU's samples: the methods' calibrations, their residual
-// statistics, and the warnings a user should read before trusting them.
+// Everything ironfit works out for one IMU's samples: min/max and the full fit side by side,
+// their residual statistics, coverage, how far apart they point, and the warnings a user
+// should read before trusting them.
 #ifndef IRONFIT_SOLVER_IMU_CALIBRATION_H_
 #define IRONFIT_SOLVER_IMU_CALIBRATION_H_
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/status.h"
+#include "solver/calibration_error.h"
+#include "solver/coverage.h"
+#include "solver/ellipsoid_fit.h"
 #include "solver/minmax.h"
+#include "solver/model_selection.h"
 #include "solver/residual_stats.h"
 
 namespace ironfit {
 
 struct SampleCounts {
   std::size_t read = 0;       // Rows of this IMU in the file.
-  std::size_t used = 0;       // Entering the calibration.
+  std::size_t used = 0;       // Entering the final fit.
   std::size_t saturated = 0;  // At the output limit or flagged by the sensor; left out.
   std::size_t outliers = 0;   // Rejected by the robust fit.
 };
 
 struct CalibrateOptions {
-  // Local field magnitude, µT; 0 when unknown.
-  double field_ut = 0.0;
   // Fewer usable samples than this cannot determine even min/max.
   std::size_t min_samples = 6;
+  EllipsoidFitOptions fit;  // fit.field_ut: the local field, 0 when unknown.
+  bool auto_model = false;  // --model=auto: fit.model is then ignored.
+  // Synthetic data: compare both methods with this truth.
+  std::optional<Calibration> truth;
+  // Above this 1σ direction uncertainty (degrees) the report warns.
+  double warn_direction_uncertainty_deg = 0.5;
 };
 
 struct ImuCalibration {
   std::string imu;
-  // Not ok when this IMU could not be calibrated; the fields below are then unset.
+  // Not ok when this IMU could not be calibrated. With minmax_ok, min/max and its statistics
+  // are still filled in (the fit is what failed).
   Status status;
+  bool minmax_ok = false;
   SampleCounts samples;
   MinMaxCalibration minmax;
-  // Against the min/max reference sphere (radius = average): the raw samples with only the
+  // Against the min/max reference sphere (radius = average): the samples with only the
   // offset removed, and the min/max calibrated samples.
   ResidualStats raw_residuals;
   ResidualStats minmax_residuals;
+  Coverage100 minmax_coverage;
+
+  bool fit_ok = false;
+  EllipsoidFit fit;
+  std::optional<ModelSelection> model_selection;  // With --model=auto.
+  ResidualStats fit_residuals;  // |S(m − b)| − R over the samples the fit used.
+  Coverage100 coverage;         // Of the fit's calibrated directions.
+  DirectionDifference minmax_vs_fit;
+
+  std::optional<CalibrationError> minmax_truth_error;
+  std::optional<CalibrationError> fit_truth_error;
   std::vector<std::string> warnings;
 };
 

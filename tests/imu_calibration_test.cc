@@ -58,7 +58,7 @@ TEST(ImuCalibrationTest, WarnsAboutUnitsSaturationAndRepeats) {
   EXPECT_NE(all.find("33 % of samples repeat"), std::string::npos) << all;
 
   CalibrateOptions options;
-  options.field_ut = 60.0;  // The data say 48.
+  options.fit.field_ut = 60.0;  // The data say 48.
   const ImuCalibration off =
       CalibrateImu("0", Distort(FibonacciSphere(400), AxisAlignedTruth()), CountsFor(400), options);
   ASSERT_EQ(off.warnings.size(), 1u);

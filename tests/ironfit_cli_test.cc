@@ -53,8 +53,7 @@ TEST(IronfitCliTest, FitsABundledRecordingAndWritesTheCalibrationFile) {
   std::remove(json_path.c_str());
   const CliRun run = Ironfit("fit --sensor=ak8963 --json=" + json_path + " " + kWwr);
   ASSERT_EQ(run.exit_status, 0) << run.err;
-  EXPECT_NE(run.out.find("IMU 0: 1139 samples read, 1139 used, 0 saturated"), std::string::npos)
-      << run.out;
+  EXPECT_NE(run.out.find("IMU 0: 1139 samples read, "), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("min/max"), std::string::npos);
 
   const nlohmann::json file = nlohmann::json::parse(Slurp(json_path));
@@ -79,6 +78,20 @@ TEST(IronfitCliTest, FitsABundledRecordingAndWritesTheCalibrationFile) {
             imu["raw"]["residuals"]["rms_ut"].get<double>());
   EXPECT_GT(imu["minmax"]["radius_ut"].get<double>(), 22.0);  // Earth's field in µT.
   EXPECT_LT(imu["minmax"]["radius_ut"].get<double>(), 67.0);
+
+  // The full fit: used + outliers account for every unsaturated row, the matrix is symmetric,
+  // and the fit is much closer to a sphere than min/max.
+  const nlohmann::json& fit = imu["fit"];
+  EXPECT_EQ(fit["model"], "full");
+  EXPECT_EQ(imu["samples"]["used"].get<int>() + imu["samples"]["outliers"].get<int>(), 1139);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(fit["soft_iron"][r][c], fit["soft_iron"][c][r]);
+  }
+  EXPECT_LT(fit["residuals"]["rms_ut"].get<double>(),
+            0.6 * imu["minmax"]["residuals"]["rms_ut"].get<double>());
+  EXPECT_TRUE(fit["converged"].get<bool>());
+  for (int i = 0; i < 3; ++i) EXPECT_GT(fit["offset_stddev_ut"][i].get<double>(), 0.0);
+  EXPECT_GT(imu["coverage"]["fraction"].get<double>(), 0.5);
 }
 
 TEST(IronfitCliTest, JsonToStdoutMovesTheReportToStderr) {

@@ -14,62 +14,22 @@
 #include "io/json_format.h"
 #include "io/samples_csv.h"
 #include "io/text_report.h"
+#include "io/truth_json.h"
 #include "solver/imu_calibration.h"
 #include "tools/command_line.h"
+#include "tools/sensor_flags.h"
 
-DEFINE_string(sensor, "generic",
-              "generic: values already in a unit of field (see --input_scale); ak8963, lis2mdl: "
-              "raw int16 counts");
-DEFINE_string(asa, "128,128,128", "AK8963 fuse-ROM sensitivity adjustment values ASAX,ASAY,ASAZ");
-DEFINE_int32(ak8963_bits, 16, "AK8963 output bit depth (CNTL1 BIT): 16 or 14");
-DEFINE_double(sensitivity_ut, 0.0,
-              "µT per LSB, overriding the datasheet value (AK8963 16-bit and LIS2MDL: 0.15)");
-DEFINE_double(input_scale, 1.0, "generic sensor: µT per input unit (100 for gauss)");
 DEFINE_string(columns, "", "the three field columns of the CSV header (default x,y,z or mx,my,mz)");
 DEFINE_string(imu_column, "", "a column naming the sensor of each row; each is fitted on its own");
 DEFINE_string(hofl_column, "",
               "AK8963 overflow column: 0/1, or the ST2 status byte if named st2 (default: a "
               "column named hofl or st2)");
-DEFINE_double(field_ut, 0.0, "local field magnitude in µT: the radius of the reference sphere");
+DEFINE_string(model, "full", "soft-iron model: full, diagonal, sphere, or auto");
+DEFINE_string(loss, "cauchy", "robust loss for samples far off the ellipsoid: cauchy, huber, none");
 DEFINE_string(json, "", "write the calibration file here ('-': stdout, the report goes to stderr)");
 
 namespace ironfit {
 namespace {
-
-Status ParseAsa(const std::string& text, std::array<int, 3>* asa) {
-  const std::vector<std::string> items = SplitList(text);
-  if (items.size() != 3) return Status::BadInput("--asa needs three values, such as 176,178,165");
-  for (int i = 0; i < 3; ++i) {
-    std::size_t used = 0;
-    int value = -1;
-    try {
-      value = std::stoi(items[i], &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != items[i].size()) {
-      return Status::BadInput("--asa: '" + items[i] + "' is not a whole number 0..255");
-    }
-    (*asa)[i] = value;
-  }
-  return Status::Ok();
-}
-
-Status SensorFromFlags(SensorChain* chain) {
-  SensorOptions options;
-  if (!ParseSensorModel(FLAGS_sensor, &options.model)) {
-    return Status::BadInput("--sensor: '" + FLAGS_sensor + "' is not generic, ak8963 or lis2mdl");
-  }
-  Status status = ParseAsa(FLAGS_asa, &options.asa);
-  if (!status.ok()) return status;
-  options.ak8963_bits = FLAGS_ak8963_bits;
-  options.sensitivity_ut_per_lsb = FLAGS_sensitivity_ut;
-  options.input_scale = FLAGS_input_scale;
-  if (FLAGS_sensitivity_ut < 0.0) {
-    return Status::BadInput("--sensitivity_ut must be a positive number of µT per LSB");
-  }
-  return SensorChain::Create(options, chain);
-}
 
 SamplesCsvOptions CsvOptionsFor(const SensorChain& chain) {
   SamplesCsvOptions options;
@@ -110,7 +70,34 @@ const char* FitUsage() {
          "  --imu_column=NAME    a column naming each row's sensor; each is fitted on its own\n"
          "  --hofl_column=NAME   AK8963 overflow flag column (default: hofl or st2 if present)\n"
          "  --field_ut=F         local field in µT (radius of the reference sphere)\n"
+         "  --model=M            full (default), diagonal, sphere, or auto\n"
+         "  --loss=L             cauchy (default), huber, or none\n"
+         "  --truth=PATH         synthetic truth file: also report errors against it\n"
          "  --json=PATH          write the calibration file ('-': stdout)\n";
+}
+
+// The calibration options the flags ask for; checked before any file is read, so that a typo
+// does not wait for a million rows.
+Status CalibrateOptionsFromFlags(CalibrateOptions* options) {
+  if (!(FLAGS_field_ut >= 0.0) || !std::isfinite(FLAGS_field_ut)) {
+    return Status::BadInput("--field_ut must be a positive field in µT");
+  }
+  options->fit.field_ut = FLAGS_field_ut;
+  if (FLAGS_model == "auto") {
+    options->auto_model = true;
+  } else if (!ParseEllipsoidModel(FLAGS_model, &options->fit.model)) {
+    return Status::BadInput("--model: '" + FLAGS_model + "' is not full, diagonal, sphere or auto");
+  }
+  if (!ParseRobustLoss(FLAGS_loss, &options->fit.loss)) {
+    return Status::BadInput("--loss: '" + FLAGS_loss + "' is not cauchy, huber or none");
+  }
+  if (!FLAGS_truth.empty()) {
+    Calibration truth;
+    Status status = ReadTruthFile(FLAGS_truth, &truth);
+    if (!status.ok()) return status;
+    options->truth = truth;
+  }
+  return Status::Ok();
 }
 
 int RunFitCommand(const std::vector<std::string>& files) {
@@ -118,11 +105,11 @@ int RunFitCommand(const std::vector<std::string>& files) {
     return Fail(Status::BadInput(files.empty() ? "fit needs a samples file (or - for stdin)"
                                                : "fit takes one samples file"));
   }
-  if (!(FLAGS_field_ut >= 0.0) || !std::isfinite(FLAGS_field_ut)) {
-    return Fail(Status::BadInput("--field_ut must be a positive field in µT"));
-  }
   SensorChain chain;
   Status status = SensorFromFlags(&chain);
+  if (!status.ok()) return Fail(status);
+  CalibrateOptions calibrate_options;
+  status = CalibrateOptionsFromFlags(&calibrate_options);
   if (!status.ok()) return Fail(status);
 
   const auto start = std::chrono::steady_clock::now();
@@ -132,8 +119,6 @@ int RunFitCommand(const std::vector<std::string>& files) {
   LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "
             << SecondsSince(start) << " s";
 
-  CalibrateOptions calibrate_options;
-  calibrate_options.field_ut = FLAGS_field_ut;
   std::vector<ImuCalibration> results;
   int exit_status = 0;
   for (const ImuSamples& imu : SplitByImu(table, chain)) {
@@ -154,8 +139,9 @@ int RunFitCommand(const std::vector<std::string>& files) {
     if (!status.ok()) return Fail(status);
   }
   for (const ImuCalibration& imu : results) {
-    if (!imu.status.ok())
+    if (!imu.status.ok()) {
       std::cerr << "ironfit: IMU " << imu.imu << ": " << imu.status.message() << "\n";
+    }
   }
   return exit_status;
 }

@@ -1,0 +1,29 @@
+// Flags that several commands share: the sensor chain, the local field, the truth file.
+#ifndef IRONFIT_TOOLS_SENSOR_FLAGS_H_
+#define IRONFIT_TOOLS_SENSOR_FLAGS_H_
+
+#include <gflags/gflags.h>
+
+#include "common/status.h"
+#include "sensors/sensor_chain.h"
+
+DECLARE_string(sensor);
+DECLARE_string(asa);
+DECLARE_int32(ak8963_bits);
+DECLARE_double(sensitivity_ut);
+DECLARE_double(input_scale);
+DECLARE_double(field_ut);
+DECLARE_string(truth);
+
+namespace ironfit {
+
+// The sensor chain the flags describe.
+Status SensorFromFlags(SensorChain* chain);
+
+// A list of numbers "a,b,c" of exactly `count` entries, for the flag named in messages.
+Status ParseNumberList(const std::string& flag, const std::string& text, int count,
+                       std::vector<double>* values);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_TOOLS_SENSOR_FLAGS_H_
