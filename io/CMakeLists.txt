@@ -5,6 +5,7 @@ add_library(ironfit_io
   json_format.cc
   line_reader.cc
   samples_csv.cc
+  samples_writer.cc
   text_report.cc
   text_table.cc
   truth_json.cc

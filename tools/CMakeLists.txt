@@ -4,6 +4,7 @@ add_executable(ironfit
   command_line.cc
   fit_command.cc
   sensor_flags.cc
+  synth_command.cc
   ironfit_main.cc
 )
 target_link_libraries(ironfit PRIVATE ironfit_io gflags glog::glog)

@@ -7,6 +7,7 @@
 
 #include "tools/command_line.h"
 #include "tools/fit_command.h"
+#include "tools/synth_command.h"
 
 namespace {
 
@@ -15,9 +16,11 @@ void PrintUsage(std::ostream& out) {
          " - magnetometer hard- and soft-iron calibration\n\n"
          "usage:\n"
          "  ironfit fit [flags] SAMPLES.csv   calibrate, print a report, write the outputs\n"
+         "  ironfit synth [flags] --output=SAMPLES.csv [--truth=TRUTH.json]\n"
          "  ironfit help | ironfit --version\n\n"
          "fit flags:\n"
-      << ironfit::FitUsage()
+      << ironfit::FitUsage() << "\nsynth flags:\n"
+      << ironfit::SynthUsage()
       << "\nexit status: 0 calibrated; 2 bad input or usage; 3 the data cannot determine the\n"
          "calibration (the message says why and what to do).\n"
          "Diagnostics: --minloglevel=0 shows glog's INFO lines on stderr.\n";
@@ -46,6 +49,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (command_line.command == "fit") return ironfit::RunFitCommand(command_line.positional);
+  if (command_line.command == "synth") return ironfit::RunSynthCommand(command_line.positional);
   if (command_line.command.empty()) {
     std::cerr << "ironfit: no command given (see 'ironfit help')\n";
   } else {
