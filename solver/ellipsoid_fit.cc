@@ -436,7 +436,9 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   double s_stddev[6];
   for (int j = 0; j < k; ++j) s_stddev[j] = std::sqrt(output_covariance(3 + j, 3 + j));
   result.soft_iron_stddev = SoftIronFromParameters(model, s_stddev);
-  if (model == EllipsoidModel::kSphere) result.soft_iron_stddev.setZero();  // Fixed by det S = 1.
+  // With det S = 1 the sphere model's S is exactly I.
+  if (model == EllipsoidModel::kSphere && options.field_ut == 0.0)
+    result.soft_iron_stddev.setZero();
   result.radius_stddev_ut =
       options.field_ut > 0.0 ? 0.0 : std::sqrt(output_covariance(n_parameters, n_parameters));
   *fit = std::move(result);

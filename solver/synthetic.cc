@@ -115,7 +115,10 @@ Eigen::Matrix3d SoftIronUndoing(const Eigen::Matrix3d& distortion) {
 }
 
 SyntheticSamples MakeSyntheticSamples(const SyntheticOptions& options) {
+  // Spikes draw from a stream of their own, so that the same seed with and without outliers
+  // gives the same clean samples: the effect of the outliers alone can then be measured.
   std::mt19937_64 random(options.seed);
+  std::mt19937_64 spike_random(options.seed ^ 0x9e3779b97f4a7c15ull);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   SyntheticSamples result;
@@ -128,11 +131,12 @@ SyntheticSamples MakeSyntheticSamples(const SyntheticOptions& options) {
     const Eigen::Vector3d field = options.field_ut * Direction(options, &random);
     Eigen::Vector3d m = options.distortion * field + options.offset_ut;
     m += options.noise_ut * Eigen::Vector3d(gauss(random), gauss(random), gauss(random));
-    const bool spike = uniform(random) < options.outlier_fraction;
+    const bool spike = uniform(spike_random) < options.outlier_fraction;
     if (spike) {
-      const double magnitude = options.outlier_min_ut +
-                               (options.outlier_max_ut - options.outlier_min_ut) * uniform(random);
-      m += magnitude * RandomUnit(&random);
+      const double magnitude =
+          options.outlier_min_ut +
+          (options.outlier_max_ut - options.outlier_min_ut) * uniform(spike_random);
+      m += magnitude * RandomUnit(&spike_random);
       ++result.outliers;
     }
     result.field_ut.push_back(m);

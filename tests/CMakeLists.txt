@@ -2,6 +2,8 @@ include(GoogleTest)
 
 add_executable(ironfit_tests
   calibration_json_test.cc
+  ellipsoid_cost_test.cc
+  ellipsoid_fit_test.cc
   firmware_formula_test.cc
   imu_calibration_test.cc
   imu_samples_test.cc

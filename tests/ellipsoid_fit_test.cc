@@ -1,0 +1,307 @@
+// Accuracy of the full fit on synthetic distorted spheres with known truth. Every tolerance is
+// the fit's own reported standard error (4σ) or the figure the issue sets from an efficient
+// estimator's behaviour on such data; none is tuned to the result.
+#include "solver/ellipsoid_fit.h"
+
+#include <gtest/gtest.h>
+
+#include "solver/calibration_error.h"
+#include "solver/model_selection.h"
+#include "solver/synthetic.h"
+
+namespace ironfit {
+namespace {
+
+// Axis ratios up to 1.2 with a rotation, offsets of tens of µT (the issue's standard case).
+SyntheticOptions StandardCase(uint64_t seed) {
+  SyntheticOptions o;
+  o.samples = 5000;
+  o.field_ut = 48.0;
+  o.noise_ut = 0.3;
+  o.offset_ut = Eigen::Vector3d(25.0, -40.0, 12.0);
+  o.distortion = DistortionFromAxes(Eigen::Vector3d(1.1, 1.0, 0.92), Eigen::Vector3d(20, -30, 45));
+  o.seed = seed;
+  return o;
+}
+
+struct Fitted {
+  Status status;
+  EllipsoidFit fit;
+  MinMaxCalibration minmax;
+};
+
+Fitted Fit(const std::vector<Eigen::Vector3d>& samples, EllipsoidFitOptions options) {
+  Fitted result;
+  EXPECT_TRUE(ComputeMinMax(samples, &result.minmax).ok());
+  result.status = FitEllipsoid(samples, result.minmax, options, &result.fit);
+  return result;
+}
+
+EllipsoidFitOptions WithField(EllipsoidModel model, double field_ut) {
+  EllipsoidFitOptions options;
+  options.model = model;
+  options.field_ut = field_ut;
+  return options;
+}
+
+// Offset, soft-iron entries and directions within 4 of their reported standard errors.
+void ExpectWithinFourSigma(const EllipsoidFit& fit, const Calibration& truth,
+                           const std::string& label) {
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(std::abs(fit.calibration.offset_ut[i] - truth.offset_ut[i]),
+              4 * fit.offset_stddev_ut[i])
+        << label << " offset " << i;
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      const double sd = fit.soft_iron_stddev(r, c);
+      const double error = std::abs(fit.calibration.soft_iron(r, c) - truth.soft_iron(r, c));
+      if (sd > 0.0) {
+        EXPECT_LE(error, 4 * sd) << label << " soft iron " << r << c;
+      } else {
+        EXPECT_LT(error, 1e-12) << label << " fixed soft-iron entry " << r << c;
+      }
+    }
+  }
+  const DirectionDifference direction = CompareDirections(truth, fit.calibration);
+  EXPECT_LE(direction.max_deg, 4 * fit.direction_uncertainty.max_deg) << label;
+}
+
+TEST(EllipsoidFitTest, EveryModelOnItsOwnDataWithinFourSigma) {
+  struct ModelCase {
+    EllipsoidModel model;
+    Eigen::Matrix3d distortion;
+  };
+  const std::vector<ModelCase> models = {
+      {EllipsoidModel::kSphere, 1.07 * Eigen::Matrix3d::Identity()},
+      {EllipsoidModel::kDiagonal, Eigen::Vector3d(1.15, 0.95, 1.05).asDiagonal()},
+      {EllipsoidModel::kFull, StandardCase(1).distortion}};
+  for (const ModelCase& m : models) {
+    for (Coverage coverage : {Coverage::kFull, Coverage::kHemisphere, Coverage::kBand}) {
+      for (uint64_t seed : {1, 2, 3}) {
+        SyntheticOptions o = StandardCase(seed);
+        o.distortion = m.distortion;
+        o.coverage = coverage;
+        o.band_deg = 35.0;
+        const SyntheticSamples data = MakeSyntheticSamples(o);
+        const Fitted fitted = Fit(data.field_ut, WithField(m.model, o.field_ut));
+        const std::string label = EllipsoidModelName(m.model) + " " + CoverageName(coverage) +
+                                  " seed " + std::to_string(seed);
+        ASSERT_TRUE(fitted.status.ok()) << label << ": " << fitted.status.message();
+        ExpectWithinFourSigma(fitted.fit, data.truth, label);
+      }
+    }
+  }
+}
+
+// Over 50 seeds the offset errors, divided by their reported standard errors, have an rms of
+// about 1: the uncertainty is neither hidden nor inflated.
+TEST(EllipsoidFitTest, StandardErrorsAreHonest) {
+  double sum_squares = 0.0;
+  int count = 0;
+  for (uint64_t seed = 1; seed <= 50; ++seed) {
+    const SyntheticSamples data = MakeSyntheticSamples(StandardCase(seed));
+    const Fitted fitted = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+    ASSERT_TRUE(fitted.status.ok()) << fitted.status.message();
+    for (int i = 0; i < 3; ++i) {
+      const double z = (fitted.fit.calibration.offset_ut[i] - data.truth.offset_ut[i]) /
+                       fitted.fit.offset_stddev_ut[i];
+      sum_squares += z * z;
+      ++count;
+    }
+  }
+  const double rms = std::sqrt(sum_squares / count);
+  EXPECT_GE(rms, 0.7);
+  EXPECT_LE(rms, 1.4);
+}
+
+// 5,000 samples, 0.3 µT noise, 48 µT: max direction error ≤ 0.05° on every seed; min/max is
+// degrees off on the same data.
+TEST(EllipsoidFitTest, DirectionErrorBelowFiveHundredthsOfADegree) {
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const SyntheticSamples data = MakeSyntheticSamples(StandardCase(seed));
+    const Fitted fitted = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+    ASSERT_TRUE(fitted.status.ok()) << fitted.status.message();
+    EXPECT_LE(CompareToTruth(data.truth, fitted.fit.calibration).direction.max_deg, 0.05)
+        << "seed " << seed;
+    EXPECT_GT(CompareToTruth(data.truth, fitted.minmax.AsCalibration()).direction.max_deg, 2.0)
+        << "seed " << seed;
+    EXPECT_EQ(fitted.fit.outliers, 0u) << "no outliers in clean data, seed " << seed;
+  }
+}
+
+// The same with 3 % spikes of 10–50 µT: the result does not move, and the outliers are found.
+// The spikes are added to the very samples of the clean case (synthetic.h), so "does not move"
+// is measured directly: against the clean fit, within one standard error.
+TEST(EllipsoidFitTest, GrossOutliersDoNotMoveTheResult) {
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const SyntheticSamples clean = MakeSyntheticSamples(StandardCase(seed));
+    SyntheticOptions o = StandardCase(seed);
+    o.outlier_fraction = 0.03;
+    const SyntheticSamples data = MakeSyntheticSamples(o);
+    const Fitted fitted = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+    const Fitted reference = Fit(clean.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+    ASSERT_TRUE(fitted.status.ok() && reference.status.ok()) << fitted.status.message();
+    EXPECT_LE(CompareToTruth(data.truth, fitted.fit.calibration).direction.max_deg, 0.05)
+        << "seed " << seed;
+    EXPECT_LE(CompareDirections(reference.fit.calibration, fitted.fit.calibration).max_deg,
+              reference.fit.direction_uncertainty.max_deg)
+        << "seed " << seed;
+    EXPECT_NEAR(static_cast<double>(fitted.fit.outliers), static_cast<double>(data.outliers),
+                0.2 * data.outliers)
+        << "seed " << seed;
+    EXPECT_GT(CompareToTruth(data.truth, fitted.minmax.AsCalibration()).direction.max_deg, 1.0);
+  }
+}
+
+// Without a robust loss the same spikes pull the fit far off: the loss is what protects it.
+TEST(EllipsoidFitTest, WithoutRobustLossOutliersDoMoveIt) {
+  SyntheticOptions o = StandardCase(3);
+  o.outlier_fraction = 0.03;
+  const SyntheticSamples data = MakeSyntheticSamples(o);
+  EllipsoidFitOptions options = WithField(EllipsoidModel::kFull, 0.0);
+  options.loss = RobustLoss::kNone;
+  const Fitted fitted = Fit(data.field_ut, options);
+  ASSERT_TRUE(fitted.status.ok()) << fitted.status.message();
+  EXPECT_GT(CompareToTruth(data.truth, fitted.fit.calibration).direction.max_deg, 0.1);
+  EXPECT_EQ(fitted.fit.outliers, 0u);
+}
+
+// The measurement-space residual is the one the noise model calls for; on a hemisphere the
+// calibrated-space residual is measurably biased. This is why it is the default.
+TEST(EllipsoidFitTest, MeasurementSpaceResidualIsMoreAccurate) {
+  double error[2] = {0.0, 0.0};
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    SyntheticOptions o = StandardCase(seed);
+    o.coverage = Coverage::kHemisphere;
+    const SyntheticSamples data = MakeSyntheticSamples(o);
+    for (int space = 0; space < 2; ++space) {
+      EllipsoidFitOptions options = WithField(EllipsoidModel::kFull, 0.0);
+      options.residual_space = space ? ResidualSpace::kMeasurement : ResidualSpace::kCalibrated;
+      const Fitted fitted = Fit(data.field_ut, options);
+      ASSERT_TRUE(fitted.status.ok());
+      error[space] += CompareToTruth(data.truth, fitted.fit.calibration).direction.max_deg;
+    }
+  }
+  EXPECT_LT(error[1], 0.8 * error[0])
+      << "measurement " << error[1] / 10 << "°, calibrated " << error[0] / 10 << "°";
+}
+
+// Repeating every reading changes nothing but the sample count.
+TEST(EllipsoidFitTest, RepeatedReadingsAreFine) {
+  const SyntheticSamples data = MakeSyntheticSamples(StandardCase(4));
+  std::vector<Eigen::Vector3d> doubled;
+  for (const Eigen::Vector3d& m : data.field_ut) {
+    doubled.push_back(m);
+    doubled.push_back(m);
+  }
+  const Fitted once = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+  const Fitted twice = Fit(doubled, WithField(EllipsoidModel::kFull, 0.0));
+  ASSERT_TRUE(once.status.ok() && twice.status.ok());
+  EXPECT_LT((once.fit.calibration.offset_ut - twice.fit.calibration.offset_ut).norm(), 1e-6);
+}
+
+TEST(EllipsoidFitTest, RadiusConventions) {
+  const SyntheticSamples data = MakeSyntheticSamples(StandardCase(5));
+  const Fitted given = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 48.0));
+  const Fitted estimated = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+  ASSERT_TRUE(given.status.ok() && estimated.status.ok());
+  EXPECT_EQ(given.fit.calibration.radius_ut, 48.0);
+  EXPECT_EQ(given.fit.radius_stddev_ut, 0.0);
+  EXPECT_NEAR(estimated.fit.calibration.soft_iron.determinant(), 1.0, 1e-12);
+  // The truth's det-1 radius: 48 / cbrt(det S_true).
+  const double radius = 48.0 / std::cbrt(data.truth.soft_iron.determinant());
+  EXPECT_NEAR(estimated.fit.calibration.radius_ut, radius, 4 * estimated.fit.radius_stddev_ut);
+  // Same ellipsoid either way.
+  EXPECT_TRUE(ShapeOf(given.fit.calibration.soft_iron)
+                  .isApprox(ShapeOf(estimated.fit.calibration.soft_iron), 1e-9));
+}
+
+TEST(EllipsoidFitTest, NonSymmetricDistortionIsCalibratedUpToItsRotation) {
+  SyntheticOptions o = StandardCase(6);
+  // Soft iron with a misalignment (non-symmetric) part.
+  o.distortion << 1.08, 0.05, -0.02, -0.03, 0.95, 0.04, 0.06, 0.01, 1.02;
+  const SyntheticSamples data = MakeSyntheticSamples(o);
+  const Fitted fitted = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 48.0));
+  ASSERT_TRUE(fitted.status.ok());
+  ExpectWithinFourSigma(fitted.fit, data.truth, "non-symmetric");
+}
+
+TEST(EllipsoidFitTest, SamplesNearOnePlaneAreUndetermined) {
+  SyntheticOptions o = StandardCase(7);
+  o.coverage = Coverage::kPlane;
+  const SyntheticSamples data = MakeSyntheticSamples(o);
+  for (EllipsoidModel model :
+       {EllipsoidModel::kSphere, EllipsoidModel::kDiagonal, EllipsoidModel::kFull}) {
+    const Fitted fitted = Fit(data.field_ut, WithField(model, 0.0));
+    EXPECT_EQ(fitted.status.code(), Status::Code::kUndetermined);
+    EXPECT_NE(fitted.status.message().find("near one plane"), std::string::npos)
+        << fitted.status.message();
+    EXPECT_NE(fitted.status.message().find("another axis"), std::string::npos);
+  }
+}
+
+TEST(EllipsoidFitTest, ASmallCapIsUndetermined) {
+  SyntheticOptions o = StandardCase(8);
+  o.coverage = Coverage::kCap;
+  o.cap_deg = 30.0;
+  const SyntheticSamples data = MakeSyntheticSamples(o);
+  const Fitted fitted = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+  EXPECT_EQ(fitted.status.code(), Status::Code::kUndetermined) << fitted.status.message();
+}
+
+TEST(EllipsoidFitTest, TooFewSamplesForTheModel) {
+  SyntheticOptions o = StandardCase(9);
+  o.samples = 15;
+  const SyntheticSamples data = MakeSyntheticSamples(o);
+  const Fitted fitted = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+  EXPECT_EQ(fitted.status.code(), Status::Code::kUndetermined);
+  EXPECT_NE(fitted.status.message().find("needs at least 18 samples"), std::string::npos)
+      << fitted.status.message();
+}
+
+TEST(EllipsoidFitTest, TwentySamplesStillWork) {
+  SyntheticOptions o = StandardCase(10);
+  o.samples = 20;
+  const SyntheticSamples data = MakeSyntheticSamples(o);
+  const Fitted fitted = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 0.0));
+  ASSERT_TRUE(fitted.status.ok()) << fitted.status.message();
+  EXPECT_LE(CompareToTruth(data.truth, fitted.fit.calibration).direction.max_deg,
+            4 * fitted.fit.direction_uncertainty.max_deg);
+}
+
+TEST(ModelSelectionTest, ChiSquareSurvivalAtKnownQuantiles) {
+  // 95 % quantiles of χ² with 1..5 degrees of freedom.
+  const double q95[5] = {3.841459, 5.991465, 7.814728, 9.487729, 11.070498};
+  for (int k = 1; k <= 5; ++k) EXPECT_NEAR(ChiSquareSurvival(q95[k - 1], k), 0.05, 1e-6) << k;
+  EXPECT_NEAR(ChiSquareSurvival(10.827566, 1), 0.001, 1e-8);
+  EXPECT_EQ(ChiSquareSurvival(0.0, 3), 1.0);
+}
+
+TEST(ModelSelectionTest, AutoChoosesTheModelOfTheData) {
+  struct Case {
+    Eigen::Matrix3d distortion;
+    EllipsoidModel expected;
+  };
+  const std::vector<Case> cases = {
+      {1.05 * Eigen::Matrix3d::Identity(), EllipsoidModel::kSphere},
+      {Eigen::Vector3d(1.1, 0.95, 1.0).asDiagonal(), EllipsoidModel::kDiagonal},
+      {StandardCase(1).distortion, EllipsoidModel::kFull}};
+  for (const Case& c : cases) {
+    SyntheticOptions o = StandardCase(12);
+    o.distortion = c.distortion;
+    const SyntheticSamples data = MakeSyntheticSamples(o);
+    MinMaxCalibration minmax;
+    ASSERT_TRUE(ComputeMinMax(data.field_ut, &minmax).ok());
+    EllipsoidFit fit;
+    ModelSelection selection;
+    ASSERT_TRUE(FitAutoModel(data.field_ut, minmax, EllipsoidFitOptions(), &fit, &selection).ok());
+    EXPECT_EQ(selection.chosen, c.expected) << EllipsoidModelName(c.expected);
+    EXPECT_EQ(fit.model, c.expected);
+    EXPECT_EQ(selection.reference, EllipsoidModel::kFull);
+    EXPECT_LE(CompareToTruth(data.truth, fit.calibration).direction.max_deg, 0.05);
+  }
+}
+
+}  // namespace
+}  // namespace ironfit
