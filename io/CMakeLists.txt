@@ -3,7 +3,6 @@ add_library(ironfit_io
   calibration_json.cc
   imu_samples.cc
   json_format.cc
-  line_reader.cc
   samples_csv.cc
   samples_writer.cc
   text_report.cc

@@ -7,21 +7,25 @@ std::vector<ImuSamples> SplitByImu(const SampleTable& table, const SensorChain& 
   std::vector<ImuSamples> imus(by_imu ? table.imu_names.size() : 1);
   if (by_imu) {
     for (std::size_t k = 0; k < imus.size(); ++k) imus[k].name = table.imu_names[k];
+    for (uint32_t k : table.imu) ++imus[k].read;
   } else {
     imus[0].name = "0";
+    imus[0].read = table.values.size();
   }
+  for (ImuSamples& imu : imus) {
+    imu.field_ut.reserve(imu.read);
+    imu.rows.reserve(imu.read);
+  }
+  const bool flags = !table.overflow.empty();
   for (std::size_t i = 0; i < table.values.size(); ++i) {
     ImuSamples& imu = imus[by_imu ? table.imu[i] : 0];
-    ++imu.read;
     const Eigen::Vector3d& raw = table.values[i];
-    const bool overflow = !table.overflow.empty() && table.overflow[i];
-    if (overflow || chain.IsSaturated(raw)) {
+    if ((flags && table.overflow[i]) || chain.IsSaturated(raw)) {
       ++imu.saturated;
       continue;
     }
     imu.field_ut.push_back(chain.ToMicrotesla(raw));
-    imu.raw.push_back(raw);
-    imu.lines.push_back(table.lines[i]);
+    imu.rows.push_back(static_cast<uint32_t>(i));
   }
   return imus;
 }

@@ -11,15 +11,17 @@
 #include <iostream>
 #include <sstream>
 #include <string_view>
+#include <thread>
 #include <unordered_map>
-
-#include "io/line_reader.h"
 
 namespace ironfit {
 namespace {
 
 constexpr std::size_t kMaxLineBytes = 65536;
 constexpr std::size_t kMaxImus = 256;
+// Rows are parsed on up to kReadThreads threads, each with at least kBytesPerThread bytes.
+constexpr int kReadThreads = 2;
+constexpr std::size_t kBytesPerThread = 1 << 20;
 // A separator of kWhitespace splits on runs of spaces and tabs.
 constexpr char kWhitespace = ' ';
 
@@ -125,20 +127,39 @@ NumberError ParseNumber(std::string_view field, bool decimal_comma, double* valu
   return NumberError::kNone;
 }
 
+// One thread's share of the rows: what ParseRange found, with line numbers counted from the
+// start of its range (made absolute when the parts are joined).
+struct Part {
+  std::vector<Eigen::Vector3d> values;
+  std::vector<int64_t> lines;
+  std::vector<uint32_t> imu;  // Index into imu_names, local to the part.
+  std::vector<std::string> imu_names;
+  std::unordered_map<std::string, uint32_t> imu_ids;
+  std::vector<uint8_t> overflow;
+  std::vector<std::string_view> fields;  // Scratch.
+  int64_t line_count = 0;
+  bool failed = false;
+  int64_t error_line = 0;  // Relative, like lines.
+  std::string error;       // Without "file:line: ".
+};
+
 class Reader {
  public:
   Reader(const std::string& source, const SamplesCsvOptions& options, SampleTable* table)
       : source_(source), options_(options), table_(table) {}
 
-  Status Read(std::istream& in);
+  Status Read(std::string_view text);
 
  private:
   Status Error(int64_t line, const std::string& message) const {
     return Status::BadInput(source_ + ":" + std::to_string(line) + ": " + message);
   }
   Status ParseHeader(std::string_view header, int64_t line);
-  Status ParseRow(std::string_view row, int64_t line);
   Status ChooseFieldColumns(const std::vector<std::string>& names, int64_t line);
+  // Rows of text (whole lines), into part; stops at the first malformed one.
+  void ParseRange(std::string_view text, Part* part) const;
+  // false with part->error set when the row is malformed.
+  bool ParseRow(std::string_view row, int64_t line, Part* part) const;
 
   const std::string& source_;
   const SamplesCsvOptions& options_;
@@ -151,8 +172,6 @@ class Reader {
   std::ptrdiff_t imu_index_ = -1;
   std::ptrdiff_t overflow_index_ = -1;
   uint32_t overflow_mask_ = 0;  // 0: any non-zero value is an overflow.
-  std::vector<std::string_view> fields_;
-  std::unordered_map<std::string, uint32_t> imu_ids_;
 };
 
 Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t line) {
@@ -234,14 +253,14 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
 
 Status Reader::ParseHeader(std::string_view header, int64_t line) {
   separator_ = DetectSeparator(header);
-  fields_.assign(4096, std::string_view());
-  field_count_ = Split(header, separator_, &fields_);
-  if (field_count_ > fields_.size()) return Error(line, "the header has too many columns");
+  std::vector<std::string_view> fields(4096);
+  field_count_ = Split(header, separator_, &fields);
+  if (field_count_ > fields.size()) return Error(line, "the header has too many columns");
   bool all_numeric = true;
   for (std::size_t i = 0; i < field_count_; ++i) {
-    header_names_.emplace_back(Trim(fields_[i]));
+    header_names_.emplace_back(Trim(fields[i]));
     double ignored;
-    if (ParseNumber(fields_[i], separator_ != ',', &ignored) != NumberError::kNone) {
+    if (ParseNumber(fields[i], separator_ != ',', &ignored) != NumberError::kNone) {
       all_numeric = false;
     }
   }
@@ -250,22 +269,27 @@ Status Reader::ParseHeader(std::string_view header, int64_t line) {
                  "this line holds numbers, not a header: add a first line naming the "
                  "columns, such as x,y,z");
   }
-  fields_.resize(field_count_ + 1);  // One spare slot: a row with more fields is counted.
   return ChooseFieldColumns(header_names_, line);
 }
 
-Status Reader::ParseRow(std::string_view row, int64_t line) {
-  const std::size_t count = Split(row, separator_, &fields_);
+bool Reader::ParseRow(std::string_view row, int64_t line, Part* part) const {
+  auto fail = [&](std::string message) {
+    part->failed = true;
+    part->error_line = line;
+    part->error = std::move(message);
+    return false;
+  };
+  const std::size_t count = Split(row, separator_, &part->fields);
   if (count != field_count_) {
-    return Error(line, "has " + std::to_string(count) + " fields, the header has " +
-                           std::to_string(field_count_) +
-                           (count < field_count_ ? " (a missing field or a truncated line?)"
-                                                 : " (extra fields or a stray separator?)"));
+    return fail("has " + std::to_string(count) + " fields, the header has " +
+                std::to_string(field_count_) +
+                (count < field_count_ ? " (a missing field or a truncated line?)"
+                                      : " (extra fields or a stray separator?)"));
   }
   Eigen::Vector3d value;
   const bool decimal_comma = separator_ != ',';
   for (int k = 0; k < 3; ++k) {
-    const std::string_view field = fields_[field_index_[k]];
+    const std::string_view field = part->fields[field_index_[k]];
     // Built only on error: a string per field would cost more than the parse.
     auto where = [&] {
       return "column '" + table_->columns[k] + "' (field " + std::to_string(field_index_[k] + 1) +
@@ -275,88 +299,161 @@ Status Reader::ParseRow(std::string_view row, int64_t line) {
       case NumberError::kNone:
         break;
       case NumberError::kEmpty:
-        return Error(line, where() + "empty field");
+        return fail(where() + "empty field");
       case NumberError::kNotANumber:
-        return Error(line, where() + Quote(field) + " is not a number");
+        return fail(where() + Quote(field) + " is not a number");
       case NumberError::kNotFinite:
-        return Error(line, where() + Quote(Trim(field)) + " is not a finite number");
+        return fail(where() + Quote(Trim(field)) + " is not a finite number");
       case NumberError::kOutOfRange:
-        return Error(line, where() + Quote(Trim(field)) + " is out of the range of a double");
+        return fail(where() + Quote(Trim(field)) + " is out of the range of a double");
     }
     if (options_.integers_only && value[k] != std::floor(value[k])) {
-      return Error(
-          line,
+      return fail(
           where() + Quote(Trim(field)) + " is not a whole count" +
-              (options_.range_description.empty() ? "" : " (" + options_.range_description + ")"));
+          (options_.range_description.empty() ? "" : " (" + options_.range_description + ")"));
     }
     if (value[k] < options_.min_value || value[k] > options_.max_value) {
       std::ostringstream range;
       range << Quote(Trim(field)) << " is outside " << options_.min_value << ".."
             << options_.max_value;
       if (!options_.range_description.empty()) range << ", " << options_.range_description;
-      return Error(line, where() + range.str());
+      return fail(where() + range.str());
     }
   }
   if (imu_index_ >= 0) {
-    const std::string id(Trim(fields_[imu_index_]));
-    if (id.empty()) return Error(line, "empty IMU id in column '" + options_.imu_column + "'");
-    auto [it, inserted] = imu_ids_.emplace(id, static_cast<uint32_t>(table_->imu_names.size()));
+    const std::string id(Trim(part->fields[imu_index_]));
+    if (id.empty()) return fail("empty IMU id in column '" + options_.imu_column + "'");
+    auto [it, inserted] = part->imu_ids.emplace(id, static_cast<uint32_t>(part->imu_names.size()));
     if (inserted) {
-      if (table_->imu_names.size() >= kMaxImus) {
-        return Error(line, "column '" + options_.imu_column + "' has more than " +
-                               std::to_string(kMaxImus) + " different values: is it a sensor id?");
+      if (part->imu_names.size() >= kMaxImus) {
+        return fail("column '" + options_.imu_column + "' has more than " +
+                    std::to_string(kMaxImus) + " different values: is it a sensor id?");
       }
-      table_->imu_names.push_back(id);
+      part->imu_names.push_back(id);
     }
-    table_->imu.push_back(it->second);
+    part->imu.push_back(it->second);
   }
   if (overflow_index_ >= 0) {
     double flag;
-    const std::string_view field = fields_[overflow_index_];
+    const std::string_view field = part->fields[overflow_index_];
     if (ParseNumber(field, decimal_comma, &flag) != NumberError::kNone || flag < 0 || flag > 255 ||
         flag != std::floor(flag)) {
-      return Error(line, "overflow column '" + table_->overflow_column + "': " + Quote(field) +
-                             " is not a flag or status byte (0..255)");
+      return fail("overflow column '" + table_->overflow_column + "': " + Quote(field) +
+                  " is not a flag or status byte (0..255)");
     }
     const uint32_t bits = static_cast<uint32_t>(flag);
-    table_->overflow.push_back(overflow_mask_ ? (bits & overflow_mask_) != 0 : bits != 0);
+    part->overflow.push_back(overflow_mask_ ? (bits & overflow_mask_) != 0 : bits != 0);
   }
-  table_->values.push_back(value);
-  table_->lines.push_back(line);
-  return Status::Ok();
+  part->values.push_back(value);
+  part->lines.push_back(line);
+  return true;
 }
 
-Status Reader::Read(std::istream& in) {
+void Reader::ParseRange(std::string_view text, Part* part) const {
+  part->fields.assign(field_count_ + 1, std::string_view());  // A spare: extra fields count.
+  // Rows are about 15 bytes; reserving saves the vector regrowth copies.
+  part->values.reserve(text.size() / 12);
+  part->lines.reserve(text.size() / 12);
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    const int64_t line = ++part->line_count;
+    std::string_view row = text.substr(begin, end - begin);
+    begin = end + 1;
+    if (row.size() > kMaxLineBytes) {
+      part->failed = true;
+      part->error_line = line;
+      part->error =
+          "line is longer than " + std::to_string(kMaxLineBytes) + " bytes: not a samples CSV?";
+      return;
+    }
+    if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
+    if (IsSkipped(row)) continue;
+    if (!ParseRow(row, line, part)) return;
+  }
+}
+
+Status Reader::Read(std::string_view text) {
   table_->source = source_;
-  LineReader lines(in, kMaxLineBytes);
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // Spreadsheets' UTF-8 BOM.
+  // The header: the first line that is neither blank nor a comment.
+  int64_t line = 0;
+  std::size_t begin = 0;
   bool have_header = false;
-  std::string_view line;
-  for (;;) {
-    const LineReader::Result result = lines.Next(&line);
-    if (result == LineReader::Result::kEnd) break;
-    if (result == LineReader::Result::kReadError) {
-      return Status::BadInput(source_ + ": read error after line " +
-                              std::to_string(lines.line_number()));
+  while (begin < text.size() && !have_header) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    ++line;
+    std::string_view row = text.substr(begin, end - begin);
+    begin = std::min(text.size(), end + 1);
+    if (row.size() > kMaxLineBytes) {
+      return Error(line, "line is longer than " + std::to_string(kMaxLineBytes) +
+                             " bytes: not a samples CSV?");
     }
-    if (result == LineReader::Result::kTooLong) {
-      return Error(lines.line_number(), "line is longer than " + std::to_string(kMaxLineBytes) +
-                                            " bytes: not a samples CSV?");
-    }
-    if (!have_header && lines.line_number() == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") {
-      line.remove_prefix(3);  // UTF-8 byte-order mark, as spreadsheet programs write.
-    }
-    if (IsSkipped(line)) continue;
-    Status status =
-        have_header ? ParseRow(line, lines.line_number()) : ParseHeader(line, lines.line_number());
+    if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
+    if (IsSkipped(row)) continue;
+    Status status = ParseHeader(row, line);
     if (!status.ok()) return status;
     have_header = true;
   }
-  if (!have_header) {
+  if (!have_header)
     return Status::BadInput(source_ + ": empty file: no header line and no samples");
+
+  // The rows, in ranges cut at line ends, one per thread.
+  const std::string_view rows = text.substr(begin);
+  const int threads = std::max(1, std::min<int>(kReadThreads, rows.size() / kBytesPerThread));
+  std::vector<std::string_view> ranges;
+  std::size_t start = 0;
+  for (int t = 0; t < threads; ++t) {
+    std::size_t end = t + 1 == threads ? rows.size() : (rows.size() * (t + 1)) / threads;
+    if (end < rows.size()) {
+      end = rows.find('\n', std::max(end, start));
+      end = end == std::string_view::npos ? rows.size() : end + 1;
+    }
+    ranges.push_back(rows.substr(start, end - start));
+    start = end;
   }
-  if (table_->values.empty()) {
-    return Status::BadInput(source_ + ": has a header but no samples");
+  std::vector<Part> parts(ranges.size());
+  std::vector<std::thread> workers;
+  for (std::size_t t = 1; t < ranges.size(); ++t) {
+    workers.emplace_back([this, &ranges, &parts, t] { ParseRange(ranges[t], &parts[t]); });
   }
+  ParseRange(ranges[0], &parts[0]);
+  for (std::thread& worker : workers) worker.join();
+
+  // Join in order: the first error in the file wins, line numbers become absolute, and IMU
+  // names keep their order of first appearance.
+  std::size_t total = 0;
+  int64_t line_offset = line;
+  for (const Part& part : parts) {
+    if (part.failed) return Error(line_offset + part.error_line, part.error);
+    line_offset += part.line_count;
+    total += part.values.size();
+  }
+  table_->values.reserve(total);
+  table_->lines.reserve(total);
+  std::unordered_map<std::string, uint32_t> imu_ids;
+  line_offset = line;
+  for (const Part& part : parts) {
+    table_->values.insert(table_->values.end(), part.values.begin(), part.values.end());
+    for (int64_t relative : part.lines) table_->lines.push_back(line_offset + relative);
+    line_offset += part.line_count;
+    table_->overflow.insert(table_->overflow.end(), part.overflow.begin(), part.overflow.end());
+    std::vector<uint32_t> global(part.imu_names.size());
+    for (std::size_t k = 0; k < part.imu_names.size(); ++k) {
+      auto [it, inserted] =
+          imu_ids.emplace(part.imu_names[k], static_cast<uint32_t>(table_->imu_names.size()));
+      if (inserted) table_->imu_names.push_back(part.imu_names[k]);
+      global[k] = it->second;
+    }
+    if (table_->imu_names.size() > kMaxImus) {
+      return Status::BadInput(source_ + ": column '" + options_.imu_column + "' has more than " +
+                              std::to_string(kMaxImus) + " different values: is it a sensor id?");
+    }
+    for (uint32_t local : part.imu) table_->imu.push_back(global[local]);
+  }
+  if (table_->values.empty()) return Status::BadInput(source_ + ": has a header but no samples");
   return Status::Ok();
 }
 
@@ -379,19 +476,34 @@ Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
                       const SamplesCsvOptions& options, SampleTable* table) {
   Status status = options.Check();
   if (!status.ok()) return status;
+  // The whole input at once: the rows are then parsed on several threads, and the text costs
+  // about as much memory as the samples themselves.
+  std::string text;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof(buffer)) || in.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) return Status::BadInput(source_name + ": read error");
   *table = SampleTable();
   Reader reader(source_name, options, table);
-  return reader.Read(in);
+  return reader.Read(text);
 }
 
 Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
                           SampleTable* table) {
   if (path == "-") return ReadSamplesCsv(std::cin, "stdin", options, table);
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
-  }
-  return ReadSamplesCsv(file, path, options, table);
+  Status status = options.Check();
+  if (!status.ok()) return status;
+  std::ifstream file(path, std::ios::binary | std::ios::ate);
+  if (!file) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
+  const std::streamsize size = file.tellg();
+  if (size < 0) return ReadSamplesCsv(file, path, options, table);  // Not seekable: a pipe.
+  std::string text(static_cast<std::size_t>(size), '\0');
+  file.seekg(0);
+  if (!file.read(text.data(), size)) return Status::BadInput(path + ": read error");
+  *table = SampleTable();
+  Reader reader(path, options, table);
+  return reader.Read(text);
 }
 
 }  // namespace ironfit

@@ -7,21 +7,52 @@ namespace ironfit {
 namespace {
 
 // A cap of 45° about an axis holds about 15 of the 100 cells' centres; at least this share of
-// them empty is "no samples", at least kFewShare "few samples".
+// them empty is "no samples", more than kFewShare "few samples" (a hemisphere leaves the caps
+// about its equator half empty, and that is not worth a warning).
 constexpr double kNoneShare = 0.75;
-constexpr double kFewShare = 0.4;
+constexpr double kFewShare = 0.5;
 constexpr double kCapCosine = 0.7071067811865476;  // cos 45°
 
 }  // namespace
 
+namespace {
+
+// Unit vectors along the sector boundaries, 36° apart.
+struct SectorBoundaries {
+  SectorBoundaries() {
+    for (int k = 0; k < kCoverageSectors; ++k) {
+      const double theta = 2.0 * M_PI * k / kCoverageSectors;
+      x[k] = std::cos(theta);
+      y[k] = std::sin(theta);
+    }
+  }
+  double x[kCoverageSectors];
+  double y[kCoverageSectors];
+};
+const SectorBoundaries kBoundaries;
+
+}  // namespace
+
 int CoverageCell(const Eigen::Vector3d& direction) {
-  const Eigen::Vector3d u = direction.normalized();
-  const int zone =
-      std::clamp(static_cast<int>((u.z() + 1.0) / 2.0 * kCoverageZones), 0, kCoverageZones - 1);
-  double phi = std::atan2(u.y(), u.x());
-  if (phi < 0.0) phi += 2.0 * M_PI;
-  const int sector =
-      std::clamp(static_cast<int>(phi / (2.0 * M_PI) * kCoverageSectors), 0, kCoverageSectors - 1);
+  return CoverageCell(direction, direction.norm());
+}
+
+int CoverageCell(const Eigen::Vector3d& v, double norm) {
+  const int zone = std::clamp(static_cast<int>((v.z() / norm + 1.0) / 2.0 * kCoverageZones), 0,
+                              kCoverageZones - 1);
+  // The sector without atan2, which over a million samples costs more than the fit: in the
+  // half-plane y ≥ 0 (angles 0..π) or y < 0 (π..2π), count the sector boundaries the direction
+  // is past; within a half-plane sin(φ − θ_k) ≥ 0 exactly when φ ≥ θ_k. (The length of (x, y)
+  // does not change a sign, so v need not be normalised.)
+  static_assert(kCoverageSectors % 2 == 0, "sectors must split into two half-planes");
+  constexpr int kHalf = kCoverageSectors / 2;
+  const double x = v.x();
+  const double y = v.y();
+  const int first = y > 0.0 || (y == 0.0 && x >= 0.0) ? 0 : kHalf;
+  int sector = first;
+  for (int k = first + 1; k < first + kHalf; ++k) {
+    sector += kBoundaries.x[k] * y - kBoundaries.y[k] * x >= 0.0;
+  }
   return zone * kCoverageSectors + sector;
 }
 
@@ -35,10 +66,16 @@ Eigen::Vector3d CoverageCellCentre(int cell) {
 }
 
 Coverage100 ComputeCoverage(const std::vector<Eigen::Vector3d>& calibrated_ut) {
-  Coverage100 coverage;
+  std::array<int, kCoverageCells> counts{};
   for (const Eigen::Vector3d& c : calibrated_ut) {
-    if (c.squaredNorm() > 0.0) ++coverage.counts[CoverageCell(c)];
+    if (c.squaredNorm() > 0.0) ++counts[CoverageCell(c)];
   }
+  return CoverageFromCounts(counts);
+}
+
+Coverage100 CoverageFromCounts(const std::array<int, kCoverageCells>& counts) {
+  Coverage100 coverage;
+  coverage.counts = counts;
   const int hit = static_cast<int>(
       std::count_if(coverage.counts.begin(), coverage.counts.end(), [](int n) { return n > 0; }));
   coverage.fraction = hit / static_cast<double>(kCoverageCells);
@@ -54,7 +91,7 @@ Coverage100 ComputeCoverage(const std::vector<Eigen::Vector3d>& calibrated_ut) {
       empty += coverage.counts[cell] == 0;
     }
     const double share = cells ? empty / static_cast<double>(cells) : 0.0;
-    if (share >= kFewShare) {
+    if (share > kFewShare) {
       coverage.missing.push_back(std::string(share >= kNoneShare ? "no" : "few") +
                                  " samples with the field along " + kAxisNames[a] +
                                  ": point the device's " + kAxisNames[a] +

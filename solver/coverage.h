@@ -19,6 +19,8 @@ inline constexpr int kCoverageCells = kCoverageZones * kCoverageSectors;
 
 // The cell of a direction: zone · kCoverageSectors + sector; zone 0 is around −z.
 int CoverageCell(const Eigen::Vector3d& direction);
+// The same for a vector whose norm is known (> 0), without normalising it.
+int CoverageCell(const Eigen::Vector3d& vector, double norm);
 // The unit vector at the centre of a cell.
 Eigen::Vector3d CoverageCellCentre(int cell);
 
@@ -28,6 +30,9 @@ struct Coverage100 {
   // Orientations with no or few samples, in words, e.g. "no samples with the field along +Z".
   std::vector<std::string> missing;
 };
+
+// The fraction and the description of what is missing, from the samples per cell.
+Coverage100 CoverageFromCounts(const std::array<int, kCoverageCells>& counts);
 
 // Coverage of the directions of the given calibrated vectors (zero vectors are skipped).
 Coverage100 ComputeCoverage(const std::vector<Eigen::Vector3d>& calibrated_ut);

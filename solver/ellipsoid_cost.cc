@@ -7,82 +7,340 @@
 namespace ironfit {
 namespace {
 
-constexpr int kMaxParameters = 9;
-using ParameterVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParameters, 1>;
-using ParameterMatrix =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParameters, kMaxParameters>;
+// Everything per sample is templated on the model and the residual space: this loop runs over
+// every sample several times per fit, and a switch per term, or Eigen's dynamic-size rank
+// update, cost more than the arithmetic itself.
+template <EllipsoidModel kModel>
+struct ModelTraits;
+template <>
+struct ModelTraits<EllipsoidModel::kSphere> {
+  static constexpr int kSoftIron = 1;
+};
+template <>
+struct ModelTraits<EllipsoidModel::kDiagonal> {
+  static constexpr int kSoftIron = 3;
+};
+template <>
+struct ModelTraits<EllipsoidModel::kFull> {
+  static constexpr int kSoftIron = 6;
+};
 
-// xᵀ·E_j·y for the model's basis matrix E_j, without forming E_j.
-double BasisForm(EllipsoidModel model, int j, const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+// Samples are processed in chunks laid out as separate x, y, z arrays, so that the compiler
+// vectorises the per-sample arithmetic across samples (Eigen cannot, for one 3-vector at a
+// time): a million-sample Jacobian pass is the inner loop of the whole program. The
+// `omp simd` pragmas (compiled with -fopenmp-simd: no OpenMP runtime) allow the sums to be
+// vectorised, which reorders their additions.
+constexpr int kChunk = 128;
+
+// The loops over samples are compiled twice, for AVX2 and for the x86-64 baseline, and the
+// loader picks the clone the processor runs (GCC function multi-versioning): 4 doubles per
+// instruction where the machine has them, and a binary that still runs where it has not.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define IRONFIT_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define IRONFIT_VECTOR_CLONES
+#endif
+
+// xᵀ·E_j·y for the model's basis matrices E_j, without forming them. For the full model the
+// parameters are the upper triangle in row order: (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
+template <EllipsoidModel kModel>
+inline void BasisForms(double x0, double x1, double x2, double y0, double y1, double y2,
+                       double* out) {
+  if constexpr (kModel == EllipsoidModel::kSphere) {
+    out[0] = x0 * y0 + x1 * y1 + x2 * y2;
+  } else if constexpr (kModel == EllipsoidModel::kDiagonal) {
+    out[0] = x0 * y0;
+    out[1] = x1 * y1;
+    out[2] = x2 * y2;
+  } else {
+    out[0] = x0 * y0;
+    out[1] = x0 * y1 + x1 * y0;
+    out[2] = x0 * y2 + x2 * y0;
+    out[3] = x1 * y1;
+    out[4] = x1 * y2 + x2 * y1;
+    out[5] = x2 * y2;
+  }
+}
+
+template <EllipsoidModel kModel>
+struct Chunk {
+  static constexpr int P = 3 + ModelTraits<kModel>::kSoftIron;
+  alignas(64) double residual[kChunk];
+  alignas(64) double jacobian[P][kChunk];
+};
+
+// Residuals (and Jacobians) of samples[0..n). An undefined residual (m = b) comes out NaN.
+// Always inlined, so that it is compiled for the instruction set of each caller's clone.
+template <EllipsoidModel kModel, ResidualSpace kSpace, bool kJacobian>
+__attribute__((always_inline)) inline void ResidualChunk(const Eigen::Vector3d* samples, int n,
+                                                         double radius, const double* b,
+                                                         const Eigen::Matrix3d& S,
+                                                         Chunk<kModel>* out) {
+  constexpr int K = ModelTraits<kModel>::kSoftIron;
+  const double s00 = S(0, 0), s01 = S(0, 1), s02 = S(0, 2);
+  const double s11 = S(1, 1), s12 = S(1, 2), s22 = S(2, 2);
+  alignas(64) double dx[kChunk], dy[kChunk], dz[kChunk];
+  for (int i = 0; i < n; ++i) {
+    dx[i] = samples[i][0] - b[0];
+    dy[i] = samples[i][1] - b[1];
+    dz[i] = samples[i][2] - b[2];
+  }
+#pragma omp simd
+  for (int i = 0; i < n; ++i) {
+    const double d0 = dx[i], d1 = dy[i], d2 = dz[i];
+    const double v0 = s00 * d0 + s01 * d1 + s02 * d2;  // v = S·d
+    const double v1 = s01 * d0 + s11 * d1 + s12 * d2;
+    const double v2 = s02 * d0 + s12 * d1 + s22 * d2;
+    const double norm = std::sqrt(v0 * v0 + v1 * v1 + v2 * v2);
+    const double inverse_norm = 1.0 / norm;
+    const double u0 = v0 * inverse_norm, u1 = v1 * inverse_norm, u2 = v2 * inverse_norm;
+    const double g0 = s00 * u0 + s01 * u1 + s02 * u2;  // g = S·u: ∂r/∂m of the plain residual
+    const double g1 = s01 * u0 + s11 * u1 + s12 * u2;
+    const double g2 = s02 * u0 + s12 * u1 + s22 * u2;
+    const double r = norm - radius;
+    if constexpr (kSpace == ResidualSpace::kCalibrated) {
+      out->residual[i] = r;
+      if constexpr (kJacobian) {
+        // ∂r/∂b = −(S·u)ᵀ, ∂r/∂s_j = uᵀ·E_j·d.
+        out->jacobian[0][i] = -g0;
+        out->jacobian[1][i] = -g1;
+        out->jacobian[2][i] = -g2;
+        double dr[K];
+        BasisForms<kModel>(u0, u1, u2, d0, d1, d2, dr);
+        for (int j = 0; j < K; ++j) out->jacobian[3 + j][i] = dr[j];
+      }
+    } else {
+      const double inverse_w = 1.0 / std::sqrt(g0 * g0 + g1 * g1 + g2 * g2);
+      const double rw = r * inverse_w;
+      out->residual[i] = rw;
+      if constexpr (kJacobian) {
+        // rw = r/w with w = |S·u|. With q = g/w, P = (I − u·uᵀ)/n (the derivative of u = v/|v|)
+        // and a = P·S·q:  ∂w/∂b = −(S·a)ᵀ,  ∂w/∂s_j = qᵀ·E_j·u + aᵀ·E_j·d,
+        // and ∂rw = (∂r − rw·∂w) / w.
+        const double q0 = g0 * inverse_w, q1 = g1 * inverse_w, q2 = g2 * inverse_w;
+        const double sq0 = s00 * q0 + s01 * q1 + s02 * q2;
+        const double sq1 = s01 * q0 + s11 * q1 + s12 * q2;
+        const double sq2 = s02 * q0 + s12 * q1 + s22 * q2;
+        const double t = u0 * sq0 + u1 * sq1 + u2 * sq2;
+        const double a0 = (sq0 - u0 * t) * inverse_norm;
+        const double a1 = (sq1 - u1 * t) * inverse_norm;
+        const double a2 = (sq2 - u2 * t) * inverse_norm;
+        const double sa0 = s00 * a0 + s01 * a1 + s02 * a2;
+        const double sa1 = s01 * a0 + s11 * a1 + s12 * a2;
+        const double sa2 = s02 * a0 + s12 * a1 + s22 * a2;
+        out->jacobian[0][i] = (rw * sa0 - g0) * inverse_w;
+        out->jacobian[1][i] = (rw * sa1 - g1) * inverse_w;
+        out->jacobian[2][i] = (rw * sa2 - g2) * inverse_w;
+        double dr[K], dw_u[K], dw_d[K];
+        BasisForms<kModel>(u0, u1, u2, d0, d1, d2, dr);
+        BasisForms<kModel>(q0, q1, q2, u0, u1, u2, dw_u);
+        BasisForms<kModel>(a0, a1, a2, d0, d1, d2, dw_d);
+        for (int j = 0; j < K; ++j) {
+          out->jacobian[3 + j][i] = (dr[j] - rw * (dw_u[j] + dw_d[j])) * inverse_w;
+        }
+      }
+    }
+  }
+}
+
+template <EllipsoidModel kModel, ResidualSpace kSpace>
+bool SingleResidual(const Eigen::Vector3d& m, double radius, const double* b,
+                    const Eigen::Matrix3d& S, double* residual, double* jacobian) {
+  Chunk<kModel> chunk;
+  if (jacobian != nullptr) {
+    ResidualChunk<kModel, kSpace, true>(&m, 1, radius, b, S, &chunk);
+    for (int k = 0; k < Chunk<kModel>::P; ++k) jacobian[k] = chunk.jacobian[k][0];
+  } else {
+    ResidualChunk<kModel, kSpace, false>(&m, 1, radius, b, S, &chunk);
+  }
+  *residual = chunk.residual[0];
+  return std::isfinite(*residual);
+}
+
+template <EllipsoidModel kModel, ResidualSpace kSpace>
+IRONFIT_VECTOR_CLONES void ManyResiduals(const Eigen::Vector3d* samples, std::size_t n,
+                                         double radius, const double* b, const Eigen::Matrix3d& S,
+                                         double* residuals) {
+  Chunk<kModel> chunk;
+  for (std::size_t start = 0; start < n; start += kChunk) {
+    const int count = static_cast<int>(std::min<std::size_t>(kChunk, n - start));
+    ResidualChunk<kModel, kSpace, false>(samples + start, count, radius, b, S, &chunk);
+    std::copy(chunk.residual, chunk.residual + count, residuals + start);
+  }
+}
+
+template <EllipsoidModel kModel>
+void ManyResidualsIn(ResidualSpace space, const Eigen::Vector3d* samples, std::size_t n,
+                     double radius, const double* b, const Eigen::Matrix3d& S, double* out) {
+  if (space == ResidualSpace::kCalibrated) {
+    ManyResiduals<kModel, ResidualSpace::kCalibrated>(samples, n, radius, b, S, out);
+  } else {
+    ManyResiduals<kModel, ResidualSpace::kMeasurement>(samples, n, radius, b, S, out);
+  }
+}
+
+using ResidualFunction = bool (*)(const Eigen::Vector3d&, double, const double*,
+                                  const Eigen::Matrix3d&, double*, double*);
+
+template <EllipsoidModel kModel>
+ResidualFunction SelectSpace(ResidualSpace space) {
+  return space == ResidualSpace::kCalibrated ? &SingleResidual<kModel, ResidualSpace::kCalibrated>
+                                             : &SingleResidual<kModel, ResidualSpace::kMeasurement>;
+}
+
+ResidualFunction Select(EllipsoidModel model, ResidualSpace space) {
   switch (model) {
     case EllipsoidModel::kSphere:
-      return x.dot(y);
+      return SelectSpace<EllipsoidModel::kSphere>(space);
     case EllipsoidModel::kDiagonal:
-      return x[j] * y[j];
+      return SelectSpace<EllipsoidModel::kDiagonal>(space);
     case EllipsoidModel::kFull:
       break;
   }
-  // Upper triangle in row order: (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
-  static constexpr int kRow[6] = {0, 0, 0, 1, 1, 2};
-  static constexpr int kCol[6] = {0, 1, 2, 1, 2, 2};
-  const int a = kRow[j];
-  const int b = kCol[j];
-  return a == b ? x[a] * y[a] : x[a] * y[b] + x[b] * y[a];
+  return SelectSpace<EllipsoidModel::kFull>(space);
 }
+
+// Σ ρ(rᵢ²), and with H not null also H += Σ ρ'·JᵢᵀJᵢ (upper triangle, row-major P×P) and
+// g += Σ ρ'·rᵢ·Jᵢ.
+template <EllipsoidModel kModel, ResidualSpace kSpace, bool kJacobian>
+IRONFIT_VECTOR_CLONES bool AccumulateChunks(const Eigen::Vector3d* samples, std::size_t count,
+                                            const uint8_t* excluded, double radius,
+                                            const double* offset, const double* soft_iron,
+                                            const ceres::LossFunction* loss, double* cost,
+                                            double* H, double* gradient) {
+  constexpr int P = Chunk<kModel>::P;
+  const Eigen::Matrix3d S = SoftIronFromParameters(kModel, soft_iron);
+  Chunk<kModel> chunk;
+  alignas(64) double weight[kChunk];
+  double sum = 0.0;
+  double rho[3];
+  for (std::size_t start = 0; start < count; start += kChunk) {
+    const int n = static_cast<int>(std::min<std::size_t>(kChunk, count - start));
+    ResidualChunk<kModel, kSpace, kJacobian>(samples + start, n, radius, offset, S, &chunk);
+    if (excluded != nullptr) {
+      // Outliers contribute nothing: zero residual and zero Jacobian (not a zero weight, which
+      // would keep a NaN of theirs).
+      for (int i = 0; i < n; ++i) {
+        if (!excluded[start + i]) continue;
+        chunk.residual[i] = 0.0;
+        if constexpr (kJacobian) {
+          for (int a = 0; a < P; ++a) chunk.jacobian[a][i] = 0.0;
+        }
+      }
+    }
+    double* r = chunk.residual;
+    if (loss != nullptr) {
+      for (int i = 0; i < n; ++i) {
+        loss->Evaluate(r[i] * r[i], rho);
+        sum += rho[0];
+        weight[i] = rho[1];
+      }
+    } else {
+#pragma omp simd reduction(+ : sum)
+      for (int i = 0; i < n; ++i) {
+        sum += r[i] * r[i];
+        weight[i] = 1.0;
+      }
+    }
+    if constexpr (kJacobian) {
+      alignas(64) double weighted[kChunk];
+      for (int a = 0; a < P; ++a) {
+        const double* Ja = chunk.jacobian[a];
+        double ga = 0.0;
+#pragma omp simd reduction(+ : ga)
+        for (int i = 0; i < n; ++i) {
+          weighted[i] = weight[i] * Ja[i];
+          ga += weighted[i] * r[i];
+        }
+        gradient[a] += ga;
+        for (int c = a; c < P; ++c) {
+          const double* Jc = chunk.jacobian[c];
+          double h = 0.0;
+#pragma omp simd reduction(+ : h)
+          for (int i = 0; i < n; ++i) h += weighted[i] * Jc[i];
+          H[a * P + c] += h;
+        }
+      }
+    }
+  }
+  *cost = sum;
+  return std::isfinite(sum);
+}
+
+template <EllipsoidModel kModel, ResidualSpace kSpace>
+bool Accumulate(const Eigen::Vector3d* samples, std::size_t count, const uint8_t* excluded,
+                double radius, const double* offset, const double* soft_iron,
+                const ceres::LossFunction* loss, double* cost, double* H, double* gradient) {
+  return H != nullptr
+             ? AccumulateChunks<kModel, kSpace, true>(samples, count, excluded, radius, offset,
+                                                      soft_iron, loss, cost, H, gradient)
+             : AccumulateChunks<kModel, kSpace, false>(samples, count, excluded, radius, offset,
+                                                       soft_iron, loss, cost, H, gradient);
+}
+
+using AccumulateFunction = bool (*)(const Eigen::Vector3d*, std::size_t, const uint8_t*, double,
+                                    const double*, const double*, const ceres::LossFunction*,
+                                    double*, double*, double*);
+
+template <EllipsoidModel kModel>
+AccumulateFunction SelectAccumulateSpace(ResidualSpace space) {
+  return space == ResidualSpace::kCalibrated ? &Accumulate<kModel, ResidualSpace::kCalibrated>
+                                             : &Accumulate<kModel, ResidualSpace::kMeasurement>;
+}
+
+AccumulateFunction SelectAccumulate(EllipsoidModel model, ResidualSpace space) {
+  switch (model) {
+    case EllipsoidModel::kSphere:
+      return SelectAccumulateSpace<EllipsoidModel::kSphere>(space);
+    case EllipsoidModel::kDiagonal:
+      return SelectAccumulateSpace<EllipsoidModel::kDiagonal>(space);
+    case EllipsoidModel::kFull:
+      break;
+  }
+  return SelectAccumulateSpace<EllipsoidModel::kFull>(space);
+}
+
+constexpr int kMaxParameters = 9;
+using ParameterVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParameters, 1>;
+using ParameterMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor,
+                                      kMaxParameters, kMaxParameters>;
 
 }  // namespace
 
 bool EvaluateEllipsoidResidual(const Eigen::Vector3d& m_ut, double radius_ut, EllipsoidModel model,
                                ResidualSpace space, const double* offset, const double* soft_iron,
                                double* residual, double* jacobian) {
+  return Select(model, space)(m_ut, radius_ut, offset, SoftIronFromParameters(model, soft_iron),
+                              residual, jacobian);
+}
+
+void EvaluateEllipsoidResiduals(const Eigen::Vector3d* samples_ut, std::size_t n, double radius_ut,
+                                EllipsoidModel model, ResidualSpace space, const double* offset,
+                                const double* soft_iron, double* residuals) {
   const Eigen::Matrix3d S = SoftIronFromParameters(model, soft_iron);
-  const Eigen::Vector3d d = m_ut - Eigen::Vector3d(offset[0], offset[1], offset[2]);
-  const Eigen::Vector3d v = S * d;
-  const double n = v.norm();
-  if (!(n > 0.0) || !std::isfinite(n)) return false;
-  const Eigen::Vector3d u = v / n;
-  const Eigen::Vector3d g = S * u;  // Gradient of the plain residual with respect to m.
-  const double r = n - radius_ut;
-  const int k = SoftIronParameterCount(model);
-  if (space == ResidualSpace::kCalibrated) {
-    *residual = r;
-    if (jacobian != nullptr) {
-      // ∂r/∂b = −(S·u)ᵀ, ∂r/∂s_j = uᵀ·E_j·d.
-      for (int i = 0; i < 3; ++i) jacobian[i] = -g[i];
-      for (int j = 0; j < k; ++j) jacobian[3 + j] = BasisForm(model, j, u, d);
-    }
-    return true;
+  switch (model) {
+    case EllipsoidModel::kSphere:
+      return ManyResidualsIn<EllipsoidModel::kSphere>(space, samples_ut, n, radius_ut, offset, S,
+                                                      residuals);
+    case EllipsoidModel::kDiagonal:
+      return ManyResidualsIn<EllipsoidModel::kDiagonal>(space, samples_ut, n, radius_ut, offset, S,
+                                                        residuals);
+    case EllipsoidModel::kFull:
+      break;
   }
-  const double w = g.norm();
-  if (!(w > 0.0)) return false;
-  const double rw = r / w;
-  *residual = rw;
-  if (jacobian == nullptr) return true;
-  // rw = r/w with w = |S·u|. With q = g/w and P = (I − u·uᵀ)/n (the derivative of u = v/|v|),
-  // and a = P·S·q:  ∂w/∂b = −(S·a)ᵀ,  ∂w/∂s_j = qᵀ·E_j·u + aᵀ·E_j·d,
-  // and ∂rw = (∂r − rw·∂w) / w.
-  const Eigen::Vector3d q = g / w;
-  const Eigen::Vector3d sq = S * q;
-  const Eigen::Vector3d a = (sq - u * u.dot(sq)) / n;
-  const Eigen::Vector3d sa = S * a;
-  for (int i = 0; i < 3; ++i) jacobian[i] = (-g[i] + rw * sa[i]) / w;
-  for (int j = 0; j < k; ++j) {
-    const double dr = BasisForm(model, j, u, d);
-    const double dw = BasisForm(model, j, q, u) + BasisForm(model, j, a, d);
-    jacobian[3 + j] = (dr - rw * dw) / w;
-  }
-  return true;
+  ManyResidualsIn<EllipsoidModel::kFull>(space, samples_ut, n, radius_ut, offset, S, residuals);
 }
 
 EllipsoidBlockCost::EllipsoidBlockCost(const Eigen::Vector3d* samples_ut, std::size_t count,
                                        double radius_ut, EllipsoidModel model, ResidualSpace space,
-                                       const ceres::LossFunction* loss)
+                                       const ceres::LossFunction* loss, const uint8_t* excluded)
     : samples_ut_(samples_ut),
       count_(count),
       radius_ut_(radius_ut),
       model_(model),
       space_(space),
-      loss_(loss) {
+      loss_(loss),
+      excluded_(excluded) {
   set_num_residuals(ParameterCount(model) + 1);
   mutable_parameter_block_sizes()->push_back(3);
   mutable_parameter_block_sizes()->push_back(SoftIronParameterCount(model));
@@ -91,54 +349,58 @@ EllipsoidBlockCost::EllipsoidBlockCost(const Eigen::Vector3d* samples_ut, std::s
 bool EllipsoidBlockCost::Evaluate(double const* const* parameters, double* residuals,
                                   double** jacobians) const {
   const int p = ParameterCount(model_);
-  const double* offset = parameters[0];
-  const double* soft_iron = parameters[1];
+  const AccumulateFunction accumulate = SelectAccumulate(model_, space_);
   double cost = 0.0;  // C = Σ ρ(rᵢ²)
-  double rho[3] = {0.0, 1.0, 0.0};
-
   if (jacobians == nullptr) {
     // Only the cost is needed: any residual vector with |f|² = C will do.
-    for (std::size_t i = 0; i < count_; ++i) {
-      double r;
-      if (!EvaluateEllipsoidResidual(samples_ut_[i], radius_ut_, model_, space_, offset, soft_iron,
-                                     &r, nullptr)) {
-        return false;
-      }
-      if (loss_ != nullptr) {
-        loss_->Evaluate(r * r, rho);
-        cost += rho[0];
-      } else {
-        cost += r * r;
-      }
+    if (!accumulate(samples_ut_, count_, excluded_, radius_ut_, parameters[0], parameters[1], loss_,
+                    &cost, nullptr, nullptr)) {
+      return false;
     }
     for (int i = 0; i < p; ++i) residuals[i] = 0.0;
     residuals[p] = std::sqrt(cost);
-    return std::isfinite(cost);
+    return true;
   }
 
-  ParameterMatrix H = ParameterMatrix::Zero(p, p);
-  ParameterVector gradient = ParameterVector::Zero(p);
-  double jacobian[kMaxParameters];
-  for (std::size_t i = 0; i < count_; ++i) {
-    double r;
-    if (!EvaluateEllipsoidResidual(samples_ut_[i], radius_ut_, model_, space_, offset, soft_iron,
-                                   &r, jacobian)) {
+  const int k = p - 3;
+  std::lock_guard<std::mutex> lock(cache_mutex_);
+  const bool cached = cache_valid_ &&
+                      std::equal(parameters[0], parameters[0] + 3, cache_parameters_) &&
+                      std::equal(parameters[1], parameters[1] + k, cache_parameters_ + 3);
+  if (!cached) {
+    cache_valid_ = false;
+    if (!EvaluateCompressed(parameters, cache_residuals_, cache_jacobians_[0],
+                            cache_jacobians_[1])) {
       return false;
     }
-    double scale = 1.0;
-    if (loss_ != nullptr) {
-      loss_->Evaluate(r * r, rho);
-      cost += rho[0];
-      scale = std::sqrt(rho[1]);
-    } else {
-      cost += r * r;
-    }
-    const Eigen::Map<const ParameterVector> J(jacobian, p);
-    H.selfadjointView<Eigen::Upper>().rankUpdate(J, scale * scale);
-    gradient += (scale * scale * r) * J;
+    std::copy(parameters[0], parameters[0] + 3, cache_parameters_);
+    std::copy(parameters[1], parameters[1] + k, cache_parameters_ + 3);
+    cache_valid_ = true;
+  }
+  std::copy(cache_residuals_, cache_residuals_ + p + 1, residuals);
+  if (jacobians[0] != nullptr) {
+    std::copy(cache_jacobians_[0], cache_jacobians_[0] + 3 * (p + 1), jacobians[0]);
+  }
+  if (jacobians[1] != nullptr) {
+    std::copy(cache_jacobians_[1], cache_jacobians_[1] + k * (p + 1), jacobians[1]);
+  }
+  return true;
+}
+
+bool EllipsoidBlockCost::EvaluateCompressed(double const* const* parameters, double* residuals,
+                                            double* jacobian_offset,
+                                            double* jacobian_soft_iron) const {
+  const int p = ParameterCount(model_);
+  const AccumulateFunction accumulate = SelectAccumulate(model_, space_);
+  double cost = 0.0;
+  ParameterMatrix H = ParameterMatrix::Zero(p, p);
+  ParameterVector gradient = ParameterVector::Zero(p);
+  if (!accumulate(samples_ut_, count_, excluded_, radius_ut_, parameters[0], parameters[1], loss_,
+                  &cost, H.data(), gradient.data())) {
+    return false;
   }
   H.triangularView<Eigen::StrictlyLower>() = H.transpose();
-  if (!std::isfinite(cost) || !H.allFinite()) return false;
+  if (!H.allFinite() || !gradient.allFinite()) return false;
 
   // H = Lᵀ·L; residual z solves Lᵀ·z = g. Cholesky where H is positive definite, else the
   // eigen-decomposition with the null space dropped (g lies in H's range).
@@ -164,12 +426,8 @@ bool EllipsoidBlockCost::Evaluate(double const* const* parameters, double* resid
   // Row-major Jacobians: block 0 is the offset's 3 columns, block 1 the soft iron's.
   const int k = p - 3;
   for (int row = 0; row <= p; ++row) {
-    for (int c = 0; c < 3; ++c) {
-      if (jacobians[0] != nullptr) jacobians[0][row * 3 + c] = row < p ? L(row, c) : 0.0;
-    }
-    for (int c = 0; c < k; ++c) {
-      if (jacobians[1] != nullptr) jacobians[1][row * k + c] = row < p ? L(row, 3 + c) : 0.0;
-    }
+    for (int c = 0; c < 3; ++c) jacobian_offset[row * 3 + c] = row < p ? L(row, c) : 0.0;
+    for (int c = 0; c < k; ++c) jacobian_soft_iron[row * k + c] = row < p ? L(row, 3 + c) : 0.0;
   }
   return true;
 }

@@ -16,6 +16,8 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
+#include <mutex>
 
 #include "solver/ellipsoid_model.h"
 
@@ -55,6 +57,11 @@ bool EvaluateEllipsoidResidual(const Eigen::Vector3d& m_ut, double radius_ut, El
                                ResidualSpace space, const double* offset, const double* soft_iron,
                                double* residual, double* jacobian);
 
+// Residuals of n samples at once (vectorised); NaN where undefined.
+void EvaluateEllipsoidResiduals(const Eigen::Vector3d* samples_ut, std::size_t n, double radius_ut,
+                                EllipsoidModel model, ResidualSpace space, const double* offset,
+                                const double* soft_iron, double* residuals);
+
 // A Ceres cost function for a block of samples, with a robust loss applied per sample.
 //
 // Why not one residual block per sample: with a million samples, Ceres' per-block bookkeeping
@@ -70,20 +77,37 @@ bool EvaluateEllipsoidResidual(const Eigen::Vector3d& m_ut, double radius_ut, El
 // Σ ρ(rᵢ²). That keeps t² ≥ 0, since ρ(s) ≥ ρ'(s)·s for both losses.
 class EllipsoidBlockCost : public ceres::CostFunction {
  public:
-  // samples must outlive the cost function; loss is not owned and may be null.
+  // samples must outlive the cost function; loss is not owned and may be null. excluded, if
+  // not null, has one flag per sample: samples flagged 1 (outliers) are left out, which spares
+  // a copy of all the others.
   EllipsoidBlockCost(const Eigen::Vector3d* samples_ut, std::size_t count, double radius_ut,
-                     EllipsoidModel model, ResidualSpace space, const ceres::LossFunction* loss);
+                     EllipsoidModel model, ResidualSpace space, const ceres::LossFunction* loss,
+                     const uint8_t* excluded = nullptr);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
  private:
+  // The compressed residuals and both Jacobian blocks (row-major), computed afresh.
+  bool EvaluateCompressed(double const* const* parameters, double* residuals,
+                          double* jacobian_offset, double* jacobian_soft_iron) const;
+
   const Eigen::Vector3d* samples_ut_;
   std::size_t count_;
   double radius_ut_;
   EllipsoidModel model_;
   ResidualSpace space_;
   const ceres::LossFunction* loss_;
+  const uint8_t* excluded_;
+
+  // The last evaluation with Jacobians. Ceres evaluates the Jacobian at the solution once when
+  // the minimiser accepts its last step and again for the covariance; over a million samples
+  // the second pass would cost as much as the first, for the same numbers.
+  mutable std::mutex cache_mutex_;
+  mutable bool cache_valid_ = false;
+  mutable double cache_parameters_[9];
+  mutable double cache_residuals_[10];
+  mutable double cache_jacobians_[2][60];
 };
 
 }  // namespace ironfit

@@ -11,6 +11,9 @@
 #include <limits>
 #include <memory>
 
+#include "solver/parallel_for.h"
+#include "solver/stage_timer.h"
+
 namespace ironfit {
 namespace {
 
@@ -45,15 +48,17 @@ Vector FromParameters(EllipsoidModel model, const Parameters& p) {
 // Residuals of the samples at theta; +∞ where undefined (a sample at the centre), which makes
 // it an outlier rather than a reason to stop.
 void Residuals(const std::vector<Eigen::Vector3d>& samples, double radius, EllipsoidModel model,
-               ResidualSpace space, const Vector& theta, std::vector<double>* residuals) {
+               ResidualSpace space, const Vector& theta, int threads,
+               std::vector<double>* residuals) {
   const Parameters p = ToParameters(model, theta);
   residuals->resize(samples.size());
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (!EvaluateEllipsoidResidual(samples[i], radius, model, space, p.offset, p.soft_iron,
-                                   &(*residuals)[i], nullptr)) {
-      (*residuals)[i] = std::numeric_limits<double>::infinity();
+  ParallelFor(samples.size(), threads, [&](int, std::size_t begin, std::size_t end) {
+    EvaluateEllipsoidResiduals(samples.data() + begin, end - begin, radius, model, space, p.offset,
+                               p.soft_iron, residuals->data() + begin);
+    for (std::size_t i = begin; i < end; ++i) {
+      if (std::isnan((*residuals)[i])) (*residuals)[i] = std::numeric_limits<double>::infinity();
     }
-  }
+  });
 }
 
 // kMadToSigma · median |r − median r|: a standard deviation that outliers do not move.
@@ -103,15 +108,18 @@ struct SolveResult {
   int iterations = 0;
   double cost = 0.0;            // ½ Σ ρ(r²)
   Eigen::MatrixXd information;  // JᵀJ at the solution (only when asked for).
+  Eigen::VectorXd gradient;     // Jᵀf at the solution (only when asked for).
   Eigen::MatrixXd covariance;   // (JᵀJ)⁻¹ from Ceres (only when asked for).
   bool covariance_ok = false;
   std::string message;
 };
 
-// Levenberg–Marquardt over the samples from theta (updated in place).
+// Levenberg–Marquardt over the samples from theta (updated in place), for at most
+// max_iterations iterations.
 SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
                   const EllipsoidFitOptions& options, const ceres::LossFunction* loss,
-                  bool with_covariance, Vector* theta) {
+                  bool with_covariance, int max_iterations, Vector* theta,
+                  const std::vector<uint8_t>* excluded = nullptr) {
   const EllipsoidModel model = options.model;
   Parameters p = ToParameters(model, *theta);
   ceres::Problem::Options problem_options;
@@ -119,8 +127,10 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   ceres::Problem problem(problem_options);
   for (std::size_t begin = 0; begin < samples.size(); begin += options.block_samples) {
     const std::size_t count = std::min(options.block_samples, samples.size() - begin);
+    const uint8_t* excluded_begin =
+        excluded != nullptr && !excluded->empty() ? excluded->data() + begin : nullptr;
     problem.AddResidualBlock(new EllipsoidBlockCost(samples.data() + begin, count, radius, model,
-                                                    options.residual_space, loss),
+                                                    options.residual_space, loss, excluded_begin),
                              nullptr, p.offset, p.soft_iron);
   }
   ceres::Solver::Options solver_options;
@@ -128,7 +138,7 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   solver_options.linear_solver_type = ceres::DENSE_QR;  // A few rows per block, ≤ 9 columns.
   solver_options.num_threads = options.num_threads;
-  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.max_num_iterations = max_iterations;
   solver_options.function_tolerance = 1e-12;
   solver_options.gradient_tolerance = 1e-14;
   solver_options.parameter_tolerance = 1e-12;
@@ -136,6 +146,11 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
 
+  VLOG(1) << "solve over " << samples.size() << " samples: " << summary.iterations.size() - 1
+          << " iterations, " << summary.num_residual_evaluations << " cost and "
+          << summary.num_jacobian_evaluations << " Jacobian evaluations, "
+          << summary.total_time_in_seconds << " s";
+  VLOG(2) << summary.FullReport();
   SolveResult result;
   result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
   result.converged = summary.termination_type == ceres::CONVERGENCE;
@@ -145,9 +160,12 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   *theta = FromParameters(model, p);
   if (!result.usable || !with_covariance) return result;
 
-  // JᵀJ from the compressed Jacobian: exactly the per-sample problem's (ellipsoid_cost.h).
+  // JᵀJ and Jᵀf from the compressed Jacobian: exactly the per-sample problem's
+  // (ellipsoid_cost.h), and no extra pass over the samples (the blocks cache the last one).
   ceres::CRSMatrix crs;
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &crs);
+  std::vector<double> gradient;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, &gradient, &crs);
+  result.gradient = Eigen::Map<const Eigen::VectorXd>(gradient.data(), gradient.size());
   Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int row = 0; row < crs.num_rows; ++row) {
     for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
@@ -276,15 +294,18 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
 
   // A plane (a device turned about one axis) leaves the ellipsoid's extent across it free
   // for every model; say so before a fit wanders along that freedom.
+  StageTimer timer("FitEllipsoid");
+  const std::vector<Eigen::Vector3d> subsample = Subsample(samples_ut, options.warm_start_samples);
   {
+    // An even subsample shows a plane as well as all samples do.
     const Calibration calibration = start.AsCalibration();
     Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
-    for (const Eigen::Vector3d& m : samples_ut) {
+    for (const Eigen::Vector3d& m : subsample) {
       const Eigen::Vector3d c = calibration.Apply(m);
       const double norm = c.norm();
       if (norm > 0.0) moment += (c / norm) * (c / norm).transpose();
     }
-    moment /= static_cast<double>(samples_ut.size());
+    moment /= static_cast<double>(subsample.size());
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(moment);
     if (!(eigen.eigenvalues()[0] >= options.min_direction_spread)) {
       const Eigen::Vector3d normal = eigen.eigenvectors().col(0);
@@ -297,6 +318,7 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
     }
   }
 
+  timer.Stage("plane check");
   EllipsoidFit result;
   result.model = model;
   result.loss = options.loss;
@@ -308,66 +330,92 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   theta.head(3) = start.offset_ut;
   theta.tail(n_parameters - 3) = SoftIronToParameters(model, start.AsCalibration().soft_iron);
 
-  const std::vector<Eigen::Vector3d> subsample = Subsample(samples_ut, options.warm_start_samples);
   int iterations = 0;
   std::vector<double> residuals;
-  const std::vector<Eigen::Vector3d>* used = &samples_ut;
-  std::vector<Eigen::Vector3d> inliers;
   result.outlier.assign(samples_ut.size(), 0);
 
   // 1 and 2: warm start, robust.
   if (options.loss != RobustLoss::kNone) {
     const double sigma_floor = 1e-9 * radius;
     for (int pass = 0; pass < 2; ++pass) {
-      Residuals(subsample, radius, model, options.residual_space, theta, &residuals);
+      Residuals(subsample, radius, model, options.residual_space, theta, options.num_threads,
+                &residuals);
       const double sigma = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
       const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options.loss, sigma);
-      const SolveResult solved = Solve(subsample, radius, options, loss.get(), false, &theta);
+      const SolveResult solved =
+          Solve(subsample, radius, options, loss.get(), false, options.max_iterations, &theta);
       iterations += solved.iterations;
       if (!solved.usable) {
         return Status::Undetermined("the robust " + model_name + " fit failed (" + solved.message +
                                     "): " + Advice(model));
       }
     }
-    Residuals(subsample, radius, model, options.residual_space, theta, &residuals);
+    timer.Stage("robust fits");
+    Residuals(subsample, radius, model, options.residual_space, theta, options.num_threads,
+              &residuals);
     result.loss_scale_ut = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
-    Residuals(samples_ut, radius, model, options.residual_space, theta, &residuals);
+    Residuals(samples_ut, radius, model, options.residual_space, theta, options.num_threads,
+              &residuals);
     const double threshold = options.outlier_sigmas * result.loss_scale_ut;
-    inliers.reserve(samples_ut.size());
     for (std::size_t i = 0; i < samples_ut.size(); ++i) {
       if (std::abs(residuals[i]) > threshold) {
         result.outlier[i] = 1;
         ++result.outliers;
-      } else {
-        inliers.push_back(samples_ut[i]);
       }
     }
-    used = &inliers;
-    if (inliers.size() < static_cast<std::size_t>(2 * n_parameters)) {
-      return Status::Undetermined("only " + std::to_string(inliers.size()) +
+    if (samples_ut.size() - result.outliers < static_cast<std::size_t>(2 * n_parameters)) {
+      return Status::Undetermined("only " + std::to_string(samples_ut.size() - result.outliers) +
                                   " samples are left after rejecting " +
                                   std::to_string(result.outliers) + " outliers: " + Advice(model));
     }
-  } else if (samples_ut.size() > options.warm_start_samples) {
-    iterations += Solve(subsample, radius, options, nullptr, false, &theta).iterations;
   }
 
-  // 3: least squares on the samples used, with covariance.
-  SolveResult solved = Solve(*used, radius, options, nullptr, true, &theta);
+  // 3: least squares on the samples used, with covariance. Beyond warm_start_samples the
+  // subsample's least-squares solution is √N-consistent, and one Gauss–Newton step from it over
+  // all samples is as efficient as iterating to the end (Le Cam's one-step estimator); the
+  // Newton decrement below checks that the step left nothing of statistical size.
+  const std::size_t used_count = samples_ut.size() - result.outliers;
+  const bool one_step = used_count > options.warm_start_samples;
+  if (one_step) {
+    std::vector<Eigen::Vector3d> used_subsample;
+    used_subsample.reserve(options.warm_start_samples + 1);
+    const double stride = static_cast<double>(samples_ut.size()) / options.warm_start_samples;
+    for (double x = 0.0; x < samples_ut.size(); x += stride) {
+      const std::size_t i = static_cast<std::size_t>(x);
+      if (!result.outlier[i]) used_subsample.push_back(samples_ut[i]);
+    }
+    iterations +=
+        Solve(used_subsample, radius, options, nullptr, false, options.max_iterations, &theta)
+            .iterations;
+  }
+  timer.Stage("outliers and least squares warm start");
+  const int final_iterations = one_step ? 1 : options.max_iterations;
+  SolveResult solved =
+      Solve(samples_ut, radius, options, nullptr, true, final_iterations, &theta, &result.outlier);
   iterations += solved.iterations;
   if (solved.usable && MakePositiveDefinite(model, &theta)) {
-    solved = Solve(*used, radius, options, nullptr, true, &theta);
+    solved = Solve(samples_ut, radius, options, nullptr, true, final_iterations, &theta,
+                   &result.outlier);
     iterations += solved.iterations;
   }
   if (!solved.usable || !theta.allFinite()) {
     return Status::Undetermined("the " + model_name + " fit failed (" + solved.message +
                                 "): " + Advice(model));
   }
-  result.converged = solved.converged;
+  timer.Stage("final least squares with covariance");
   result.iterations = iterations;
-  result.used = used->size();
+  result.used = used_count;
   result.rss = 2.0 * solved.cost;
   result.sigma_ut = std::sqrt(result.rss / (result.used - n_parameters));
+  result.converged = solved.converged;
+  if (one_step && !result.converged && solved.information.rows() == n_parameters) {
+    // Newton decrement gᵀH⁻¹g in units of σ̂²: the distance left to the optimum, in standard
+    // errors squared. Below 1e-4 the remaining step is under 1 % of a standard error.
+    const double decrement = solved.gradient.dot(solved.information.ldlt().solve(solved.gradient)) /
+                             (result.sigma_ut * result.sigma_ut);
+    result.converged = std::isfinite(decrement) && decrement < 1e-4;
+    VLOG(1) << "one-step Newton decrement " << decrement << " σ²";
+  }
   result.conditioning = Conditioning(solved.information);
   if (!(result.conditioning >= options.min_conditioning)) {
     char buffer[64];

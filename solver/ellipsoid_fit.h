@@ -42,7 +42,7 @@ struct EllipsoidFitOptions {
   ResidualSpace residual_space = ResidualSpace::kMeasurement;
   double field_ut = 0.0;        // 0: estimate the radius (det S = 1).
   double outlier_sigmas = 5.0;  // Rejection threshold in robust standard deviations.
-  std::size_t warm_start_samples = 20000;
+  std::size_t warm_start_samples = 10000;
   std::size_t block_samples = 2048;  // Samples per Ceres residual block.
   int num_threads = 2;
   int max_iterations = 200;

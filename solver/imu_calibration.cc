@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "solver/parallel_for.h"
+#include "solver/stage_timer.h"
+
 namespace ironfit {
 namespace {
 
@@ -11,7 +14,7 @@ namespace {
 // unit is not µT.
 constexpr double kEarthFieldMinUt = 15.0;
 constexpr double kEarthFieldMaxUt = 100.0;
-// Above this share of exact repeats, the logger sampled faster than the sensor updated.
+// Above this share of consecutive exact repeats, the logger sampled faster than the sensor.
 constexpr double kRepeatWarningFraction = 0.2;
 constexpr std::size_t kFewSamples = 100;
 
@@ -21,35 +24,58 @@ std::string Format(const char* format, double a, double b = 0, double c = 0) {
   return buffer;
 }
 
-// Samples equal to an earlier one. Sorting a copy is O(n log n) and needs no hash of doubles.
-std::size_t CountRepeats(std::vector<Eigen::Vector3d> samples) {
-  auto less = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-  };
-  std::sort(samples.begin(), samples.end(), less);
+// Samples equal to the one before: a logger that reads faster than the sensor updates.
+std::size_t CountRepeats(const std::vector<Eigen::Vector3d>& samples) {
   std::size_t repeats = 0;
   for (std::size_t i = 1; i < samples.size(); ++i) repeats += samples[i] == samples[i - 1];
   return repeats;
 }
 
-std::vector<Eigen::Vector3d> Calibrated(const std::vector<Eigen::Vector3d>& samples,
-                                        const Calibration& calibration,
-                                        const std::vector<uint8_t>* outlier) {
-  std::vector<Eigen::Vector3d> calibrated;
-  calibrated.reserve(samples.size());
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (outlier == nullptr || outlier->empty() || !(*outlier)[i]) {
-      calibrated.push_back(calibration.Apply(samples[i]));
-    }
-  }
-  return calibrated;
-}
+struct Summary {
+  ResidualStats stats;
+  Coverage100 coverage;
+};
 
-ResidualStats StatsOf(const std::vector<Eigen::Vector3d>& calibrated, double radius) {
-  std::vector<double> residuals;
-  residuals.reserve(calibrated.size());
-  for (const Eigen::Vector3d& c : calibrated) residuals.push_back(c.norm() - radius);
-  return ComputeResidualStats(residuals, radius);
+// Residual statistics and coverage of the samples under a calibration, skipping outliers, in
+// one parallel pass without a copy of the calibrated samples.
+// scratch holds the residuals; passed in so that its pages are touched once for all methods.
+Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration& calibration,
+                  const std::vector<uint8_t>* outlier, int threads, std::vector<double>* scratch,
+                  bool with_coverage = true) {
+  const bool skip = outlier != nullptr && !outlier->empty();
+  const int workers = ParallelForThreads(samples.size(), threads);
+  // Each range writes its kept residuals to the front of its own stretch, then the stretches
+  // are closed up: no mask and no second array over all samples.
+  std::vector<double>& residuals = *scratch;
+  residuals.resize(samples.size());
+  std::vector<std::size_t> kept(workers, 0);
+  std::vector<std::size_t> first(workers, 0);
+  std::vector<std::array<int, kCoverageCells>> counts(workers);
+  for (auto& c : counts) c.fill(0);
+  ParallelFor(samples.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
+    first[t] = begin;
+    std::size_t k = begin;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (skip && (*outlier)[i]) continue;
+      const Eigen::Vector3d c = calibration.Apply(samples[i]);
+      const double norm = c.norm();
+      residuals[k++] = norm - calibration.radius_ut;
+      if (with_coverage && norm > 0.0) ++counts[t][CoverageCell(c, norm)];
+    }
+    kept[t] = k - begin;
+  });
+  std::size_t size = kept[0];
+  for (int t = 1; t < workers; ++t) {
+    std::copy(residuals.begin() + first[t], residuals.begin() + first[t] + kept[t],
+              residuals.begin() + size);
+    size += kept[t];
+  }
+  residuals.resize(size);
+  std::array<int, kCoverageCells> total{};
+  for (const auto& c : counts) {
+    for (int cell = 0; cell < kCoverageCells; ++cell) total[cell] += c[cell];
+  }
+  return {ComputeResidualStats(residuals, calibration.radius_ut), CoverageFromCounts(total)};
 }
 
 void AddFitWarnings(const CalibrateOptions& options, ImuCalibration* result) {
@@ -97,21 +123,26 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
         " are needed: record while turning the device through all orientations");
     return result;
   }
+  StageTimer timer("CalibrateImu");
   result.status = ComputeMinMax(samples_ut, &result.minmax);
+  timer.Stage("min/max");
   if (!result.status.ok()) return result;
   result.minmax_ok = true;
 
   const MinMaxCalibration& minmax = result.minmax;
   const Calibration minmax_calibration = minmax.AsCalibration();
+  const int threads = options.fit.num_threads;
   Calibration offset_only;
   offset_only.offset_ut = minmax.offset_ut;
   offset_only.radius_ut = minmax.average_ut;
+  std::vector<double> scratch;
   result.raw_residuals =
-      ComputeResidualStats(SphereResiduals(samples_ut, offset_only), minmax.average_ut);
-  const std::vector<Eigen::Vector3d> minmax_calibrated =
-      Calibrated(samples_ut, minmax_calibration, nullptr);
-  result.minmax_residuals = StatsOf(minmax_calibrated, minmax.average_ut);
-  result.minmax_coverage = ComputeCoverage(minmax_calibrated);
+      Summarize(samples_ut, offset_only, nullptr, threads, &scratch, false).stats;
+  const Summary minmax_summary =
+      Summarize(samples_ut, minmax_calibration, nullptr, threads, &scratch);
+  result.minmax_residuals = minmax_summary.stats;
+  result.minmax_coverage = minmax_summary.coverage;
+  timer.Stage("raw and min/max residuals, coverage");
 
   if (samples_ut.size() < kFewSamples) {
     result.warnings.push_back("only " + std::to_string(samples_ut.size()) +
@@ -120,8 +151,8 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   const std::size_t repeats = CountRepeats(samples_ut);
   if (repeats > kRepeatWarningFraction * samples_ut.size()) {
     result.warnings.push_back(
-        Format("%.0f %% of samples repeat an earlier reading exactly: the device rested, or the "
-               "logger read faster than the sensor updates; those orientations weigh more",
+        Format("%.0f %% of samples repeat the previous reading exactly: the logger reads faster "
+               "than the sensor updates, so the orientations it lingers on weigh more",
                100.0 * repeats / samples_ut.size()));
   }
   const double field_ut = options.fit.field_ut;
@@ -141,6 +172,7 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   }
   if (options.truth) result.minmax_truth_error = CompareToTruth(*options.truth, minmax_calibration);
 
+  timer.Stage("warnings");
   // The full fit.
   Status fit_status;
   if (options.auto_model) {
@@ -156,16 +188,18 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
     for (const std::string& missing : result.coverage.missing) result.warnings.push_back(missing);
     return result;
   }
+  timer.Stage("fit");
   result.fit_ok = true;
   const EllipsoidFit& fit = result.fit;
   result.samples.used = fit.used;
   result.samples.outliers = fit.outliers;
-  const std::vector<Eigen::Vector3d> fit_calibrated =
-      Calibrated(samples_ut, fit.calibration, &fit.outlier);
-  result.fit_residuals = StatsOf(fit_calibrated, fit.calibration.radius_ut);
-  result.coverage = ComputeCoverage(fit_calibrated);
+  const Summary fit_summary =
+      Summarize(samples_ut, fit.calibration, &fit.outlier, threads, &scratch);
+  result.fit_residuals = fit_summary.stats;
+  result.coverage = fit_summary.coverage;
   result.minmax_vs_fit = CompareDirections(fit.calibration, minmax_calibration);
   if (options.truth) result.fit_truth_error = CompareToTruth(*options.truth, fit.calibration);
+  timer.Stage("fit residuals, coverage, comparison");
   AddFitWarnings(options, &result);
   return result;
 }

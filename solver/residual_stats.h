@@ -25,6 +25,10 @@ struct ResidualStats {
 std::vector<double> SphereResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
                                     const Calibration& calibration);
 
+// The nearest-rank quantile: the smallest value with at least `fraction` of the values at or
+// below it (0 for no values).
+double NearestRank(const std::vector<double>& values, double fraction);
+
 // Statistics of the residuals; all zero for none.
 ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut);
 

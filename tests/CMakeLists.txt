@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_executable(ironfit_tests
   calibration_json_test.cc
+  coverage_test.cc
   ellipsoid_cost_test.cc
   ellipsoid_fit_test.cc
   firmware_formula_test.cc
@@ -9,7 +10,6 @@ add_executable(ironfit_tests
   imu_samples_test.cc
   json_format_test.cc
   ironfit_cli_test.cc
-  line_reader_test.cc
   minmax_test.cc
   residual_stats_test.cc
   samples_csv_test.cc
@@ -28,3 +28,6 @@ add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PR
 # Benchmarks are built but not run by ctest: speed is measured, not asserted.
 add_executable(csv_read_benchmark csv_read_benchmark.cc)
 target_link_libraries(csv_read_benchmark PRIVATE ironfit_io benchmark::benchmark)
+
+# The floor that tests/fit_benchmark.sh compares the whole `ironfit fit` run with.
+add_executable(csv_floor csv_floor.cc)

@@ -31,8 +31,9 @@ TEST(ImuSamplesTest, SaturatedSamplesAreCountedNotKept) {
   EXPECT_EQ(imus[0].saturated, 3u);  // At the limit, beyond it, and flagged by HOFL.
   ASSERT_EQ(imus[0].field_ut.size(), 2u);
   EXPECT_DOUBLE_EQ(imus[0].field_ut[0].x(), 100 * (176 + 128) / 256.0 * 0.15);
-  EXPECT_EQ(imus[0].lines, (std::vector<int64_t>{2, 6}));
-  EXPECT_EQ(imus[0].raw[1], Eigen::Vector3d(200, 0, 0));
+  EXPECT_EQ(imus[0].rows, (std::vector<uint32_t>{0, 4}));
+  EXPECT_EQ(table.lines[imus[0].rows[1]], 6);
+  EXPECT_EQ(table.values[imus[0].rows[1]], Eigen::Vector3d(200, 0, 0));
 }
 
 TEST(ImuSamplesTest, SplitsByImuInOrderOfAppearance) {
@@ -45,7 +46,7 @@ TEST(ImuSamplesTest, SplitsByImuInOrderOfAppearance) {
   EXPECT_EQ(imus[0].field_ut.size(), 2u);
   EXPECT_EQ(imus[0].field_ut[1].x(), 3.0);
   EXPECT_EQ(imus[1].name, "3");
-  EXPECT_EQ(imus[1].lines, (std::vector<int64_t>{3}));
+  EXPECT_EQ(imus[1].rows, (std::vector<uint32_t>{1}));
 }
 
 }  // namespace

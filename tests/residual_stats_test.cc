@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "tests/test_sphere.h"
 
 namespace ironfit {
@@ -33,6 +36,21 @@ TEST(ResidualStatsTest, Percentile95IsNearestRank) {
   for (int i = 1; i <= 100; ++i) hundred.push_back(i);
   EXPECT_DOUBLE_EQ(ComputeResidualStats(hundred, 1.0).p95_abs_ut, 95.0);
   EXPECT_DOUBLE_EQ(ComputeResidualStats({7.0}, 1.0).p95_abs_ut, 7.0);
+}
+
+// The bucketed selection agrees with sorting, also with ties and heavy tails.
+TEST(ResidualStatsTest, NearestRankMatchesSorting) {
+  std::vector<double> values;
+  for (int i = 0; i < 100000; ++i) values.push_back(std::pow((i * 7919) % 100003 / 1000.0, 3));
+  for (int i = 0; i < 5000; ++i) values.push_back(2.5);
+  values.push_back(1e9);
+  std::vector<double> sorted = values;
+  std::sort(sorted.begin(), sorted.end());
+  for (double fraction : {0.01, 0.5, 0.95, 0.999, 1.0}) {
+    const std::size_t rank = static_cast<std::size_t>(std::ceil(fraction * sorted.size())) - 1;
+    EXPECT_EQ(NearestRank(values, fraction), sorted[rank]) << fraction;
+  }
+  EXPECT_EQ(NearestRank({3.0, 3.0, 3.0}, 0.95), 3.0);
 }
 
 TEST(ResidualStatsTest, EmptyIsAllZero) {

@@ -121,12 +121,15 @@ int RunFitCommand(const std::vector<std::string>& files) {
 
   std::vector<ImuCalibration> results;
   int exit_status = 0;
-  for (const ImuSamples& imu : SplitByImu(table, chain)) {
+  const std::vector<ImuSamples> imus = SplitByImu(table, chain);
+  VLOG(1) << "split into " << imus.size() << " IMU(s) at " << SecondsSince(start) << " s";
+  for (const ImuSamples& imu : imus) {
     SampleCounts counts;
     counts.read = imu.read;
     counts.saturated = imu.saturated;
     results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, calibrate_options));
     exit_status = std::max(exit_status, results.back().status.exit_status());
+    VLOG(1) << "IMU " << imu.name << " calibrated at " << SecondsSince(start) << " s";
   }
   LOG(INFO) << "calibrated " << results.size() << " IMU(s) in " << SecondsSince(start) << " s";
 
