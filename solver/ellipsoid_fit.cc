@@ -20,6 +20,8 @@ namespace {
 // Robust loss scale per robust standard deviation: the usual 95 %-efficiency constants.
 constexpr double kCauchyScale = 2.3849;
 constexpr double kHuberScale = 1.345;
+// The largest ratio of all samples to warm-start samples (see FitEllipsoid).
+constexpr std::size_t kOneStepRatio = 64;
 // Median absolute deviation to standard deviation for Gaussian residuals.
 constexpr double kMadToSigma = 1.4826;
 
@@ -295,19 +297,23 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   // A plane (a device turned about one axis) leaves the ellipsoid's extent across it free
   // for every model; say so before a fit wanders along that freedom.
   StageTimer timer("FitEllipsoid");
-  const std::vector<Eigen::Vector3d> subsample = Subsample(samples_ut, options.warm_start_samples);
+  // One Gauss–Newton step from the subsample's solution leaves a Newton decrement that grows
+  // about as (N / subsample)²; at a ratio of 64 it is near 1e-5 σ², far below what matters.
+  const std::size_t warm_samples =
+      std::max(options.warm_start_samples, samples_ut.size() / kOneStepRatio);
+  const std::vector<Eigen::Vector3d> subsample = Subsample(samples_ut, warm_samples);
   {
-    // An even subsample shows a plane as well as all samples do.
-    const Calibration calibration = start.AsCalibration();
-    Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
-    for (const Eigen::Vector3d& m : subsample) {
-      const Eigen::Vector3d c = calibration.Apply(m);
-      const double norm = c.norm();
-      if (norm > 0.0) moment += (c / norm) * (c / norm).transpose();
-    }
-    moment /= static_cast<double>(subsample.size());
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(moment);
-    if (!(eigen.eigenvalues()[0] >= options.min_direction_spread)) {
+    // A plane shows in the spread of the samples themselves: across it only the noise is left.
+    // (Not in min/max-calibrated directions: min/max divides by that axis' tiny range and blows
+    // the plane back up.) An even subsample shows it as well as all samples do.
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& m : subsample) mean += m;
+    mean /= static_cast<double>(subsample.size());
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d& m : subsample) scatter += (m - mean) * (m - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+    const double largest = eigen.eigenvalues()[2];
+    if (!(eigen.eigenvalues()[0] >= options.min_direction_spread * largest) || !(largest > 0.0)) {
       const Eigen::Vector3d normal = eigen.eigenvectors().col(0);
       char axis[96];
       std::snprintf(axis, sizeof(axis), "(%.2f, %.2f, %.2f)", normal.x(), normal.y(), normal.z());
@@ -317,7 +323,6 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
           "about another axis too");
     }
   }
-
   timer.Stage("plane check");
   EllipsoidFit result;
   result.model = model;
@@ -375,11 +380,11 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   // all samples is as efficient as iterating to the end (Le Cam's one-step estimator); the
   // Newton decrement below checks that the step left nothing of statistical size.
   const std::size_t used_count = samples_ut.size() - result.outliers;
-  const bool one_step = used_count > options.warm_start_samples;
+  const bool one_step = used_count > warm_samples;
   if (one_step) {
     std::vector<Eigen::Vector3d> used_subsample;
-    used_subsample.reserve(options.warm_start_samples + 1);
-    const double stride = static_cast<double>(samples_ut.size()) / options.warm_start_samples;
+    used_subsample.reserve(warm_samples + 1);
+    const double stride = static_cast<double>(samples_ut.size()) / warm_samples;
     for (double x = 0.0; x < samples_ut.size(); x += stride) {
       const std::size_t i = static_cast<std::size_t>(x);
       if (!result.outlier[i]) used_subsample.push_back(samples_ut[i]);
@@ -415,6 +420,20 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
                              (result.sigma_ut * result.sigma_ut);
     result.converged = std::isfinite(decrement) && decrement < 1e-4;
     VLOG(1) << "one-step Newton decrement " << decrement << " σ²";
+    if (!result.converged) {
+      // The subsample was too small a part of the data for one step: iterate to the end.
+      solved = Solve(samples_ut, radius, options, nullptr, true, options.max_iterations, &theta,
+                     &result.outlier);
+      iterations += solved.iterations;
+      if (!solved.usable || !theta.allFinite()) {
+        return Status::Undetermined("the " + model_name + " fit failed (" + solved.message +
+                                    "): " + Advice(model));
+      }
+      result.iterations = iterations;
+      result.rss = 2.0 * solved.cost;
+      result.sigma_ut = std::sqrt(result.rss / (result.used - n_parameters));
+      result.converged = solved.converged;
+    }
   }
   result.conditioning = Conditioning(solved.information);
   if (!(result.conditioning >= options.min_conditioning)) {

@@ -49,9 +49,10 @@ struct EllipsoidFitOptions {
   // The smallest singular value of the Jacobian with unit-norm columns below which the model
   // is not determined by the data (see ellipsoid_fit.cc for how it was chosen).
   double min_conditioning = 1e-3;
-  // Samples whose calibrated directions have a second moment with an eigenvalue below this lie
-  // near one plane (0 for a plane, 1/3 for the whole sphere, 0.034 for a ±5° band).
-  double min_direction_spread = 0.005;
+  // Samples whose scatter matrix has its smallest eigenvalue below this share of its largest
+  // lie near one plane: (σ/R)² ≈ 1e-4 for a plane with 0.3 µT noise at 48 µT, 0.005 for a ±5°
+  // band, 1/4..1 for the whole sphere under soft iron of axis ratio up to 2.
+  double min_direction_spread = 1e-3;
   // Above this 1σ direction uncertainty (max over the sphere, degrees) the data do not
   // determine the calibration well enough to use it.
   double max_direction_uncertainty_deg = 2.0;

@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_executable(ironfit_tests
   calibration_json_test.cc
+  counts_fit_test.cc
   coverage_test.cc
   ellipsoid_cost_test.cc
   ellipsoid_fit_test.cc
@@ -11,6 +12,7 @@ add_executable(ironfit_tests
   json_format_test.cc
   ironfit_cli_test.cc
   minmax_test.cc
+  real_data_test.cc
   residual_stats_test.cc
   samples_csv_test.cc
   sensor_chain_test.cc

@@ -178,6 +178,76 @@ TEST(IronfitCliTest, UsageErrorsExit2WithOneLine) {
   }
 }
 
+TEST(IronfitCliTest, SynthThenFitAgainstTheTruth) {
+  const std::string csv = TempPath("synth.csv");
+  const std::string truth = TempPath("synth_truth.json");
+  const std::string json = TempPath("synth_fit.json");
+  const CliRun synth = Ironfit(
+      "synth --samples=5000 --axis_scales=1.2,1,0.9 --rotation_deg=20,-30,45 "
+      "--outlier_fraction=0.03 --sensor=ak8963 --asa=176,178,165 --saturated_fraction=0.02 "
+      "--seed=7 --output=" +
+      csv + " --truth=" + truth);
+  ASSERT_EQ(synth.exit_status, 0) << synth.err;
+  const nlohmann::json truth_file = nlohmann::json::parse(Slurp(truth));
+  EXPECT_EQ(truth_file["radius_ut"], 48.0);
+  EXPECT_EQ(truth_file["sensor"], "ak8963");
+  EXPECT_EQ(truth_file["outlier_lines"].size(), truth_file["outliers"].get<std::size_t>());
+
+  const CliRun fit =
+      Ironfit("fit --sensor=ak8963 --asa=176,178,165 --field_ut=48 --truth=" + truth +
+              " --json=" + json + " " + csv);
+  ASSERT_EQ(fit.exit_status, 0) << fit.err;
+  EXPECT_NE(fit.out.find("against the truth"), std::string::npos) << fit.out;
+  const nlohmann::json imu = nlohmann::json::parse(Slurp(json))["imus"][0];
+  EXPECT_EQ(imu["samples"]["saturated"], truth_file["saturated"]);
+  const double outliers = imu["samples"]["outliers"].get<double>();
+  EXPECT_NEAR(outliers, truth_file["outliers"].get<double>(),
+              0.2 * truth_file["outliers"].get<double>());
+  EXPECT_LE(imu["truth"]["fit"]["direction_error_deg"]["max"].get<double>(), 0.05);
+  EXPECT_GT(imu["truth"]["minmax"]["direction_error_deg"]["max"].get<double>(), 1.0);
+  EXPECT_GT(imu["comparison"]["minmax_vs_fit_direction_deg"]["max"].get<double>(), 1.0);
+  EXPECT_EQ(imu["fit"]["radius_ut"], 48.0);
+}
+
+TEST(IronfitCliTest, SamplesNearOnePlaneExit3WithTheReason) {
+  const std::string csv = TempPath("plane.csv");
+  ASSERT_EQ(Ironfit("synth --coverage=plane --output=" + csv).exit_status, 0);
+  const std::string json = TempPath("plane.json");
+  const CliRun fit = Ironfit("fit --json=" + json + " " + csv);
+  EXPECT_EQ(fit.exit_status, 3);
+  EXPECT_NE(fit.err.find("near one plane"), std::string::npos) << fit.err;
+  EXPECT_NE(fit.err.find("turn it about another axis"), std::string::npos) << fit.err;
+  const nlohmann::json imu = nlohmann::json::parse(Slurp(json))["imus"][0];
+  EXPECT_FALSE(imu.contains("fit")) << "no confident number";
+  EXPECT_TRUE(imu.contains("error"));
+}
+
+TEST(IronfitCliTest, AutoModelAndItsReasons) {
+  const std::string csv = TempPath("sphere.csv");
+  ASSERT_EQ(Ironfit("synth --axis_scales=1.1,1.1,1.1 --output=" + csv).exit_status, 0);
+  const std::string json = TempPath("auto.json");
+  const CliRun fit = Ironfit("fit --model=auto --json=" + json + " " + csv);
+  ASSERT_EQ(fit.exit_status, 0) << fit.err;
+  const nlohmann::json imu = nlohmann::json::parse(Slurp(json))["imus"][0];
+  EXPECT_EQ(imu["fit"]["model"], "sphere");
+  EXPECT_EQ(imu["fit"]["model_selection"]["candidates"].size(), 3u);
+  EXPECT_NE(fit.out.find("auto: sphere against full"), std::string::npos) << fit.out;
+}
+
+TEST(IronfitCliTest, BadFitAndSynthFlagsExit2) {
+  for (const std::string& arguments :
+       {std::string("fit --model=ellipse " + kWwr), std::string("fit --loss=l1 " + kWwr),
+        std::string("fit --truth=/nonexistent.json " + kWwr), std::string("synth"),
+        std::string("synth --output=/tmp/x.csv --coverage=torus"),
+        std::string("synth --output=/tmp/x.csv --axis_scales=1,0,1"),
+        std::string("synth --output=/tmp/x.csv --saturated_fraction=0.1"),
+        std::string("synth --output=/nonexistent/dir/x.csv")}) {
+    const CliRun run = Ironfit(arguments);
+    EXPECT_EQ(run.exit_status, 2) << arguments << "\n" << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << arguments << "\n" << run.err;
+  }
+}
+
 TEST(IronfitCliTest, HelpAndVersion) {
   const CliRun help = Ironfit("help");
   EXPECT_EQ(help.exit_status, 0);
