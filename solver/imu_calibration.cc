@@ -75,7 +75,8 @@ Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration
   for (const auto& c : counts) {
     for (int cell = 0; cell < kCoverageCells; ++cell) total[cell] += c[cell];
   }
-  return {ComputeResidualStats(residuals, calibration.radius_ut), CoverageFromCounts(total)};
+  return {ComputeResidualStats(residuals, calibration.radius_ut, threads),
+          CoverageFromCounts(total)};
 }
 
 void AddFitWarnings(const CalibrateOptions& options, ImuCalibration* result) {

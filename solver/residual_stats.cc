@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "solver/parallel_for.h"
+
 namespace ironfit {
 
 std::vector<double> SphereResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
@@ -18,69 +20,92 @@ std::vector<double> SphereResiduals(const std::vector<Eigen::Vector3d>& samples_
 
 namespace {
 
-// The value of rank `rank` (0-based, ascending) among f(values): bucket them between their
-// extremes, find the bucket that holds the rank, and select within it. Exact, in linear
-// passes without a copy of the values; std::nth_element on a copy of a million values takes
-// several times longer, and this runs for every method's residuals.
-template <typename F>
-double Select(const std::vector<double>& values, std::size_t rank, F f) {
-  double lo = std::numeric_limits<double>::infinity();
-  double hi = -lo;
-  for (double v : values) {
-    lo = std::min(lo, f(v));
-    hi = std::max(hi, f(v));
-  }
-  if (!(hi > lo)) return lo;
+struct Partial {
+  double sum = 0.0;          // Σ (r − shift)
+  double sum_squares = 0.0;  // Σ (r − shift)²
+  double max_abs = 0.0;
+};
+
+// The value of rank `rank` (0-based, ascending) among |values|: bucket them between 0 and their
+// largest, find the bucket that holds the rank, and select within it. Exact, in two parallel
+// passes without a copy; std::nth_element on a copy of a million values takes several times
+// longer, and this runs for every method's residuals.
+double SelectAbs(const std::vector<double>& values, std::size_t rank, double max_abs, int threads) {
+  if (!(max_abs > 0.0)) return 0.0;
   constexpr int kBuckets = 4096;
-  const double scale = kBuckets / (hi - lo);
-  auto bucket_of = [&](double v) {
-    return std::min(kBuckets - 1, static_cast<int>((f(v) - lo) * scale));
+  const double scale = kBuckets / max_abs;
+  auto bucket_of = [scale](double v) {
+    return std::min(kBuckets - 1, static_cast<int>(std::abs(v) * scale));
   };
-  std::vector<std::size_t> counts(kBuckets, 0);
-  for (double v : values) ++counts[bucket_of(v)];
+  const int workers = ParallelForThreads(values.size(), threads);
+  std::vector<std::vector<std::size_t>> counts(workers, std::vector<std::size_t>(kBuckets, 0));
+  ParallelFor(values.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
+    std::vector<std::size_t>& c = counts[t];
+    for (std::size_t i = begin; i < end; ++i) ++c[bucket_of(values[i])];
+  });
   std::size_t below = 0;
   int bucket = 0;
-  while (below + counts[bucket] <= rank) below += counts[bucket++];
-  std::vector<double> inside;
-  inside.reserve(counts[bucket]);
-  for (double v : values) {
-    if (bucket_of(v) == bucket) inside.push_back(f(v));
+  for (;; ++bucket) {
+    std::size_t in_bucket = 0;
+    for (const auto& c : counts) in_bucket += c[bucket];
+    if (below + in_bucket > rank || bucket == kBuckets - 1) break;
+    below += in_bucket;
   }
-  std::nth_element(inside.begin(), inside.begin() + (rank - below), inside.end());
-  return inside[rank - below];
-}
-
-std::size_t NearestRankIndex(std::size_t n, double fraction) {
-  return static_cast<std::size_t>(std::ceil(fraction * n)) - 1;
+  std::vector<double> inside;
+  for (double v : values) {
+    if (bucket_of(v) == bucket) inside.push_back(std::abs(v));
+  }
+  const std::size_t k = std::min(rank - below, inside.size() - 1);
+  std::nth_element(inside.begin(), inside.begin() + k, inside.end());
+  return inside[k];
 }
 
 }  // namespace
 
 double NearestRank(const std::vector<double>& values, double fraction) {
   if (values.empty()) return 0.0;
-  return Select(values, NearestRankIndex(values.size(), fraction), [](double v) { return v; });
+  std::vector<double> sorted = values;
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(fraction * sorted.size())) - 1;
+  std::nth_element(sorted.begin(), sorted.begin() + rank, sorted.end());
+  return sorted[rank];
 }
 
-ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut) {
+ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut,
+                                   int threads) {
   ResidualStats stats;
   const std::size_t n = residuals_ut.size();
   stats.count = n;
   if (n == 0) return stats;
-  double sum = 0.0;
-  double sum_squares = 0.0;
-  for (double r : residuals_ut) {
-    sum += r;
-    sum_squares += r * r;
-    stats.max_abs_ut = std::max(stats.max_abs_ut, std::abs(r));
+  // Sums of r − shift with a shift near the mean: the one-pass variance then keeps its
+  // digits even when the mean dominates, as it does for the raw cloud's residuals.
+  const double shift = residuals_ut[n / 2];
+  const int workers = ParallelForThreads(n, threads);
+  std::vector<Partial> partials(workers);
+  ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
+    Partial p;
+    for (std::size_t i = begin; i < end; ++i) {
+      const double d = residuals_ut[i] - shift;
+      p.sum += d;
+      p.sum_squares += d * d;
+      p.max_abs = std::max(p.max_abs, std::abs(residuals_ut[i]));
+    }
+    partials[t] = p;
+  });
+  Partial total;
+  for (const Partial& p : partials) {
+    total.sum += p.sum;
+    total.sum_squares += p.sum_squares;
+    total.max_abs = std::max(total.max_abs, p.max_abs);
   }
-  stats.mean_ut = sum / n;
-  stats.rms_ut = std::sqrt(sum_squares / n);
-  // Two-pass variance: the one-pass form loses every digit when the mean dominates.
-  double sum_centered = 0.0;
-  for (double r : residuals_ut) sum_centered += (r - stats.mean_ut) * (r - stats.mean_ut);
-  stats.stddev_ut = std::sqrt(sum_centered / n);
-  stats.p95_abs_ut =
-      Select(residuals_ut, NearestRankIndex(n, 0.95), [](double v) { return std::abs(v); });
+  const double mean_shifted = total.sum / n;
+  const double variance = std::max(0.0, total.sum_squares / n - mean_shifted * mean_shifted);
+  stats.mean_ut = shift + mean_shifted;
+  stats.stddev_ut = std::sqrt(variance);
+  stats.rms_ut = std::sqrt(variance + stats.mean_ut * stats.mean_ut);
+  stats.max_abs_ut = total.max_abs;
+  // Nearest rank: the smallest value with at least 95 % of the samples at or below it.
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(0.95 * n)) - 1;
+  stats.p95_abs_ut = SelectAbs(residuals_ut, rank, total.max_abs, threads);
   stats.rms_percent = radius_ut > 0.0 ? 100.0 * stats.rms_ut / radius_ut : 0.0;
   return stats;
 }

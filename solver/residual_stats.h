@@ -26,11 +26,13 @@ std::vector<double> SphereResiduals(const std::vector<Eigen::Vector3d>& samples_
                                     const Calibration& calibration);
 
 // The nearest-rank quantile: the smallest value with at least `fraction` of the values at or
-// below it (0 for no values).
+// below it (0 for no values). By selection on a copy: the reference for the faster one inside
+// ComputeResidualStats.
 double NearestRank(const std::vector<double>& values, double fraction);
 
-// Statistics of the residuals; all zero for none.
-ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut);
+// Statistics of the residuals (all zero for none), on up to `threads` threads.
+ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut,
+                                   int threads = 1);
 
 }  // namespace ironfit
 

@@ -38,7 +38,33 @@ TEST(ResidualStatsTest, Percentile95IsNearestRank) {
   EXPECT_DOUBLE_EQ(ComputeResidualStats({7.0}, 1.0).p95_abs_ut, 7.0);
 }
 
-// The bucketed selection agrees with sorting, also with ties and heavy tails.
+// The parallel one-pass statistics and the bucketed 95th percentile agree with the plain
+// two-pass formulas and with sorting, also with ties, a dominant mean and heavy tails.
+TEST(ResidualStatsTest, FastStatisticsMatchTheDefinitions) {
+  std::vector<double> r;
+  for (int i = 0; i < 300000; ++i) r.push_back(1000.0 + std::sin(i * 0.37) * ((i % 97) / 10.0));
+  for (int i = 0; i < 5000; ++i) r.push_back(1000.5);
+  r.push_back(-1e6);
+  const ResidualStats fast = ComputeResidualStats(r, 48.0, 2);
+  double mean = 0.0;
+  for (double x : r) mean += x;
+  mean /= r.size();
+  double centered = 0.0;
+  double squares = 0.0;
+  for (double x : r) {
+    centered += (x - mean) * (x - mean);
+    squares += x * x;
+  }
+  std::vector<double> abs_r;
+  for (double x : r) abs_r.push_back(std::abs(x));
+  EXPECT_NEAR(fast.mean_ut, mean, 1e-9 * std::abs(mean));
+  EXPECT_NEAR(fast.stddev_ut, std::sqrt(centered / r.size()), 1e-9 * fast.stddev_ut);
+  EXPECT_NEAR(fast.rms_ut, std::sqrt(squares / r.size()), 1e-9 * fast.rms_ut);
+  EXPECT_EQ(fast.max_abs_ut, 1e6);
+  EXPECT_EQ(fast.p95_abs_ut, NearestRank(abs_r, 0.95));
+  EXPECT_EQ(ComputeResidualStats(r, 48.0, 1).p95_abs_ut, fast.p95_abs_ut);
+}
+
 TEST(ResidualStatsTest, NearestRankMatchesSorting) {
   std::vector<double> values;
   for (int i = 0; i < 100000; ++i) values.push_back(std::pow((i * 7919) % 100003 / 1000.0, 3));
