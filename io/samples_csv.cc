@@ -160,6 +160,9 @@ class Reader {
   void ParseRange(std::string_view text, Part* part) const;
   // false with part->error set when the row is malformed.
   bool ParseRow(std::string_view row, int64_t line, Part* part) const;
+  // The fast path: true when the row is three plain numbers that pass every check, stored;
+  // false (nothing stored) for anything else, which ParseRow then handles and explains.
+  bool ParseSimpleRow(std::string_view row, int64_t line, Part* part) const;
 
   const std::string& source_;
   const SamplesCsvOptions& options_;
@@ -172,6 +175,9 @@ class Reader {
   std::ptrdiff_t imu_index_ = -1;
   std::ptrdiff_t overflow_index_ = -1;
   uint32_t overflow_mask_ = 0;  // 0: any non-zero value is an overflow.
+  // The common file of just three field columns with a one-character separator: rows are then
+  // first tried by ParseSimpleRow, which is as fast as a bare parse.
+  bool simple_rows_ = false;
 };
 
 Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t line) {
@@ -269,10 +275,46 @@ Status Reader::ParseHeader(std::string_view header, int64_t line) {
                  "this line holds numbers, not a header: add a first line naming the "
                  "columns, such as x,y,z");
   }
-  return ChooseFieldColumns(header_names_, line);
+  Status status = ChooseFieldColumns(header_names_, line);
+  // A decimal comma needs the general path, which copies the field to change it.
+  simple_rows_ = status.ok() && field_count_ == 3 && imu_index_ < 0 && overflow_index_ < 0 &&
+                 separator_ != kWhitespace && separator_ == ',';
+  return status;
+}
+
+bool Reader::ParseSimpleRow(std::string_view row, int64_t line, Part* part) const {
+  const char* p = row.data();
+  const char* const end = p + row.size();
+  double parsed[3];
+  for (int k = 0; k < 3; ++k) {
+    while (p < end && *p == ' ') ++p;
+    if (p < end && *p == '+') ++p;
+    const auto [next, ec] = std::from_chars(p, end, parsed[k]);
+    if (ec != std::errc() || !std::isfinite(parsed[k])) return false;
+    p = next;
+    while (p < end && *p == ' ') ++p;
+    if (k < 2) {
+      if (p == end || *p != separator_) return false;
+      ++p;
+    }
+  }
+  if (p != end) return false;
+  Eigen::Vector3d value;
+  for (int k = 0; k < 3; ++k) {
+    const double v = parsed[field_index_[k]];
+    if ((options_.integers_only && v != std::floor(v)) || v < options_.min_value ||
+        v > options_.max_value) {
+      return false;
+    }
+    value[k] = v;
+  }
+  part->values.push_back(value);
+  part->lines.push_back(line);
+  return true;
 }
 
 bool Reader::ParseRow(std::string_view row, int64_t line, Part* part) const {
+  if (simple_rows_ && ParseSimpleRow(row, line, part)) return true;
   auto fail = [&](std::string message) {
     part->failed = true;
     part->error_line = line;

@@ -72,10 +72,9 @@ struct Chunk {
 // Residuals (and Jacobians) of samples[0..n). An undefined residual (m = b) comes out NaN.
 // Always inlined, so that it is compiled for the instruction set of each caller's clone.
 template <EllipsoidModel kModel, ResidualSpace kSpace, bool kJacobian>
-__attribute__((always_inline)) inline void ResidualChunk(const Eigen::Vector3d* samples, int n,
-                                                         double radius, const double* b,
-                                                         const Eigen::Matrix3d& S,
-                                                         Chunk<kModel>* out) {
+__attribute__((always_inline)) inline void ResidualChunk(
+    const Eigen::Vector3d* __restrict__ samples, int n, double radius, const double* b,
+    const Eigen::Matrix3d& S, Chunk<kModel>* __restrict__ out) {
   constexpr int K = ModelTraits<kModel>::kSoftIron;
   const double s00 = S(0, 0), s01 = S(0, 1), s02 = S(0, 2);
   const double s11 = S(1, 1), s12 = S(1, 2), s22 = S(2, 2);
