@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <type_traits>
 
 namespace ironfit {
 namespace {
@@ -168,37 +169,6 @@ IRONFIT_VECTOR_CLONES void ManyResiduals(const Eigen::Vector3d* samples, std::si
   }
 }
 
-template <EllipsoidModel kModel>
-void ManyResidualsIn(ResidualSpace space, const Eigen::Vector3d* samples, std::size_t n,
-                     double radius, const double* b, const Eigen::Matrix3d& S, double* out) {
-  if (space == ResidualSpace::kCalibrated) {
-    ManyResiduals<kModel, ResidualSpace::kCalibrated>(samples, n, radius, b, S, out);
-  } else {
-    ManyResiduals<kModel, ResidualSpace::kMeasurement>(samples, n, radius, b, S, out);
-  }
-}
-
-using ResidualFunction = bool (*)(const Eigen::Vector3d&, double, const double*,
-                                  const Eigen::Matrix3d&, double*, double*);
-
-template <EllipsoidModel kModel>
-ResidualFunction SelectSpace(ResidualSpace space) {
-  return space == ResidualSpace::kCalibrated ? &SingleResidual<kModel, ResidualSpace::kCalibrated>
-                                             : &SingleResidual<kModel, ResidualSpace::kMeasurement>;
-}
-
-ResidualFunction Select(EllipsoidModel model, ResidualSpace space) {
-  switch (model) {
-    case EllipsoidModel::kSphere:
-      return SelectSpace<EllipsoidModel::kSphere>(space);
-    case EllipsoidModel::kDiagonal:
-      return SelectSpace<EllipsoidModel::kDiagonal>(space);
-    case EllipsoidModel::kFull:
-      break;
-  }
-  return SelectSpace<EllipsoidModel::kFull>(space);
-}
-
 // Σ ρ(rᵢ²), and with H not null also H += Σ ρ'·JᵢᵀJᵢ (upper triangle, row-major P×P) and
 // g += Σ ρ'·rᵢ·Jᵢ.
 template <EllipsoidModel kModel, ResidualSpace kSpace, bool kJacobian>
@@ -277,27 +247,45 @@ bool Accumulate(const Eigen::Vector3d* samples, std::size_t count, const uint8_t
                                                        soft_iron, loss, cost, H, gradient);
 }
 
-using AccumulateFunction = bool (*)(const Eigen::Vector3d*, std::size_t, const uint8_t*, double,
-                                    const double*, const double*, const ceres::LossFunction*,
-                                    double*, double*, double*);
-
-template <EllipsoidModel kModel>
-AccumulateFunction SelectAccumulateSpace(ResidualSpace space) {
-  return space == ResidualSpace::kCalibrated ? &Accumulate<kModel, ResidualSpace::kCalibrated>
-                                             : &Accumulate<kModel, ResidualSpace::kMeasurement>;
-}
-
-AccumulateFunction SelectAccumulate(EllipsoidModel model, ResidualSpace space) {
+// Calls Op::Run<model, space>(args...) for a model and residual space known at run time: one
+// switch here instead of one per kernel.
+template <typename Op, typename... Args>
+auto Dispatch(EllipsoidModel model, ResidualSpace space, Args&&... args) {
+  auto in_space = [&](auto model_constant) {
+    constexpr EllipsoidModel kModel = decltype(model_constant)::value;
+    return space == ResidualSpace::kCalibrated
+               ? Op::template Run<kModel, ResidualSpace::kCalibrated>(args...)
+               : Op::template Run<kModel, ResidualSpace::kMeasurement>(args...);
+  };
   switch (model) {
     case EllipsoidModel::kSphere:
-      return SelectAccumulateSpace<EllipsoidModel::kSphere>(space);
+      return in_space(std::integral_constant<EllipsoidModel, EllipsoidModel::kSphere>());
     case EllipsoidModel::kDiagonal:
-      return SelectAccumulateSpace<EllipsoidModel::kDiagonal>(space);
+      return in_space(std::integral_constant<EllipsoidModel, EllipsoidModel::kDiagonal>());
     case EllipsoidModel::kFull:
       break;
   }
-  return SelectAccumulateSpace<EllipsoidModel::kFull>(space);
+  return in_space(std::integral_constant<EllipsoidModel, EllipsoidModel::kFull>());
 }
+
+struct SingleResidualOp {
+  template <EllipsoidModel kModel, ResidualSpace kSpace, typename... Args>
+  static bool Run(Args&&... args) {
+    return SingleResidual<kModel, kSpace>(args...);
+  }
+};
+struct ManyResidualsOp {
+  template <EllipsoidModel kModel, ResidualSpace kSpace, typename... Args>
+  static void Run(Args&&... args) {
+    ManyResiduals<kModel, kSpace>(args...);
+  }
+};
+struct AccumulateOp {
+  template <EllipsoidModel kModel, ResidualSpace kSpace, typename... Args>
+  static bool Run(Args&&... args) {
+    return Accumulate<kModel, kSpace>(args...);
+  }
+};
 
 constexpr int kMaxParameters = 9;
 using ParameterVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParameters, 1>;
@@ -309,25 +297,15 @@ using ParameterMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Ei
 bool EvaluateEllipsoidResidual(const Eigen::Vector3d& m_ut, double radius_ut, EllipsoidModel model,
                                ResidualSpace space, const double* offset, const double* soft_iron,
                                double* residual, double* jacobian) {
-  return Select(model, space)(m_ut, radius_ut, offset, SoftIronFromParameters(model, soft_iron),
-                              residual, jacobian);
+  return Dispatch<SingleResidualOp>(model, space, m_ut, radius_ut, offset,
+                                    SoftIronFromParameters(model, soft_iron), residual, jacobian);
 }
 
 void EvaluateEllipsoidResiduals(const Eigen::Vector3d* samples_ut, std::size_t n, double radius_ut,
                                 EllipsoidModel model, ResidualSpace space, const double* offset,
                                 const double* soft_iron, double* residuals) {
-  const Eigen::Matrix3d S = SoftIronFromParameters(model, soft_iron);
-  switch (model) {
-    case EllipsoidModel::kSphere:
-      return ManyResidualsIn<EllipsoidModel::kSphere>(space, samples_ut, n, radius_ut, offset, S,
-                                                      residuals);
-    case EllipsoidModel::kDiagonal:
-      return ManyResidualsIn<EllipsoidModel::kDiagonal>(space, samples_ut, n, radius_ut, offset, S,
-                                                        residuals);
-    case EllipsoidModel::kFull:
-      break;
-  }
-  ManyResidualsIn<EllipsoidModel::kFull>(space, samples_ut, n, radius_ut, offset, S, residuals);
+  Dispatch<ManyResidualsOp>(model, space, samples_ut, n, radius_ut, offset,
+                            SoftIronFromParameters(model, soft_iron), residuals);
 }
 
 EllipsoidBlockCost::EllipsoidBlockCost(const Eigen::Vector3d* samples_ut, std::size_t count,
@@ -348,12 +326,11 @@ EllipsoidBlockCost::EllipsoidBlockCost(const Eigen::Vector3d* samples_ut, std::s
 bool EllipsoidBlockCost::Evaluate(double const* const* parameters, double* residuals,
                                   double** jacobians) const {
   const int p = ParameterCount(model_);
-  const AccumulateFunction accumulate = SelectAccumulate(model_, space_);
   double cost = 0.0;  // C = Σ ρ(rᵢ²)
   if (jacobians == nullptr) {
     // Only the cost is needed: any residual vector with |f|² = C will do.
-    if (!accumulate(samples_ut_, count_, excluded_, radius_ut_, parameters[0], parameters[1], loss_,
-                    &cost, nullptr, nullptr)) {
+    if (!Dispatch<AccumulateOp>(model_, space_, samples_ut_, count_, excluded_, radius_ut_,
+                                parameters[0], parameters[1], loss_, &cost, nullptr, nullptr)) {
       return false;
     }
     for (int i = 0; i < p; ++i) residuals[i] = 0.0;
@@ -390,12 +367,12 @@ bool EllipsoidBlockCost::EvaluateCompressed(double const* const* parameters, dou
                                             double* jacobian_offset,
                                             double* jacobian_soft_iron) const {
   const int p = ParameterCount(model_);
-  const AccumulateFunction accumulate = SelectAccumulate(model_, space_);
   double cost = 0.0;
   ParameterMatrix H = ParameterMatrix::Zero(p, p);
   ParameterVector gradient = ParameterVector::Zero(p);
-  if (!accumulate(samples_ut_, count_, excluded_, radius_ut_, parameters[0], parameters[1], loss_,
-                  &cost, H.data(), gradient.data())) {
+  if (!Dispatch<AccumulateOp>(model_, space_, samples_ut_, count_, excluded_, radius_ut_,
+                              parameters[0], parameters[1], loss_, &cost, H.data(),
+                              gradient.data())) {
     return false;
   }
   H.triangularView<Eigen::StrictlyLower>() = H.transpose();

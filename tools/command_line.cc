@@ -2,7 +2,14 @@
 
 #include <gflags/gflags.h>
 
+#include <iostream>
+
 namespace ironfit {
+
+int ReportFailure(const Status& status) {
+  std::cerr << "ironfit: " << status.message() << "\n";
+  return status.exit_status();
+}
 
 std::vector<std::string> SplitList(const std::string& text) {
   std::vector<std::string> items;

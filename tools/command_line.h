@@ -23,6 +23,9 @@ struct CommandLine {
 
 Status ParseCommandLine(int argc, char** argv, CommandLine* command_line);
 
+// Prints "ironfit: <message>" on stderr and returns the exit status the failure calls for.
+int ReportFailure(const Status& status);
+
 // "a,b,c" -> {"a", "b", "c"}; empty input -> {}.
 std::vector<std::string> SplitList(const std::string& text);
 

@@ -53,11 +53,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-int Fail(const Status& status) {
-  std::cerr << "ironfit: " << status.message() << "\n";
-  return status.exit_status();
-}
-
 }  // namespace
 
 const char* FitUsage() {
@@ -102,20 +97,21 @@ Status CalibrateOptionsFromFlags(CalibrateOptions* options) {
 
 int RunFitCommand(const std::vector<std::string>& files) {
   if (files.size() != 1) {
-    return Fail(Status::BadInput(files.empty() ? "fit needs a samples file (or - for stdin)"
-                                               : "fit takes one samples file"));
+    return ReportFailure(Status::BadInput(files.empty()
+                                              ? "fit needs a samples file (or - for stdin)"
+                                              : "fit takes one samples file"));
   }
   SensorChain chain;
   Status status = SensorFromFlags(&chain);
-  if (!status.ok()) return Fail(status);
+  if (!status.ok()) return ReportFailure(status);
   CalibrateOptions calibrate_options;
   status = CalibrateOptionsFromFlags(&calibrate_options);
-  if (!status.ok()) return Fail(status);
+  if (!status.ok()) return ReportFailure(status);
 
   const auto start = std::chrono::steady_clock::now();
   SampleTable table;
   status = ReadSamplesCsvFile(files[0], CsvOptionsFor(chain), &table);
-  if (!status.ok()) return Fail(status);
+  if (!status.ok()) return ReportFailure(status);
   LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "
             << SecondsSince(start) << " s";
 
@@ -139,7 +135,7 @@ int RunFitCommand(const std::vector<std::string>& files) {
 
   if (!FLAGS_json.empty()) {
     status = WriteFileAtomically(FLAGS_json, FormatJson(CalibrationToJson(chain, results)));
-    if (!status.ok()) return Fail(status);
+    if (!status.ok()) return ReportFailure(status);
   }
   for (const ImuCalibration& imu : results) {
     if (!imu.status.ok()) {

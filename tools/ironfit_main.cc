@@ -36,10 +36,7 @@ int main(int argc, char** argv) {
 
   ironfit::CommandLine command_line;
   const ironfit::Status status = ironfit::ParseCommandLine(argc, argv, &command_line);
-  if (!status.ok()) {
-    std::cerr << "ironfit: " << status.message() << "\n";
-    return status.exit_status();
-  }
+  if (!status.ok()) return ironfit::ReportFailure(status);
   if (command_line.version) {
     std::cout << "ironfit " IRONFIT_VERSION "\n";
     return 0;

@@ -11,6 +11,7 @@
 #include "io/samples_writer.h"
 #include "io/truth_json.h"
 #include "solver/synthetic.h"
+#include "tools/command_line.h"
 #include "tools/sensor_flags.h"
 
 DEFINE_int32(samples, 5000, "synth: number of samples");
@@ -34,11 +35,6 @@ DEFINE_string(output, "", "synth: the samples CSV to write");
 
 namespace ironfit {
 namespace {
-
-int Fail(const Status& status) {
-  std::cerr << "ironfit: " << status.message() << "\n";
-  return status.exit_status();
-}
 
 Status OptionsFromFlags(SyntheticOptions* options) {
   options->samples = FLAGS_samples;
@@ -89,20 +85,21 @@ const char* SynthUsage() {
 
 int RunSynthCommand(const std::vector<std::string>& arguments) {
   if (!arguments.empty()) {
-    return Fail(Status::BadInput("synth takes no files; name the output with --output"));
+    return ReportFailure(Status::BadInput("synth takes no files; name the output with --output"));
   }
-  if (FLAGS_output.empty()) return Fail(Status::BadInput("synth needs --output=SAMPLES.csv"));
+  if (FLAGS_output.empty())
+    return ReportFailure(Status::BadInput("synth needs --output=SAMPLES.csv"));
   SyntheticOptions options;
   Status status = OptionsFromFlags(&options);
-  if (!status.ok()) return Fail(status);
+  if (!status.ok()) return ReportFailure(status);
   SensorChain chain;
   status = SensorFromFlags(&chain);
-  if (!status.ok()) return Fail(status);
+  if (!status.ok()) return ReportFailure(status);
   if (!(FLAGS_saturated_fraction >= 0.0 && FLAGS_saturated_fraction <= 1.0)) {
-    return Fail(Status::BadInput("--saturated_fraction must be within 0..1"));
+    return ReportFailure(Status::BadInput("--saturated_fraction must be within 0..1"));
   }
   if (FLAGS_saturated_fraction > 0.0 && !chain.reads_counts()) {
-    return Fail(Status::BadInput("--saturated_fraction needs a counts sensor (--sensor)"));
+    return ReportFailure(Status::BadInput("--saturated_fraction needs a counts sensor (--sensor)"));
   }
 
   const SyntheticSamples synthetic = MakeSyntheticSamples(options);
@@ -127,7 +124,7 @@ int RunSynthCommand(const std::vector<std::string>& arguments) {
     values.push_back(raw);
   }
   status = WriteFileAtomically(FLAGS_output, SamplesToCsv(values, chain.reads_counts()));
-  if (!status.ok()) return Fail(status);
+  if (!status.ok()) return ReportFailure(status);
 
   if (!FLAGS_truth.empty()) {
     nlohmann::ordered_json truth = TruthToJson(synthetic.truth, options.noise_ut);
@@ -147,7 +144,7 @@ int RunSynthCommand(const std::vector<std::string>& arguments) {
     truth["saturated"] = saturated_lines.size();
     truth["saturated_lines"] = saturated_lines;
     status = WriteFileAtomically(FLAGS_truth, FormatJson(truth));
-    if (!status.ok()) return Fail(status);
+    if (!status.ok()) return ReportFailure(status);
   }
   std::cout << "wrote " << options.samples << " samples (" << synthetic.outliers << " outliers, "
             << saturated_lines.size() << " saturated) to " << FLAGS_output
