@@ -17,7 +17,7 @@ struct ImuSamples {
   std::string name;                       // "0" when the file has no IMU column.
   std::vector<Eigen::Vector3d> field_ut;  // Unsaturated samples after the sensor chain.
   // The table row of each: table.values[rows[i]] is the sample as written in the file, and
-  // table.lines[rows[i]] its line.
+  // table.LineOf(rows[i]) its line.
   std::vector<uint32_t> rows;
   std::size_t read = 0;  // Rows of this IMU, saturated ones included.
   std::size_t saturated = 0;

@@ -127,11 +127,14 @@ NumberError ParseNumber(std::string_view field, bool decimal_comma, double* valu
   return NumberError::kNone;
 }
 
-// One thread's share of the rows: what ParseRange found, with line numbers counted from the
-// start of its range (made absolute when the parts are joined).
+// One thread's share of the rows. Values go straight into the table, from slot `first_slot`
+// on (one slot was reserved for each line of the range); line numbers and the rest are
+// counted from the start of the range and made absolute when the parts are joined.
 struct Part {
-  std::vector<Eigen::Vector3d> values;
-  std::vector<int64_t> lines;
+  Eigen::Vector3d* slots = nullptr;
+  std::size_t rows = 0;
+  std::vector<int64_t> lines;  // Relative line of each row; filled only once a line is skipped.
+  bool skipped_a_line = false;
   std::vector<uint32_t> imu;  // Index into imu_names, local to the part.
   std::vector<std::string> imu_names;
   std::unordered_map<std::string, uint32_t> imu_ids;
@@ -141,6 +144,18 @@ struct Part {
   bool failed = false;
   int64_t error_line = 0;  // Relative, like lines.
   std::string error;       // Without "file:line: ".
+
+  void Add(const Eigen::Vector3d& value, int64_t line) {
+    slots[rows++] = value;
+    if (skipped_a_line) lines.push_back(line);
+  }
+  // From the first skipped line on, rows are no longer consecutive lines: record them all.
+  void Skip() {
+    if (skipped_a_line) return;
+    skipped_a_line = true;
+    lines.reserve(rows + 1024);
+    for (std::size_t k = 0; k < rows; ++k) lines.push_back(static_cast<int64_t>(k) + 1);
+  }
 };
 
 class Reader {
@@ -308,8 +323,7 @@ bool Reader::ParseSimpleRow(std::string_view row, int64_t line, Part* part) cons
     }
     value[k] = v;
   }
-  part->values.push_back(value);
-  part->lines.push_back(line);
+  part->Add(value, line);
   return true;
 }
 
@@ -386,16 +400,12 @@ bool Reader::ParseRow(std::string_view row, int64_t line, Part* part) const {
     const uint32_t bits = static_cast<uint32_t>(flag);
     part->overflow.push_back(overflow_mask_ ? (bits & overflow_mask_) != 0 : bits != 0);
   }
-  part->values.push_back(value);
-  part->lines.push_back(line);
+  part->Add(value, line);
   return true;
 }
 
 void Reader::ParseRange(std::string_view text, Part* part) const {
   part->fields.assign(field_count_ + 1, std::string_view());  // A spare: extra fields count.
-  // Rows are about 15 bytes; reserving saves the vector regrowth copies.
-  part->values.reserve(text.size() / 12);
-  part->lines.reserve(text.size() / 12);
   std::size_t begin = 0;
   while (begin < text.size()) {
     std::size_t end = text.find('\n', begin);
@@ -411,7 +421,10 @@ void Reader::ParseRange(std::string_view text, Part* part) const {
       return;
     }
     if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
-    if (IsSkipped(row)) continue;
+    if (IsSkipped(row)) {
+      part->Skip();
+      continue;
+    }
     if (!ParseRow(row, line, part)) return;
   }
 }
@@ -456,7 +469,20 @@ Status Reader::Read(std::string_view text) {
     ranges.push_back(rows.substr(start, end - start));
     start = end;
   }
+  // One slot per line of each range: a row can take no more. The slots are not touched until
+  // a row is written (Eigen leaves its vectors uninitialised), so this costs no memory traffic.
   std::vector<Part> parts(ranges.size());
+  std::vector<std::size_t> first_slot(ranges.size() + 1, 0);
+  for (std::size_t t = 0; t < ranges.size(); ++t) {
+    const std::string_view range = ranges[t];
+    std::size_t lines_in_range =
+        static_cast<std::size_t>(std::count(range.begin(), range.end(), '\n'));
+    if (!range.empty() && range.back() != '\n') ++lines_in_range;
+    first_slot[t + 1] = first_slot[t] + lines_in_range;
+  }
+  table_->values.resize(first_slot.back());
+  for (std::size_t t = 0; t < ranges.size(); ++t)
+    parts[t].slots = table_->values.data() + first_slot[t];
   std::vector<std::thread> workers;
   for (std::size_t t = 1; t < ranges.size(); ++t) {
     workers.emplace_back([this, &ranges, &parts, t] { ParseRange(ranges[t], &parts[t]); });
@@ -464,22 +490,34 @@ Status Reader::Read(std::string_view text) {
   ParseRange(ranges[0], &parts[0]);
   for (std::thread& worker : workers) worker.join();
 
-  // Join in order: the first error in the file wins, line numbers become absolute, and IMU
-  // names keep their order of first appearance.
-  std::size_t total = 0;
+  // Join in order: the first error in the file wins, rows close up over skipped lines, line
+  // numbers become absolute, and IMU names keep their order of first appearance.
   int64_t line_offset = line;
+  bool regular = true;
   for (const Part& part : parts) {
     if (part.failed) return Error(line_offset + part.error_line, part.error);
     line_offset += part.line_count;
-    total += part.values.size();
+    regular = regular && !part.skipped_a_line;
   }
-  table_->values.reserve(total);
-  table_->lines.reserve(total);
+  table_->first_line = line + 1;
+  std::size_t joined = 0;
   std::unordered_map<std::string, uint32_t> imu_ids;
   line_offset = line;
-  for (const Part& part : parts) {
-    table_->values.insert(table_->values.end(), part.values.begin(), part.values.end());
-    for (int64_t relative : part.lines) table_->lines.push_back(line_offset + relative);
+  for (std::size_t t = 0; t < parts.size(); ++t) {
+    const Part& part = parts[t];
+    if (first_slot[t] != joined) {
+      std::copy(part.slots, part.slots + part.rows, table_->values.begin() + joined);
+    }
+    if (!regular) {
+      if (part.skipped_a_line) {
+        for (int64_t relative : part.lines) table_->lines.push_back(line_offset + relative);
+      } else {
+        for (std::size_t k = 0; k < part.rows; ++k) {
+          table_->lines.push_back(line_offset + 1 + static_cast<int64_t>(k));
+        }
+      }
+    }
+    joined += part.rows;
     line_offset += part.line_count;
     table_->overflow.insert(table_->overflow.end(), part.overflow.begin(), part.overflow.end());
     std::vector<uint32_t> global(part.imu_names.size());
@@ -495,6 +533,7 @@ Status Reader::Read(std::string_view text) {
     }
     for (uint32_t local : part.imu) table_->imu.push_back(global[local]);
   }
+  table_->values.resize(joined);
   if (table_->values.empty()) return Status::BadInput(source_ + ": has a header but no samples");
   return Status::Ok();
 }

@@ -44,11 +44,19 @@ struct SampleTable {
   std::string source;                   // File name as given ("-" reads as "stdin").
   std::array<std::string, 3> columns;   // Header names of the field columns used.
   std::vector<Eigen::Vector3d> values;  // Field values as written in the file.
-  std::vector<int64_t> lines;           // 1-based line of each sample.
-  std::vector<uint32_t> imu;            // Index into imu_names; empty without an IMU column.
-  std::vector<std::string> imu_names;   // In order of first appearance.
-  std::vector<uint8_t> overflow;        // 1 where the overflow flag is set; empty without one.
-  std::string overflow_column;          // The overflow column used, if any.
+  // 1-based line of each sample; empty when the samples are consecutive lines from
+  // first_line on (no comment or blank line among them), the common case, which spares 8 bytes
+  // a sample. Use LineOf.
+  std::vector<int64_t> lines;
+  int64_t first_line = 0;
+  std::vector<uint32_t> imu;           // Index into imu_names; empty without an IMU column.
+  std::vector<std::string> imu_names;  // In order of first appearance.
+  std::vector<uint8_t> overflow;       // 1 where the overflow flag is set; empty without one.
+  std::string overflow_column;         // The overflow column used, if any.
+
+  int64_t LineOf(std::size_t row) const {
+    return lines.empty() ? first_line + static_cast<int64_t>(row) : lines[row];
+  }
 };
 
 // source_name is used in messages. On error the table is left unspecified.

@@ -41,7 +41,6 @@ TEST(CountsFitTest, Ak8963WithAsaAndSaturation) {
         ++saturated;
       }
       table.values.push_back(raw);
-      table.lines.push_back(static_cast<int64_t>(i) + 2);
     }
     const std::vector<ImuSamples> imus = SplitByImu(table, chain);
     ASSERT_EQ(imus.size(), 1u);

@@ -32,7 +32,7 @@ TEST(ImuSamplesTest, SaturatedSamplesAreCountedNotKept) {
   ASSERT_EQ(imus[0].field_ut.size(), 2u);
   EXPECT_DOUBLE_EQ(imus[0].field_ut[0].x(), 100 * (176 + 128) / 256.0 * 0.15);
   EXPECT_EQ(imus[0].rows, (std::vector<uint32_t>{0, 4}));
-  EXPECT_EQ(table.lines[imus[0].rows[1]], 6);
+  EXPECT_EQ(table.LineOf(imus[0].rows[1]), 6);
   EXPECT_EQ(table.values[imus[0].rows[1]], Eigen::Vector3d(200, 0, 0));
 }
 

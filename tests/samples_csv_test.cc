@@ -31,8 +31,36 @@ TEST(SamplesCsvTest, ReadsCommaSeparatedWithLineNumbers) {
   const SampleTable t = ReadOk("x,y,z\n1,2,3\n# a comment\n\n-4.5,5e1,+6\n");
   ASSERT_EQ(t.values.size(), 2u);
   EXPECT_EQ(t.values[1], Eigen::Vector3d(-4.5, 50, 6));
-  EXPECT_EQ(t.lines, (std::vector<int64_t>{2, 5}));
+  EXPECT_EQ(t.LineOf(0), 2);
+  EXPECT_EQ(t.LineOf(1), 5);
   EXPECT_EQ(t.columns[0], "x");
+}
+
+// Line numbers across the parallel ranges of a large file, with and without skipped lines.
+TEST(SamplesCsvTest, LineNumbersSurviveParallelParsing) {
+  std::string regular = "x,y,z\n";
+  std::string irregular = "# log\nx,y,z\n";
+  for (int i = 0; i < 300000; ++i) {
+    const std::string row = std::to_string(i) + "," + std::to_string(-i) + ",1\n";
+    regular += row;
+    irregular += row;
+    if (i % 1000 == 999) irregular += "# marker\n\n";
+  }
+  const SampleTable a = ReadOk(regular);
+  ASSERT_EQ(a.values.size(), 300000u);
+  EXPECT_TRUE(a.lines.empty());
+  EXPECT_EQ(a.LineOf(0), 2);
+  EXPECT_EQ(a.LineOf(299999), 300001);
+  EXPECT_EQ(a.values[200000], Eigen::Vector3d(200000, -200000, 1));
+  const SampleTable b = ReadOk(irregular);
+  ASSERT_EQ(b.values.size(), 300000u);
+  // Row i sits after the comment, the header and two lines per completed thousand.
+  for (int i : {0, 999, 1000, 123456, 299999}) {
+    EXPECT_EQ(b.LineOf(i), 3 + i + 2 * (i / 1000)) << i;
+    EXPECT_EQ(b.values[i], Eigen::Vector3d(i, -i, 1)) << i;
+  }
+  const std::string bad = regular + "1,2\n";
+  EXPECT_NE(ReadError(bad).find("f.csv:300002: has 2 fields"), std::string::npos);
 }
 
 TEST(SamplesCsvTest, PicksColumnsByNameAndIgnoresOthers) {
