@@ -2,6 +2,7 @@
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -48,6 +49,28 @@ SamplesCsvOptions CsvOptionsFor(const SensorChain& chain) {
   }
   return options;
 }
+
+// A line on a terminal's stderr that says what a long run is doing, overwritten in place and
+// erased when done; nothing when stderr is a file or a pipe, so logs and tests stay clean.
+class ProgressLine {
+ public:
+  ProgressLine() : enabled_(isatty(STDERR_FILENO)) {}
+  ~ProgressLine() { Clear(); }
+  void Show(const std::string& what) {
+    if (!enabled_) return;
+    std::cerr << "\r\033[Kironfit: " << what << "…" << std::flush;
+    shown_ = true;
+  }
+  void Clear() {
+    if (!shown_) return;
+    std::cerr << "\r\033[K" << std::flush;
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+};
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -109,8 +132,11 @@ int RunFitCommand(const std::vector<std::string>& files) {
   if (!status.ok()) return ReportFailure(status);
 
   const auto start = std::chrono::steady_clock::now();
+  ProgressLine progress;
+  progress.Show("reading " + files[0]);
   SampleTable table;
   status = ReadSamplesCsvFile(files[0], CsvOptionsFor(chain), &table);
+  progress.Clear();
   if (!status.ok()) return ReportFailure(status);
   LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "
             << SecondsSince(start) << " s";
@@ -120,6 +146,9 @@ int RunFitCommand(const std::vector<std::string>& files) {
   const std::vector<ImuSamples> imus = SplitByImu(table, chain);
   VLOG(1) << "split into " << imus.size() << " IMU(s) at " << SecondsSince(start) << " s";
   for (const ImuSamples& imu : imus) {
+    progress.Show("fitting IMU " + imu.name + " (" + std::to_string(results.size() + 1) + " of " +
+                  std::to_string(imus.size()) + ", " + std::to_string(imu.field_ut.size()) +
+                  " samples)");
     SampleCounts counts;
     counts.read = imu.read;
     counts.saturated = imu.saturated;
@@ -127,6 +156,7 @@ int RunFitCommand(const std::vector<std::string>& files) {
     exit_status = std::max(exit_status, results.back().status.exit_status());
     VLOG(1) << "IMU " << imu.name << " calibrated at " << SecondsSince(start) << " s";
   }
+  progress.Clear();
   LOG(INFO) << "calibrated " << results.size() << " IMU(s) in " << SecondsSince(start) << " s";
 
   const bool json_to_stdout = FLAGS_json == "-";
