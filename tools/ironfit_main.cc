@@ -2,6 +2,7 @@
 // through many orientations. This file only dispatches to the commands; see interface.md.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
+#include <malloc.h>
 
 #include <iostream>
 
@@ -29,6 +30,12 @@ void PrintUsage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The run allocates and frees arrays of tens of MB (text, samples, residuals). glibc would map
+  // each from the kernel afresh and pay a page fault per 4 KB every time; served from the heap
+  // and kept there, freed arrays are reused without faults (10 % of a 1M-sample run here).
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+
   // Diagnostics go to stderr; the report owns stdout. INFO lines only when asked for.
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = google::GLOG_WARNING;
