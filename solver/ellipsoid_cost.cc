@@ -42,32 +42,52 @@ constexpr int kChunk = 128;
 #define IRONFIT_VECTOR_CLONES
 #endif
 
-// xᵀ·E_j·y for the model's basis matrices E_j, without forming them. For the full model the
-// parameters are the upper triangle in row order: (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
-template <EllipsoidModel kModel>
-inline void BasisForms(double x0, double x1, double x2, double y0, double y1, double y2,
-                       double* out) {
-  if constexpr (kModel == EllipsoidModel::kSphere) {
-    out[0] = x0 * y0 + x1 * y1 + x2 * y2;
-  } else if constexpr (kModel == EllipsoidModel::kDiagonal) {
-    out[0] = x0 * y0;
-    out[1] = x1 * y1;
-    out[2] = x2 * y2;
-  } else {
-    out[0] = x0 * y0;
-    out[1] = x0 * y1 + x1 * y0;
-    out[2] = x0 * y2 + x2 * y0;
-    out[3] = x1 * y1;
-    out[4] = x1 * y2 + x2 * y1;
-    out[5] = x2 * y2;
-  }
-}
-
 template <EllipsoidModel kModel>
 struct Chunk {
   static constexpr int P = 3 + ModelTraits<kModel>::kSoftIron;
   alignas(64) double residual[kChunk];
   alignas(64) double jacobian[P][kChunk];
+};
+
+// rows[j][i] = xᵀ·E_j·y (or += with kAdd) for the model's basis matrices E_j, without forming
+// them. For the full model the parameters are the upper triangle in row order: (0,0) (0,1) (0,2)
+// (1,1) (1,2) (2,2). Written straight to the chunk rather than to a small local array: inside an
+// `omp simd` loop GCC turns every local whose address is taken into an array with one copy per
+// lane, in memory: the calibrated-space Jacobian loop, with one such array, took 3 times as long,
+// and the measurement-space one, with three, was not vectorised at all (4 times as long).
+template <EllipsoidModel kModel, bool kAdd = false>
+inline void BasisForms(double x0, double x1, double x2, double y0, double y1, double y2,
+                       double (*rows)[kChunk], int i) {
+  const auto put = [rows, i](int j, double value) {
+    if constexpr (kAdd) {
+      rows[j][i] += value;
+    } else {
+      rows[j][i] = value;
+    }
+  };
+  if constexpr (kModel == EllipsoidModel::kSphere) {
+    put(0, x0 * y0 + x1 * y1 + x2 * y2);
+  } else if constexpr (kModel == EllipsoidModel::kDiagonal) {
+    put(0, x0 * y0);
+    put(1, x1 * y1);
+    put(2, x2 * y2);
+  } else {
+    put(0, x0 * y0);
+    put(1, x0 * y1 + x1 * y0);
+    put(2, x0 * y2 + x2 * y0);
+    put(3, x1 * y1);
+    put(4, x1 * y2 + x2 * y1);
+    put(5, x2 * y2);
+  }
+}
+
+// What the measurement-space Jacobian takes over from the residual pass, per sample.
+struct MeasurementIntermediates {
+  alignas(64) double u[3][kChunk];  // u = S·d / |S·d|
+  alignas(64) double g[3][kChunk];  // g = S·u
+  alignas(64) double inverse_norm[kChunk];
+  alignas(64) double inverse_w[kChunk];
+  alignas(64) double rw[kChunk];
 };
 
 // Residuals (and Jacobians) of samples[0..n). An undefined residual (m = b) comes out NaN.
@@ -76,7 +96,7 @@ template <EllipsoidModel kModel, ResidualSpace kSpace, bool kJacobian>
 __attribute__((always_inline)) inline void ResidualChunk(
     const Eigen::Vector3d* __restrict__ samples, int n, double radius, const double* b,
     const Eigen::Matrix3d& S, Chunk<kModel>* __restrict__ out) {
-  constexpr int K = ModelTraits<kModel>::kSoftIron;
+  constexpr bool kMeasurementJacobian = kJacobian && kSpace == ResidualSpace::kMeasurement;
   const double s00 = S(0, 0), s01 = S(0, 1), s02 = S(0, 2);
   const double s11 = S(1, 1), s12 = S(1, 2), s22 = S(2, 2);
   alignas(64) double dx[kChunk], dy[kChunk], dz[kChunk];
@@ -85,6 +105,8 @@ __attribute__((always_inline)) inline void ResidualChunk(
     dy[i] = samples[i][1] - b[1];
     dz[i] = samples[i][2] - b[2];
   }
+  MeasurementIntermediates mid;  // Only for the measurement-space Jacobian.
+  // Only scalars are declared in these loops (see BasisForms).
 #pragma omp simd
   for (int i = 0; i < n; ++i) {
     const double d0 = dx[i], d1 = dy[i], d2 = dz[i];
@@ -105,40 +127,60 @@ __attribute__((always_inline)) inline void ResidualChunk(
         out->jacobian[0][i] = -g0;
         out->jacobian[1][i] = -g1;
         out->jacobian[2][i] = -g2;
-        double dr[K];
-        BasisForms<kModel>(u0, u1, u2, d0, d1, d2, dr);
-        for (int j = 0; j < K; ++j) out->jacobian[3 + j][i] = dr[j];
+        BasisForms<kModel>(u0, u1, u2, d0, d1, d2, out->jacobian + 3, i);
       }
     } else {
       const double inverse_w = 1.0 / std::sqrt(g0 * g0 + g1 * g1 + g2 * g2);
       const double rw = r * inverse_w;
       out->residual[i] = rw;
-      if constexpr (kJacobian) {
-        // rw = r/w with w = |S·u|. With q = g/w, P = (I − u·uᵀ)/n (the derivative of u = v/|v|)
-        // and a = P·S·q:  ∂w/∂b = −(S·a)ᵀ,  ∂w/∂s_j = qᵀ·E_j·u + aᵀ·E_j·d,
-        // and ∂rw = (∂r − rw·∂w) / w.
-        const double q0 = g0 * inverse_w, q1 = g1 * inverse_w, q2 = g2 * inverse_w;
-        const double sq0 = s00 * q0 + s01 * q1 + s02 * q2;
-        const double sq1 = s01 * q0 + s11 * q1 + s12 * q2;
-        const double sq2 = s02 * q0 + s12 * q1 + s22 * q2;
-        const double t = u0 * sq0 + u1 * sq1 + u2 * sq2;
-        const double a0 = (sq0 - u0 * t) * inverse_norm;
-        const double a1 = (sq1 - u1 * t) * inverse_norm;
-        const double a2 = (sq2 - u2 * t) * inverse_norm;
-        const double sa0 = s00 * a0 + s01 * a1 + s02 * a2;
-        const double sa1 = s01 * a0 + s11 * a1 + s12 * a2;
-        const double sa2 = s02 * a0 + s12 * a1 + s22 * a2;
-        out->jacobian[0][i] = (rw * sa0 - g0) * inverse_w;
-        out->jacobian[1][i] = (rw * sa1 - g1) * inverse_w;
-        out->jacobian[2][i] = (rw * sa2 - g2) * inverse_w;
-        double dr[K], dw_u[K], dw_d[K];
-        BasisForms<kModel>(u0, u1, u2, d0, d1, d2, dr);
-        BasisForms<kModel>(q0, q1, q2, u0, u1, u2, dw_u);
-        BasisForms<kModel>(a0, a1, a2, d0, d1, d2, dw_d);
-        for (int j = 0; j < K; ++j) {
-          out->jacobian[3 + j][i] = (dr[j] - rw * (dw_u[j] + dw_d[j])) * inverse_w;
-        }
+      if constexpr (kMeasurementJacobian) {
+        mid.u[0][i] = u0;
+        mid.u[1][i] = u1;
+        mid.u[2][i] = u2;
+        mid.g[0][i] = g0;
+        mid.g[1][i] = g1;
+        mid.g[2][i] = g2;
+        mid.inverse_norm[i] = inverse_norm;
+        mid.inverse_w[i] = inverse_w;
+        mid.rw[i] = rw;
       }
+    }
+  }
+  if constexpr (kMeasurementJacobian) {
+    // A second pass: in one, each sample chained two square roots and two divisions ahead of
+    // this arithmetic, too long for the processor to overlap enough samples (a third slower).
+#pragma omp simd
+    for (int i = 0; i < n; ++i) {
+      const double d0 = dx[i], d1 = dy[i], d2 = dz[i];
+      const double u0 = mid.u[0][i], u1 = mid.u[1][i], u2 = mid.u[2][i];
+      const double g0 = mid.g[0][i], g1 = mid.g[1][i], g2 = mid.g[2][i];
+      const double inverse_norm = mid.inverse_norm[i];
+      const double inverse_w = mid.inverse_w[i];
+      const double rw = mid.rw[i];
+      // rw = r/w with w = |S·u|. With q = g/w, P = (I − u·uᵀ)/n (the derivative of u = v/|v|)
+      // and a = P·S·q:  ∂w/∂b = −(S·a)ᵀ,  ∂w/∂s_j = qᵀ·E_j·u + aᵀ·E_j·d,
+      // and ∂rw = (∂r − rw·∂w) / w.
+      const double q0 = g0 * inverse_w, q1 = g1 * inverse_w, q2 = g2 * inverse_w;
+      const double sq0 = s00 * q0 + s01 * q1 + s02 * q2;
+      const double sq1 = s01 * q0 + s11 * q1 + s12 * q2;
+      const double sq2 = s02 * q0 + s12 * q1 + s22 * q2;
+      const double t = u0 * sq0 + u1 * sq1 + u2 * sq2;
+      const double a0 = (sq0 - u0 * t) * inverse_norm;
+      const double a1 = (sq1 - u1 * t) * inverse_norm;
+      const double a2 = (sq2 - u2 * t) * inverse_norm;
+      const double sa0 = s00 * a0 + s01 * a1 + s02 * a2;
+      const double sa1 = s01 * a0 + s11 * a1 + s12 * a2;
+      const double sa2 = s02 * a0 + s12 * a1 + s22 * a2;
+      out->jacobian[0][i] = (rw * sa0 - g0) * inverse_w;
+      out->jacobian[1][i] = (rw * sa1 - g1) * inverse_w;
+      out->jacobian[2][i] = (rw * sa2 - g2) * inverse_w;
+      // The forms are bilinear, so ∂rw/∂s_j = (uᵀ·E_j·d − rw·(qᵀ·E_j·u + aᵀ·E_j·d)) / w
+      // = eᵀ·E_j·d + fᵀ·E_j·u with e = (u − rw·a)/w and f = −(rw/w)·q.
+      const double rw_w = rw * inverse_w;
+      BasisForms<kModel>((u0 - rw * a0) * inverse_w, (u1 - rw * a1) * inverse_w,
+                         (u2 - rw * a2) * inverse_w, d0, d1, d2, out->jacobian + 3, i);
+      BasisForms<kModel, true>(-rw_w * q0, -rw_w * q1, -rw_w * q2, u0, u1, u2, out->jacobian + 3,
+                               i);
     }
   }
 }
@@ -167,6 +209,32 @@ IRONFIT_VECTOR_CLONES void ManyResiduals(const Eigen::Vector3d* samples, std::si
     ResidualChunk<kModel, kSpace, false>(samples + start, count, radius, b, S, &chunk);
     std::copy(chunk.residual, chunk.residual + count, residuals + start);
   }
+}
+
+// sums[k] = Σᵢ x[i]·y[k][i] for k < kCount ≤ 4, in one pass over the chunk: x[i] is loaded once
+// for all, and the independent chains of additions overlap (H and g take 30% less time than with
+// one sum per pass). Always inlined, for the same reason as ResidualChunk.
+template <int kCount>
+__attribute__((always_inline)) inline void DotProducts(const double* x, const double* const* y,
+                                                       int n, double* sums) {
+  static_assert(kCount >= 1 && kCount <= 4, "one to four sums");
+  // Unused sums keep a valid pointer and are never computed.
+  const double* y0 = y[0];
+  const double* y1 = y[kCount > 1 ? 1 : 0];
+  const double* y2 = y[kCount > 2 ? 2 : 0];
+  const double* y3 = y[kCount > 3 ? 3 : 0];
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+#pragma omp simd reduction(+ : s0, s1, s2, s3)
+  for (int i = 0; i < n; ++i) {
+    s0 += x[i] * y0[i];
+    if constexpr (kCount > 1) s1 += x[i] * y1[i];
+    if constexpr (kCount > 2) s2 += x[i] * y2[i];
+    if constexpr (kCount > 3) s3 += x[i] * y3[i];
+  }
+  sums[0] = s0;
+  sums[1] = s1;
+  sums[2] = s2;
+  sums[3] = s3;
 }
 
 // Σ ρ(rᵢ²), and with H not null also H += Σ ρ'·JᵢᵀJᵢ (upper triangle, row-major P×P) and
@@ -206,28 +274,42 @@ IRONFIT_VECTOR_CLONES bool AccumulateChunks(const Eigen::Vector3d* samples, std:
       }
     } else {
 #pragma omp simd reduction(+ : sum)
-      for (int i = 0; i < n; ++i) {
-        sum += r[i] * r[i];
-        weight[i] = 1.0;
-      }
+      for (int i = 0; i < n; ++i) sum += r[i] * r[i];
     }
     if constexpr (kJacobian) {
+      // Row a of H (columns c ≥ a) and g[a] are the sums of ρ'·J_a times J_c and times r: r is
+      // taken as one more row of J, g as one more column of H, up to four columns per pass.
+      const double* rows[P + 1];
+      for (int a = 0; a < P; ++a) rows[a] = chunk.jacobian[a];
+      rows[P] = r;
       alignas(64) double weighted[kChunk];
       for (int a = 0; a < P; ++a) {
-        const double* Ja = chunk.jacobian[a];
-        double ga = 0.0;
-#pragma omp simd reduction(+ : ga)
-        for (int i = 0; i < n; ++i) {
-          weighted[i] = weight[i] * Ja[i];
-          ga += weighted[i] * r[i];
+        const double* x = chunk.jacobian[a];  // ρ'·J_a: J_a itself without a loss (ρ' = 1)
+        if (loss != nullptr) {
+#pragma omp simd
+          for (int i = 0; i < n; ++i) weighted[i] = weight[i] * x[i];
+          x = weighted;
         }
-        gradient[a] += ga;
-        for (int c = a; c < P; ++c) {
-          const double* Jc = chunk.jacobian[c];
-          double h = 0.0;
-#pragma omp simd reduction(+ : h)
-          for (int i = 0; i < n; ++i) h += weighted[i] * Jc[i];
-          H[a * P + c] += h;
+        for (int c = a; c <= P; c += 4) {
+          const int columns = std::min(4, P + 1 - c);
+          double sums[4];
+          switch (columns) {
+            case 1:
+              DotProducts<1>(x, rows + c, n, sums);
+              break;
+            case 2:
+              DotProducts<2>(x, rows + c, n, sums);
+              break;
+            case 3:
+              DotProducts<3>(x, rows + c, n, sums);
+              break;
+            default:
+              DotProducts<4>(x, rows + c, n, sums);
+              break;
+          }
+          for (int k = 0; k < columns; ++k) {
+            (c + k < P ? H[a * P + c + k] : gradient[a]) += sums[k];
+          }
         }
       }
     }
