@@ -13,7 +13,8 @@ add_library(ironfit_solver
   synthetic.cc
 )
 target_link_libraries(ironfit_solver PUBLIC ironfit_common Eigen3::Eigen Ceres::ceres glog::glog)
-# Vectorised per-sample loops (see ellipsoid_cost.cc); -fopenmp-simd enables only the simd
-# pragmas, without OpenMP's runtime; -fno-math-errno lets sqrt be a vector instruction (no errno
-# is read here).
-set_source_files_properties(ellipsoid_cost.cc PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")
+# Vectorised per-sample loops (ellipsoid_cost.cc, and Summarize in imu_calibration.cc):
+# -fopenmp-simd enables only the simd pragmas, without OpenMP's runtime; -fno-math-errno lets
+# sqrt be a vector instruction (no errno is read here).
+set_source_files_properties(ellipsoid_cost.cc imu_calibration.cc PROPERTIES COMPILE_OPTIONS
+                            "-fopenmp-simd;-fno-math-errno")

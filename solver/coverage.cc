@@ -15,47 +15,6 @@ constexpr double kCapCosine = 0.7071067811865476;  // cos 45°
 
 }  // namespace
 
-namespace {
-
-// Unit vectors along the sector boundaries, 36° apart.
-struct SectorBoundaries {
-  SectorBoundaries() {
-    for (int k = 0; k < kCoverageSectors; ++k) {
-      const double theta = 2.0 * M_PI * k / kCoverageSectors;
-      x[k] = std::cos(theta);
-      y[k] = std::sin(theta);
-    }
-  }
-  double x[kCoverageSectors];
-  double y[kCoverageSectors];
-};
-const SectorBoundaries kBoundaries;
-
-}  // namespace
-
-int CoverageCell(const Eigen::Vector3d& direction) {
-  return CoverageCell(direction, direction.norm());
-}
-
-int CoverageCell(const Eigen::Vector3d& v, double norm) {
-  const int zone = std::clamp(static_cast<int>((v.z() / norm + 1.0) / 2.0 * kCoverageZones), 0,
-                              kCoverageZones - 1);
-  // The sector without atan2, which over a million samples costs more than the fit: in the
-  // half-plane y ≥ 0 (angles 0..π) or y < 0 (π..2π), count the sector boundaries the direction
-  // is past; within a half-plane sin(φ − θ_k) ≥ 0 exactly when φ ≥ θ_k. (The length of (x, y)
-  // does not change a sign, so v need not be normalised.)
-  static_assert(kCoverageSectors % 2 == 0, "sectors must split into two half-planes");
-  constexpr int kHalf = kCoverageSectors / 2;
-  const double x = v.x();
-  const double y = v.y();
-  const int first = y > 0.0 || (y == 0.0 && x >= 0.0) ? 0 : kHalf;
-  int sector = first;
-  for (int k = first + 1; k < first + kHalf; ++k) {
-    sector += kBoundaries.x[k] * y - kBoundaries.y[k] * x >= 0.0;
-  }
-  return zone * kCoverageSectors + sector;
-}
-
 Eigen::Vector3d CoverageCellCentre(int cell) {
   const int zone = cell / kCoverageSectors;
   const int sector = cell % kCoverageSectors;

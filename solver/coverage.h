@@ -17,10 +17,34 @@ inline constexpr int kCoverageZones = 10;
 inline constexpr int kCoverageSectors = 10;
 inline constexpr int kCoverageCells = kCoverageZones * kCoverageSectors;
 
-// The cell of a direction: zone · kCoverageSectors + sector; zone 0 is around −z.
-int CoverageCell(const Eigen::Vector3d& direction);
-// The same for a vector whose norm is known (> 0), without normalising it.
-int CoverageCell(const Eigen::Vector3d& vector, double norm);
+// The cell of a vector (x, y, z) of length norm > 0: zone · kCoverageSectors + sector, zone 0
+// around −z. Inline and branch-free, so that loops over a million samples vectorise.
+//
+// The sector without atan2: in the half-plane y ≥ 0 (angles 0..π) the sector is the number of
+// the boundaries at 36°, 72°, 108°, 144° that the direction is past, sin(φ − θ_k) ≥ 0, i.e.
+// cos θ_k·y − sin θ_k·x ≥ 0; in y < 0 it is 5 plus the number of the opposite boundaries it is
+// past, where the same expression is ≤ 0.
+inline int CoverageCell(double x, double y, double z, double norm) {
+  static_assert(kCoverageZones == 10 && kCoverageSectors == 10, "boundaries below are for 10");
+  constexpr double kCos[4] = {0.80901699437494745, 0.30901699437494740, -0.30901699437494740,
+                              -0.80901699437494745};
+  constexpr double kSin[4] = {0.58778525229247314, 0.95105651629515357, 0.95105651629515357,
+                              0.58778525229247314};
+  int zone = static_cast<int>((z / norm + 1.0) * (kCoverageZones / 2.0));
+  zone = zone < 0 ? 0 : (zone > kCoverageZones - 1 ? kCoverageZones - 1 : zone);
+  int above = 0;
+  int below = 0;
+  for (int k = 0; k < 4; ++k) {
+    const double c = kCos[k] * y - kSin[k] * x;
+    above += c >= 0.0;
+    below += c <= 0.0;
+  }
+  const bool upper = y > 0.0 || (y == 0.0 && x >= 0.0);
+  return zone * kCoverageSectors + (upper ? above : kCoverageSectors / 2 + below);
+}
+inline int CoverageCell(const Eigen::Vector3d& v) {
+  return CoverageCell(v.x(), v.y(), v.z(), v.norm());
+}
 // The unit vector at the centre of a cell.
 Eigen::Vector3d CoverageCellCentre(int cell);
 

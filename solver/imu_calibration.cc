@@ -55,12 +55,30 @@ Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration
   ParallelFor(samples.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
     first[t] = begin;
     std::size_t k = begin;
-    for (std::size_t i = begin; i < end; ++i) {
-      if (skip && (*outlier)[i]) continue;
-      const Eigen::Vector3d c = calibration.Apply(samples[i]);
-      const double norm = c.norm();
-      residuals[k++] = norm - calibration.radius_ut;
-      if (with_coverage && norm > 0.0) ++counts[t][CoverageCell(c, norm)];
+    // In chunks: the arithmetic in a loop the compiler vectorises, the counting after it.
+    constexpr int kChunk = 256;
+    double residual[kChunk];
+    int cell[kChunk];
+    const Eigen::Matrix3d& S = calibration.soft_iron;
+    const Eigen::Vector3d& b = calibration.offset_ut;
+    for (std::size_t start = begin; start < end; start += kChunk) {
+      const int n = static_cast<int>(std::min<std::size_t>(kChunk, end - start));
+#pragma omp simd
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d& m = samples[start + i];
+        const double d0 = m[0] - b[0], d1 = m[1] - b[1], d2 = m[2] - b[2];
+        const double c0 = S(0, 0) * d0 + S(0, 1) * d1 + S(0, 2) * d2;
+        const double c1 = S(1, 0) * d0 + S(1, 1) * d1 + S(1, 2) * d2;
+        const double c2 = S(2, 0) * d0 + S(2, 1) * d1 + S(2, 2) * d2;
+        const double norm = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+        residual[i] = norm - calibration.radius_ut;
+        cell[i] = with_coverage && norm > 0.0 ? CoverageCell(c0, c1, c2, norm) : -1;
+      }
+      for (int i = 0; i < n; ++i) {
+        if (skip && (*outlier)[start + i]) continue;
+        residuals[k++] = residual[i];
+        if (cell[i] >= 0) ++counts[t][cell[i]];
+      }
     }
     kept[t] = k - begin;
   });
