@@ -30,4 +30,30 @@ std::vector<ImuSamples> SplitByImu(const SampleTable& table, const SensorChain& 
   return imus;
 }
 
+std::vector<ImuSamples> SplitByImu(SampleTable&& table, const SensorChain& chain) {
+  if (!table.imu.empty()) return SplitByImu(static_cast<const SampleTable&>(table), chain);
+  std::vector<ImuSamples> imus(1);
+  ImuSamples& imu = imus[0];
+  imu.name = "0";
+  imu.read = table.values.size();
+  imu.field_ut = std::move(table.values);
+  table.values.clear();
+  const bool flags = !table.overflow.empty();
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < imu.read; ++i) {
+    const Eigen::Vector3d raw = imu.field_ut[i];
+    if ((flags && table.overflow[i]) || chain.IsSaturated(raw)) {
+      if (imu.saturated++ == 0) {  // From here on samples are no longer rows: say which.
+        imu.rows.resize(kept);
+        for (std::size_t k = 0; k < kept; ++k) imu.rows[k] = static_cast<uint32_t>(k);
+      }
+      continue;
+    }
+    imu.field_ut[kept++] = chain.ToMicrotesla(raw);
+    if (imu.saturated > 0) imu.rows.push_back(static_cast<uint32_t>(i));
+  }
+  imu.field_ut.resize(kept);
+  return imus;
+}
+
 }  // namespace ironfit

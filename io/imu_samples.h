@@ -17,14 +17,21 @@ struct ImuSamples {
   std::string name;                       // "0" when the file has no IMU column.
   std::vector<Eigen::Vector3d> field_ut;  // Unsaturated samples after the sensor chain.
   // The table row of each: table.values[rows[i]] is the sample as written in the file, and
-  // table.LineOf(rows[i]) its line.
+  // table.LineOf(rows[i]) its line. Empty when sample i is row i (no IMU column, nothing left
+  // out): see RowOf.
   std::vector<uint32_t> rows;
   std::size_t read = 0;  // Rows of this IMU, saturated ones included.
   std::size_t saturated = 0;
+
+  std::size_t RowOf(std::size_t sample) const { return rows.empty() ? sample : rows[sample]; }
 };
 
 // Saturated rows (at the output limit or with the overflow flag set) are counted, not kept.
 std::vector<ImuSamples> SplitByImu(const SampleTable& table, const SensorChain& chain);
+// The same, but a table without an IMU column gives its values up to the one IMU, converted in
+// place: no second array of all samples (table.values is left empty). The values as written
+// are chain.ToRaw(field_ut[i]), exactly so for whole counts once rounded.
+std::vector<ImuSamples> SplitByImu(SampleTable&& table, const SensorChain& chain);
 
 }  // namespace ironfit
 

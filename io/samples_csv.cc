@@ -14,6 +14,8 @@
 #include <thread>
 #include <unordered_map>
 
+#include "solver/stage_timer.h"
+
 namespace ironfit {
 namespace {
 
@@ -175,9 +177,10 @@ class Reader {
   void ParseRange(std::string_view text, Part* part) const;
   // false with part->error set when the row is malformed.
   bool ParseRow(std::string_view row, int64_t line, Part* part) const;
-  // The fast path: true when the row is three plain numbers that pass every check, stored;
-  // false (nothing stored) for anything else, which ParseRow then handles and explains.
-  bool ParseSimpleRow(std::string_view row, int64_t line, Part* part) const;
+  // The fast path: true when the text at *cursor is a row of three plain numbers that pass
+  // every check, stored, with *cursor moved past its line end; false (nothing stored, nothing
+  // moved) for anything else, which ParseRow then handles and explains.
+  bool ParseSimpleRow(const char** cursor, const char* end, int64_t line, Part* part) const;
 
   const std::string& source_;
   const SamplesCsvOptions& options_;
@@ -297,9 +300,8 @@ Status Reader::ParseHeader(std::string_view header, int64_t line) {
   return status;
 }
 
-bool Reader::ParseSimpleRow(std::string_view row, int64_t line, Part* part) const {
-  const char* p = row.data();
-  const char* const end = p + row.size();
+bool Reader::ParseSimpleRow(const char** cursor, const char* end, int64_t line, Part* part) const {
+  const char* p = *cursor;
   double parsed[3];
   for (int k = 0; k < 3; ++k) {
     while (p < end && *p == ' ') ++p;
@@ -313,7 +315,8 @@ bool Reader::ParseSimpleRow(std::string_view row, int64_t line, Part* part) cons
       ++p;
     }
   }
-  if (p != end) return false;
+  if (p < end && *p == '\r') ++p;
+  if (p < end && *p != '\n') return false;
   Eigen::Vector3d value;
   for (int k = 0; k < 3; ++k) {
     const double v = parsed[field_index_[k]];
@@ -324,11 +327,11 @@ bool Reader::ParseSimpleRow(std::string_view row, int64_t line, Part* part) cons
     value[k] = v;
   }
   part->Add(value, line);
+  *cursor = p < end ? p + 1 : end;
   return true;
 }
 
 bool Reader::ParseRow(std::string_view row, int64_t line, Part* part) const {
-  if (simple_rows_ && ParseSimpleRow(row, line, part)) return true;
   auto fail = [&](std::string message) {
     part->failed = true;
     part->error_line = line;
@@ -406,13 +409,16 @@ bool Reader::ParseRow(std::string_view row, int64_t line, Part* part) const {
 
 void Reader::ParseRange(std::string_view text, Part* part) const {
   part->fields.assign(field_count_ + 1, std::string_view());  // A spare: extra fields count.
-  std::size_t begin = 0;
-  while (begin < text.size()) {
-    std::size_t end = text.find('\n', begin);
-    if (end == std::string_view::npos) end = text.size();
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  while (p < end) {
     const int64_t line = ++part->line_count;
-    std::string_view row = text.substr(begin, end - begin);
-    begin = end + 1;
+    // Plain rows straight from the text; anything else a line at a time through ParseRow,
+    // which also says what is wrong.
+    if (simple_rows_ && ParseSimpleRow(&p, end, line, part)) continue;
+    const char* newline = static_cast<const char*>(std::memchr(p, '\n', end - p));
+    std::string_view row(p, (newline != nullptr ? newline : end) - p);
+    p = newline != nullptr ? newline + 1 : end;
     if (row.size() > kMaxLineBytes) {
       part->failed = true;
       part->error_line = line;
@@ -430,6 +436,7 @@ void Reader::ParseRange(std::string_view text, Part* part) const {
 }
 
 Status Reader::Read(std::string_view text) {
+  StageTimer timer("ReadSamplesCsv");
   table_->source = source_;
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // Spreadsheets' UTF-8 BOM.
   // The header: the first line that is neither blank nor a comment.
@@ -473,13 +480,23 @@ Status Reader::Read(std::string_view text) {
   // a row is written (Eigen leaves its vectors uninitialised), so this costs no memory traffic.
   std::vector<Part> parts(ranges.size());
   std::vector<std::size_t> first_slot(ranges.size() + 1, 0);
-  for (std::size_t t = 0; t < ranges.size(); ++t) {
-    const std::string_view range = ranges[t];
-    std::size_t lines_in_range =
-        static_cast<std::size_t>(std::count(range.begin(), range.end(), '\n'));
-    if (!range.empty() && range.back() != '\n') ++lines_in_range;
-    first_slot[t + 1] = first_slot[t] + lines_in_range;
+  std::vector<std::size_t> lines_in_range(ranges.size(), 0);
+  {
+    std::vector<std::thread> counters;
+    auto count = [&ranges, &lines_in_range](std::size_t t) {
+      const std::string_view range = ranges[t];
+      lines_in_range[t] = static_cast<std::size_t>(std::count(range.begin(), range.end(), '\n'));
+      if (!range.empty() && range.back() != '\n') ++lines_in_range[t];
+    };
+    for (std::size_t t = 1; t < ranges.size(); ++t) counters.emplace_back(count, t);
+    count(0);
+    for (std::thread& counter : counters) counter.join();
   }
+  for (std::size_t t = 0; t < ranges.size(); ++t) {
+    first_slot[t + 1] = first_slot[t] + lines_in_range[t];
+  }
+  timer.Stage("header and line count");
+
   table_->values.resize(first_slot.back());
   for (std::size_t t = 0; t < ranges.size(); ++t)
     parts[t].slots = table_->values.data() + first_slot[t];
@@ -489,6 +506,7 @@ Status Reader::Read(std::string_view text) {
   }
   ParseRange(ranges[0], &parts[0]);
   for (std::thread& worker : workers) worker.join();
+  timer.Stage("rows");
 
   // Join in order: the first error in the file wins, rows close up over skipped lines, line
   // numbers become absolute, and IMU names keep their order of first appearance.
@@ -534,6 +552,7 @@ Status Reader::Read(std::string_view text) {
     for (uint32_t local : part.imu) table_->imu.push_back(global[local]);
   }
   table_->values.resize(joined);
+  timer.Stage("join");
   if (table_->values.empty()) return Status::BadInput(source_ + ": has a header but no samples");
   return Status::Ok();
 }

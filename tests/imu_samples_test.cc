@@ -36,6 +36,27 @@ TEST(ImuSamplesTest, SaturatedSamplesAreCountedNotKept) {
   EXPECT_EQ(table.values[imus[0].rows[1]], Eigen::Vector3d(200, 0, 0));
 }
 
+// Handing the table over converts in place and gives the same samples and rows.
+TEST(ImuSamplesTest, HandingTheTableOverGivesTheSameSamples) {
+  SensorOptions options;
+  options.model = SensorModel::kAk8963;
+  options.asa = {176, 128, 128};
+  SensorChain chain;
+  ASSERT_TRUE(SensorChain::Create(options, &chain).ok());
+  for (const std::string& text : {std::string("x,y,z\n100,0,0\n32760,0,0\n7,8,9\n"),
+                                  std::string("x,y,z\n100,0,0\n5,6,7\n7,8,9\n")}) {
+    SampleTable table = Table(text);
+    const std::vector<ImuSamples> copied = SplitByImu(table, chain);
+    const std::vector<ImuSamples> moved = SplitByImu(std::move(table), chain);
+    ASSERT_EQ(moved.size(), 1u);
+    EXPECT_EQ(moved[0].field_ut, copied[0].field_ut);
+    EXPECT_EQ(moved[0].saturated, copied[0].saturated);
+    for (std::size_t i = 0; i < moved[0].field_ut.size(); ++i) {
+      EXPECT_EQ(moved[0].RowOf(i), copied[0].RowOf(i));
+    }
+  }
+}
+
 TEST(ImuSamplesTest, SplitsByImuInOrderOfAppearance) {
   SamplesCsvOptions csv;
   csv.imu_column = "id";

@@ -143,7 +143,8 @@ int RunFitCommand(const std::vector<std::string>& files) {
 
   std::vector<ImuCalibration> results;
   int exit_status = 0;
-  const std::vector<ImuSamples> imus = SplitByImu(table, chain);
+  const std::string source = table.source;
+  const std::vector<ImuSamples> imus = SplitByImu(std::move(table), chain);
   VLOG(1) << "split into " << imus.size() << " IMU(s) at " << SecondsSince(start) << " s";
   for (const ImuSamples& imu : imus) {
     progress.Show("fitting IMU " + imu.name + " (" + std::to_string(results.size() + 1) + " of " +
@@ -161,7 +162,7 @@ int RunFitCommand(const std::vector<std::string>& files) {
 
   const bool json_to_stdout = FLAGS_json == "-";
   std::ostream& report_stream = json_to_stdout ? std::cerr : std::cout;
-  report_stream << FormatTextReport(table.source, chain, results) << std::flush;
+  report_stream << FormatTextReport(source, chain, results) << std::flush;
 
   if (!FLAGS_json.empty()) {
     status = WriteFileAtomically(FLAGS_json, FormatJson(CalibrationToJson(chain, results)));
