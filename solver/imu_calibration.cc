@@ -1,5 +1,7 @@
 #include "solver/imu_calibration.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -39,10 +41,14 @@ struct Summary {
 // Residual statistics and coverage of the samples under a calibration, skipping outliers, in
 // one parallel pass without a copy of the calibrated samples.
 // scratch holds the residuals; passed in so that its pages are touched once for all methods.
+// With offset_only not null (and no outliers), also the residuals |m − b| − R of the same
+// offset and radius without the soft iron, in the same pass.
 Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration& calibration,
                   const std::vector<uint8_t>* outlier, int threads, std::vector<double>* scratch,
-                  bool with_coverage = true) {
+                  std::vector<double>* offset_only = nullptr) {
   const bool skip = outlier != nullptr && !outlier->empty();
+  CHECK(offset_only == nullptr || !skip) << "offset-only residuals are over all samples";
+  if (offset_only != nullptr) offset_only->resize(samples.size());
   const int workers = ParallelForThreads(samples.size(), threads);
   // Each range writes its kept residuals to the front of its own stretch, then the stretches
   // are closed up: no mask and no second array over all samples.
@@ -72,7 +78,11 @@ Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration
         const double c2 = S(2, 0) * d0 + S(2, 1) * d1 + S(2, 2) * d2;
         const double norm = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
         residual[i] = norm - calibration.radius_ut;
-        cell[i] = with_coverage && norm > 0.0 ? CoverageCell(c0, c1, c2, norm) : -1;
+        cell[i] = norm > 0.0 ? CoverageCell(c0, c1, c2, norm) : -1;
+        if (offset_only != nullptr) {
+          (*offset_only)[start + i] =
+              std::sqrt(d0 * d0 + d1 * d1 + d2 * d2) - calibration.radius_ut;
+        }
       }
       for (int i = 0; i < n; ++i) {
         if (skip && (*outlier)[start + i]) continue;
@@ -151,14 +161,12 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   const MinMaxCalibration& minmax = result.minmax;
   const Calibration minmax_calibration = minmax.AsCalibration();
   const int threads = options.fit.num_threads;
-  Calibration offset_only;
-  offset_only.offset_ut = minmax.offset_ut;
-  offset_only.radius_ut = minmax.average_ut;
   std::vector<double> scratch;
-  result.raw_residuals =
-      Summarize(samples_ut, offset_only, nullptr, threads, &scratch, false).stats;
+  std::vector<double> offset_only_residuals;
   const Summary minmax_summary =
-      Summarize(samples_ut, minmax_calibration, nullptr, threads, &scratch);
+      Summarize(samples_ut, minmax_calibration, nullptr, threads, &scratch, &offset_only_residuals);
+  result.raw_residuals = ComputeResidualStats(offset_only_residuals, minmax.average_ut, threads);
+  offset_only_residuals = std::vector<double>();
   result.minmax_residuals = minmax_summary.stats;
   result.minmax_coverage = minmax_summary.coverage;
   timer.Stage("raw and min/max residuals, coverage");
