@@ -1,5 +1,10 @@
 #include "io/samples_csv.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -594,16 +599,29 @@ Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& opti
   if (path == "-") return ReadSamplesCsv(std::cin, "stdin", options, table);
   Status status = options.Check();
   if (!status.ok()) return status;
-  std::ifstream file(path, std::ios::binary | std::ios::ate);
-  if (!file) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
-  const std::streamsize size = file.tellg();
-  if (size < 0) return ReadSamplesCsv(file, path, options, table);  // Not seekable: a pipe.
-  std::string text(static_cast<std::size_t>(size), '\0');
-  file.seekg(0);
-  if (!file.read(text.data(), size)) return Status::BadInput(path + ": read error");
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
+  struct stat info;
+  if (fstat(fd, &info) != 0 || !S_ISREG(info.st_mode) || info.st_size == 0) {
+    // A pipe, a device, or an empty file: read it as a stream.
+    close(fd);
+    if (S_ISDIR(info.st_mode)) return Status::BadInput(path + ": is a directory");
+    std::ifstream file(path, std::ios::binary);
+    if (!file) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
+    return ReadSamplesCsv(file, path, options, table);
+  }
+  // A regular file is mapped read-only instead of copied: no second copy of the text, and
+  // MAP_POPULATE maps it in one go rather than a page fault per 4 KB.
+  const std::size_t size = static_cast<std::size_t>(info.st_size);
+  void* mapping = mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  close(fd);
+  if (mapping == MAP_FAILED)
+    return Status::BadInput(path + ": cannot read: " + std::strerror(errno));
   *table = SampleTable();
   Reader reader(path, options, table);
-  return reader.Read(text);
+  status = reader.Read(std::string_view(static_cast<const char*>(mapping), size));
+  munmap(mapping, size);
+  return status;
 }
 
 }  // namespace ironfit
