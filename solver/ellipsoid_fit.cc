@@ -63,6 +63,33 @@ void Residuals(const std::vector<Eigen::Vector3d>& samples, double radius, Ellip
   });
 }
 
+// Flags the samples whose residual at theta is beyond threshold, or undefined; returns how
+// many. In chunks, so that no array of all residuals is needed.
+std::size_t MarkOutliers(const std::vector<Eigen::Vector3d>& samples, double radius,
+                         const EllipsoidFitOptions& options, const Vector& theta, double threshold,
+                         std::vector<uint8_t>* outlier) {
+  const Parameters p = ToParameters(options.model, theta);
+  const int workers = ParallelForThreads(samples.size(), options.num_threads);
+  std::vector<std::size_t> counts(workers, 0);
+  ParallelFor(samples.size(), options.num_threads, [&](int t, std::size_t begin, std::size_t end) {
+    constexpr std::size_t kChunk = 1024;
+    double residuals[kChunk];
+    for (std::size_t start = begin; start < end; start += kChunk) {
+      const std::size_t n = std::min(kChunk, end - start);
+      EvaluateEllipsoidResiduals(samples.data() + start, n, radius, options.model,
+                                 options.residual_space, p.offset, p.soft_iron, residuals);
+      for (std::size_t i = 0; i < n; ++i) {
+        const bool out = !(std::abs(residuals[i]) <= threshold);  // NaN is out too.
+        (*outlier)[start + i] = out;
+        counts[t] += out;
+      }
+    }
+  });
+  std::size_t total = 0;
+  for (std::size_t c : counts) total += c;
+  return total;
+}
+
 // kMadToSigma · median |r − median r|: a standard deviation that outliers do not move.
 // Residuals of a fit of p parameters are smaller than the noise by about sqrt((N − p)/N),
 // which at N = 20 would make a 5σ threshold a 3.7σ one; the factor undoes that.
@@ -301,7 +328,9 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   // about as (N / subsample)²; at a ratio of 64 it is near 1e-5 σ², far below what matters.
   const std::size_t warm_samples =
       std::max(options.warm_start_samples, samples_ut.size() / kOneStepRatio);
-  const std::vector<Eigen::Vector3d> subsample = Subsample(samples_ut, warm_samples);
+  // The robust stage only has to find the outliers and the noise scale: a subsample of
+  // warm_start_samples does; the least-squares warm start below takes warm_samples.
+  const std::vector<Eigen::Vector3d> subsample = Subsample(samples_ut, options.warm_start_samples);
   {
     // A plane shows in the spread of the samples themselves: across it only the noise is left.
     // (Not in min/max-calibrated directions: min/max divides by that axis' tiny range and blows
@@ -359,15 +388,8 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
     Residuals(subsample, radius, model, options.residual_space, theta, options.num_threads,
               &residuals);
     result.loss_scale_ut = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
-    Residuals(samples_ut, radius, model, options.residual_space, theta, options.num_threads,
-              &residuals);
-    const double threshold = options.outlier_sigmas * result.loss_scale_ut;
-    for (std::size_t i = 0; i < samples_ut.size(); ++i) {
-      if (std::abs(residuals[i]) > threshold) {
-        result.outlier[i] = 1;
-        ++result.outliers;
-      }
-    }
+    result.outliers = MarkOutliers(samples_ut, radius, options, theta,
+                                   options.outlier_sigmas * result.loss_scale_ut, &result.outlier);
     if (samples_ut.size() - result.outliers < static_cast<std::size_t>(2 * n_parameters)) {
       return Status::Undetermined("only " + std::to_string(samples_ut.size() - result.outliers) +
                                   " samples are left after rejecting " +
