@@ -119,7 +119,12 @@ enum class NumberError { kNone, kEmpty, kNotANumber, kNotFinite, kOutOfRange };
 NumberError ParseNumber(std::string_view field, bool decimal_comma, double* value) {
   field = Trim(field);
   if (field.empty()) return NumberError::kEmpty;
-  if (field.front() == '+') field.remove_prefix(1);
+  if (field.front() == '+') {
+    field.remove_prefix(1);
+    if (!field.empty() && (field.front() == '-' || field.front() == '+')) {
+      return NumberError::kNotANumber;  // "+-5" is no number.
+    }
+  }
   char copy[64];
   if (decimal_comma && field.find(',') != std::string_view::npos && field.size() < sizeof(copy)) {
     std::copy(field.begin(), field.end(), copy);
@@ -257,6 +262,13 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
           line, "no IMU column '" + options_.imu_column + "' in the header '" + header_list + "'");
     }
   }
+  for (std::ptrdiff_t other : {imu_index_}) {
+    for (int k = 0; k < 3; ++k) {
+      if (other >= 0 && static_cast<std::size_t>(other) == field_index_[k]) {
+        return Error(line, "column '" + names[other] + "' cannot be both a field and the IMU id");
+      }
+    }
+  }
   std::vector<std::string> overflow_candidates;
   if (!options_.overflow_column.empty()) {
     overflow_candidates.push_back(options_.overflow_column);
@@ -310,7 +322,10 @@ bool Reader::ParseSimpleRow(const char** cursor, const char* end, int64_t line, 
   double parsed[3];
   for (int k = 0; k < 3; ++k) {
     while (p < end && *p == ' ') ++p;
-    if (p < end && *p == '+') ++p;
+    if (p < end && *p == '+') {
+      ++p;
+      if (p < end && (*p == '-' || *p == '+')) return false;  // The general path says why.
+    }
     const auto [next, ec] = std::from_chars(p, end, parsed[k]);
     if (ec != std::errc() || !std::isfinite(parsed[k])) return false;
     p = next;
@@ -559,6 +574,9 @@ Status Reader::Read(std::string_view text) {
   table_->values.resize(joined);
   timer.Stage("join");
   if (table_->values.empty()) return Status::BadInput(source_ + ": has a header but no samples");
+  if (table_->values.size() > std::numeric_limits<uint32_t>::max()) {
+    return Status::BadInput(source_ + ": more than 4294967295 samples: split the file");
+  }
   return Status::Ok();
 }
 
@@ -571,6 +589,9 @@ Status SamplesCsvOptions::Check() const {
     }
     for (const std::string& name : columns) {
       if (name.empty()) return Status::BadInput("--columns: empty column name");
+    }
+    if (columns[0] == columns[1] || columns[0] == columns[2] || columns[1] == columns[2]) {
+      return Status::BadInput("--columns names a column twice");
     }
   }
   if (!(min_value <= max_value)) return Status::BadInput("empty range of valid values");
@@ -601,11 +622,12 @@ Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& opti
   if (!status.ok()) return status;
   const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
-  struct stat info;
-  if (fstat(fd, &info) != 0 || !S_ISREG(info.st_mode) || info.st_size == 0) {
+  struct stat info = {};
+  const bool stat_ok = fstat(fd, &info) == 0;
+  if (!stat_ok || !S_ISREG(info.st_mode) || info.st_size == 0) {
     // A pipe, a device, or an empty file: read it as a stream.
     close(fd);
-    if (S_ISDIR(info.st_mode)) return Status::BadInput(path + ": is a directory");
+    if (stat_ok && S_ISDIR(info.st_mode)) return Status::BadInput(path + ": is a directory");
     std::ifstream file(path, std::ios::binary);
     if (!file) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
     return ReadSamplesCsv(file, path, options, table);

@@ -371,8 +371,21 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   // 1 and 2: warm start, robust.
   if (options.loss != RobustLoss::kNone) {
     const double sigma_floor = 1e-9 * radius;
+    // The noise scale comes from distinct readings: a device left resting gives thousands of
+    // identical samples, whose zero residuals would make the median absolute deviation 0 and
+    // every moving sample an outlier.
+    std::vector<Eigen::Vector3d> distinct = subsample;
+    std::sort(distinct.begin(), distinct.end(),
+              [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+                return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+              });
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+    if (distinct.size() < static_cast<std::size_t>(2 * n_parameters)) {
+      return Status::Undetermined("only " + std::to_string(distinct.size()) +
+                                  " distinct readings: the device did not move; " + Advice(model));
+    }
     for (int pass = 0; pass < 2; ++pass) {
-      Residuals(subsample, radius, model, options.residual_space, theta, options.num_threads,
+      Residuals(distinct, radius, model, options.residual_space, theta, options.num_threads,
                 &residuals);
       const double sigma = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
       const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options.loss, sigma);
@@ -385,11 +398,17 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
       }
     }
     timer.Stage("robust fits");
-    Residuals(subsample, radius, model, options.residual_space, theta, options.num_threads,
+    Residuals(distinct, radius, model, options.residual_space, theta, options.num_threads,
               &residuals);
     result.loss_scale_ut = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
     result.outliers = MarkOutliers(samples_ut, radius, options, theta,
                                    options.outlier_sigmas * result.loss_scale_ut, &result.outlier);
+    if (2 * result.outliers > samples_ut.size()) {
+      return Status::Undetermined(
+          std::to_string(result.outliers) + " of " + std::to_string(samples_ut.size()) +
+          " samples lie far off the robust fit: more outliers than data, so no ellipsoid is "
+          "supported by the samples; check the sensor chain and record again");
+    }
     if (samples_ut.size() - result.outliers < static_cast<std::size_t>(2 * n_parameters)) {
       return Status::Undetermined("only " + std::to_string(samples_ut.size() - result.outliers) +
                                   " samples are left after rejecting " +

@@ -19,6 +19,7 @@ constexpr double kEarthFieldMaxUt = 100.0;
 // Above this share of consecutive exact repeats, the logger sampled faster than the sensor.
 constexpr double kRepeatWarningFraction = 0.2;
 constexpr std::size_t kFewSamples = 100;
+constexpr double kMaxFieldUt = 1e8;
 
 std::string Format(const char* format, double a, double b = 0, double c = 0) {
   char buffer[512];
@@ -41,13 +42,12 @@ struct Summary {
 // Residual statistics and coverage of the samples under a calibration, skipping outliers, in
 // one parallel pass without a copy of the calibrated samples.
 // scratch holds the residuals; passed in so that its pages are touched once for all methods.
-// With offset_only not null (and no outliers), also the residuals |m − b| − R of the same
-// offset and radius without the soft iron, in the same pass.
+// With offset_only not null, also the residuals |m − b| − R of the same offset and radius
+// without the soft iron, of the same samples, in the same pass.
 Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration& calibration,
                   const std::vector<uint8_t>* outlier, int threads, std::vector<double>* scratch,
                   std::vector<double>* offset_only = nullptr) {
   const bool skip = outlier != nullptr && !outlier->empty();
-  CHECK(offset_only == nullptr || !skip) << "offset-only residuals are over all samples";
   if (offset_only != nullptr) offset_only->resize(samples.size());
   const int workers = ParallelForThreads(samples.size(), threads);
   // Each range writes its kept residuals to the front of its own stretch, then the stretches
@@ -64,6 +64,7 @@ Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration
     // In chunks: the arithmetic in a loop the compiler vectorises, the counting after it.
     constexpr int kChunk = 256;
     double residual[kChunk];
+    double plain[kChunk];
     int cell[kChunk];
     const Eigen::Matrix3d& S = calibration.soft_iron;
     const Eigen::Vector3d& b = calibration.offset_ut;
@@ -79,13 +80,11 @@ Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration
         const double norm = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
         residual[i] = norm - calibration.radius_ut;
         cell[i] = norm > 0.0 ? CoverageCell(c0, c1, c2, norm) : -1;
-        if (offset_only != nullptr) {
-          (*offset_only)[start + i] =
-              std::sqrt(d0 * d0 + d1 * d1 + d2 * d2) - calibration.radius_ut;
-        }
+        plain[i] = std::sqrt(d0 * d0 + d1 * d1 + d2 * d2) - calibration.radius_ut;
       }
       for (int i = 0; i < n; ++i) {
         if (skip && (*outlier)[start + i]) continue;
+        if (offset_only != nullptr) (*offset_only)[k] = plain[i];
         residuals[k++] = residual[i];
         if (cell[i] >= 0) ++counts[t][cell[i]];
       }
@@ -94,11 +93,18 @@ Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration
   });
   std::size_t size = kept[0];
   for (int t = 1; t < workers; ++t) {
-    std::copy(residuals.begin() + first[t], residuals.begin() + first[t] + kept[t],
-              residuals.begin() + size);
+    if (first[t] != size) {  // Close up over the outliers left out before this range.
+      std::move(residuals.begin() + first[t], residuals.begin() + first[t] + kept[t],
+                residuals.begin() + size);
+      if (offset_only != nullptr) {
+        std::move(offset_only->begin() + first[t], offset_only->begin() + first[t] + kept[t],
+                  offset_only->begin() + size);
+      }
+    }
     size += kept[t];
   }
   residuals.resize(size);
+  if (offset_only != nullptr) offset_only->resize(size);
   std::array<int, kCoverageCells> total{};
   for (const auto& c : counts) {
     for (int cell = 0; cell < kCoverageCells; ++cell) total[cell] += c[cell];
@@ -144,6 +150,16 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
                "(saturated) and were left out",
                counts.saturated, 100.0 * counts.saturated / counts.read));
   }
+  // No magnetometer reads 100 T; beyond that the unit is wrong, and squares would overflow.
+  for (const Eigen::Vector3d& m : samples_ut) {
+    if (!(m.cwiseAbs().maxCoeff() <= kMaxFieldUt)) {
+      result.status = Status::BadInput(
+          Format("a sample reads %.3g µT, beyond any magnetometer (limit %.0g µT): check "
+                 "--input_scale, --sensitivity_ut or --sensor",
+                 m.cwiseAbs().maxCoeff(), kMaxFieldUt));
+      return result;
+    }
+  }
   if (samples_ut.size() < options.min_samples) {
     result.status = Status::Undetermined(
         "only " + std::to_string(samples_ut.size()) + " usable samples" +
@@ -161,15 +177,6 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   const MinMaxCalibration& minmax = result.minmax;
   const Calibration minmax_calibration = minmax.AsCalibration();
   const int threads = options.fit.num_threads;
-  std::vector<double> scratch;
-  std::vector<double> offset_only_residuals;
-  const Summary minmax_summary =
-      Summarize(samples_ut, minmax_calibration, nullptr, threads, &scratch, &offset_only_residuals);
-  result.raw_residuals = ComputeResidualStats(offset_only_residuals, minmax.average_ut, threads);
-  offset_only_residuals = std::vector<double>();
-  result.minmax_residuals = minmax_summary.stats;
-  result.minmax_coverage = minmax_summary.coverage;
-  timer.Stage("raw and min/max residuals, coverage");
 
   if (samples_ut.size() < kFewSamples) {
     result.warnings.push_back("only " + std::to_string(samples_ut.size()) +
@@ -209,6 +216,18 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   } else {
     fit_status = FitEllipsoid(samples_ut, minmax, options.fit, &result.fit);
   }
+  // Residuals of min/max and of the raw cloud, over the samples used: without the fit's
+  // outliers when there is a fit (interface.md), all unsaturated samples otherwise.
+  const std::vector<uint8_t>* used_mask = fit_status.ok() ? &result.fit.outlier : nullptr;
+  std::vector<double> scratch;
+  std::vector<double> offset_only_residuals;
+  const Summary minmax_summary = Summarize(samples_ut, minmax_calibration, used_mask, threads,
+                                           &scratch, &offset_only_residuals);
+  result.minmax_residuals = minmax_summary.stats;
+  result.minmax_coverage = minmax_summary.coverage;
+  result.raw_residuals = ComputeResidualStats(offset_only_residuals, minmax.average_ut, threads);
+  offset_only_residuals = std::vector<double>();
+  timer.Stage("raw and min/max residuals, coverage");
   if (!fit_status.ok()) {
     result.status = fit_status;
     result.coverage = result.minmax_coverage;

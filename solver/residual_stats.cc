@@ -32,6 +32,14 @@ struct Partial {
 // longer, and this runs for every method's residuals.
 double SelectAbs(const std::vector<double>& values, std::size_t rank, double max_abs, int threads) {
   if (!(max_abs > 0.0)) return 0.0;
+  if (!std::isfinite(max_abs)) {
+    // Buckets need a finite range; an overflowed residual takes the plain selection.
+    std::vector<double> abs_values;
+    abs_values.reserve(values.size());
+    for (double v : values) abs_values.push_back(std::abs(v));
+    std::nth_element(abs_values.begin(), abs_values.begin() + rank, abs_values.end());
+    return abs_values[rank];
+  }
   constexpr int kBuckets = 4096;
   const double scale = kBuckets / max_abs;
   auto bucket_of = [scale](double v) {
@@ -87,7 +95,8 @@ ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, doub
       const double d = residuals_ut[i] - shift;
       p.sum += d;
       p.sum_squares += d * d;
-      p.max_abs = std::max(p.max_abs, std::abs(residuals_ut[i]));
+      const double a = std::abs(residuals_ut[i]);
+      p.max_abs = a > p.max_abs || std::isnan(a) ? a : p.max_abs;  // A NaN is kept, not lost.
     }
     partials[t] = p;
   });
@@ -95,7 +104,7 @@ ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, doub
   for (const Partial& p : partials) {
     total.sum += p.sum;
     total.sum_squares += p.sum_squares;
-    total.max_abs = std::max(total.max_abs, p.max_abs);
+    total.max_abs = p.max_abs > total.max_abs || std::isnan(p.max_abs) ? p.max_abs : total.max_abs;
   }
   const double mean_shifted = total.sum / n;
   const double variance = std::max(0.0, total.sum_squares / n - mean_shifted * mean_shifted);

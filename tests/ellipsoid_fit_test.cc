@@ -201,6 +201,19 @@ TEST(EllipsoidFitTest, RepeatedReadingsAreFine) {
   EXPECT_LT((once.fit.calibration.offset_ut - twice.fit.calibration.offset_ut).norm(), 1e-6);
 }
 
+// A device left resting: most samples one repeated reading. The noise scale must come from the
+// distinct readings, or every moving sample would be called an outlier.
+TEST(EllipsoidFitTest, AMajorityOfRepeatedReadingsIsNoNoiseScale) {
+  const SyntheticSamples data = MakeSyntheticSamples(StandardCase(13));
+  std::vector<Eigen::Vector3d> resting(data.field_ut.begin(), data.field_ut.begin() + 2000);
+  resting.insert(resting.end(), 2500, data.field_ut[0]);
+  const Fitted fitted = Fit(resting, WithField(EllipsoidModel::kFull, 0.0));
+  ASSERT_TRUE(fitted.status.ok()) << fitted.status.message();
+  EXPECT_LT(fitted.fit.outliers, 20u);
+  EXPECT_GT(fitted.fit.loss_scale_ut, 0.5 * StandardCase(13).noise_ut);
+  EXPECT_LE(CompareToTruth(data.truth, fitted.fit.calibration).direction.max_deg, 0.2);
+}
+
 TEST(EllipsoidFitTest, RadiusConventions) {
   const SyntheticSamples data = MakeSyntheticSamples(StandardCase(5));
   const Fitted given = Fit(data.field_ut, WithField(EllipsoidModel::kFull, 48.0));

@@ -156,6 +156,14 @@ TEST(IronfitCliTest, CountsOutsideTheSensorRangeAreBadInput) {
       << run.err;
 }
 
+TEST(IronfitCliTest, AFieldBeyondAnyMagnetometerIsBadInput) {
+  const std::string path = TempPath("huge.csv");
+  Write(path, "x,y,z\n1,2,3\n4,5,6\n1e160,1e160,1e160\n");
+  const CliRun run = Ironfit("fit " + path);
+  EXPECT_EQ(run.exit_status, 2) << run.err;
+  EXPECT_NE(run.err.find("beyond any magnetometer"), std::string::npos) << run.err;
+}
+
 TEST(IronfitCliTest, ReadsStandardInput) {
   const std::string out = TempPath("stdin_out.txt");
   const std::string command =

@@ -91,6 +91,12 @@ TEST(SamplesCsvTest, AmbiguousOrMissingColumnsAreNamed) {
   options.columns = {"x", "y", "w"};
   EXPECT_NE(ReadError("x,y,z\n1,2,3\n", options).find("'w'"), std::string::npos);
   EXPECT_NE(ReadError("x,y,z,x\n1,2,3,4\n").find("twice"), std::string::npos);
+  options.columns = {"x", "x", "z"};
+  EXPECT_NE(ReadError("x,y,z\n1,2,3\n", options).find("twice"), std::string::npos);
+  SamplesCsvOptions imu_is_field;
+  imu_is_field.imu_column = "x";
+  EXPECT_NE(ReadError("x,y,z\n1,2,3\n", imu_is_field).find("both a field and the IMU id"),
+            std::string::npos);
 }
 
 TEST(SamplesCsvTest, ErrorsNameFileLineAndColumn) {
@@ -108,6 +114,7 @@ TEST(SamplesCsvTest, ErrorsNameFileLineAndColumn) {
       {"x,y,z\n1,,3\n", "f.csv:2: column 'y' (field 2): empty field"},
       {"x,y,z\n1,2\x01,3\n", "'2\\x01' is not a number"},
       {"x,y,z\n1,2,3 4\n", "'3 4' is not a number"},
+      {"x,y,z\n1,+-2,3\n", "'+-2' is not a number"},
       {"x;y;z\n1;2\t3;4\n", "is not a number"},
       {"", "f.csv: empty file"},
       {"# only a comment\n\n", "f.csv: empty file"},
