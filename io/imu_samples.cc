@@ -2,6 +2,20 @@
 
 namespace ironfit {
 
+SamplesCsvOptions CsvOptionsForSensor(const SensorChain& chain, SamplesCsvOptions options) {
+  options.find_overflow_column = chain.model() == SensorModel::kAk8963;
+  if (chain.reads_counts()) {
+    options.integers_only = true;
+    options.min_value = chain.min_raw();
+    options.max_value = chain.max_raw();
+    options.range_description =
+        chain.model() == SensorModel::kAk8963
+            ? "the AK8963's " + std::to_string(chain.ak8963_bits()) + "-bit output counts"
+            : "the LIS2MDL's int16 output counts";
+  }
+  return options;
+}
+
 std::vector<ImuSamples> SplitByImu(const SampleTable& table, const SensorChain& chain) {
   const bool by_imu = !table.imu.empty();
   std::vector<ImuSamples> imus(by_imu ? table.imu_names.size() : 1);

@@ -26,6 +26,11 @@ struct ImuSamples {
   std::size_t RowOf(std::size_t sample) const { return rows.empty() ? sample : rows[sample]; }
 };
 
+// What a samples file of this sensor must hold: whole counts within the register's range for a
+// counts sensor (with a message naming it), and the AK8963's overflow column if present.
+// Column choices are left as they are.
+SamplesCsvOptions CsvOptionsForSensor(const SensorChain& chain, SamplesCsvOptions options = {});
+
 // Saturated rows (at the output limit or with the overflow flag set) are counted, not kept.
 std::vector<ImuSamples> SplitByImu(const SampleTable& table, const SensorChain& chain);
 // The same, but a table without an IMU column gives its values up to the one IMU, converted in

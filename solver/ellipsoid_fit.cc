@@ -342,7 +342,7 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
     for (const Eigen::Vector3d& m : subsample) scatter += (m - mean) * (m - mean).transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
     const double largest = eigen.eigenvalues()[2];
-    if (!(eigen.eigenvalues()[0] >= options.min_direction_spread * largest) || !(largest > 0.0)) {
+    if (!(eigen.eigenvalues()[0] >= options.min_scatter_ratio * largest) || !(largest > 0.0)) {
       const Eigen::Vector3d normal = eigen.eigenvectors().col(0);
       char axis[96];
       std::snprintf(axis, sizeof(axis), "(%.2f, %.2f, %.2f)", normal.x(), normal.y(), normal.z());

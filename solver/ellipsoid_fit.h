@@ -52,7 +52,7 @@ struct EllipsoidFitOptions {
   // Samples whose scatter matrix has its smallest eigenvalue below this share of its largest
   // lie near one plane: (σ/R)² ≈ 1e-4 for a plane with 0.3 µT noise at 48 µT, 0.005 for a ±5°
   // band, 1/4..1 for the whole sphere under soft iron of axis ratio up to 2.
-  double min_direction_spread = 1e-3;
+  double min_scatter_ratio = 1e-3;
   // Above this 1σ direction uncertainty (max over the sphere, degrees) the data do not
   // determine the calibration well enough to use it.
   double max_direction_uncertainty_deg = 2.0;

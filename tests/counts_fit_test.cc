@@ -9,16 +9,13 @@
 #include "solver/calibration_error.h"
 #include "solver/imu_calibration.h"
 #include "solver/synthetic.h"
+#include "tests/test_chain.h"
 
 namespace ironfit {
 namespace {
 
 TEST(CountsFitTest, Ak8963WithAsaAndSaturation) {
-  SensorOptions sensor;
-  sensor.model = SensorModel::kAk8963;
-  sensor.asa = {176, 178, 165};
-  SensorChain chain;
-  ASSERT_TRUE(SensorChain::Create(sensor, &chain).ok());
+  const SensorChain chain = MakeChain(SensorModel::kAk8963, {176, 178, 165});
 
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     SyntheticOptions o;

@@ -4,6 +4,8 @@
 
 #include <sstream>
 
+#include "tests/test_chain.h"
+
 namespace ironfit {
 namespace {
 
@@ -15,11 +17,7 @@ SampleTable Table(const std::string& text, SamplesCsvOptions options = {}) {
 }
 
 TEST(ImuSamplesTest, SaturatedSamplesAreCountedNotKept) {
-  SensorOptions options;
-  options.model = SensorModel::kAk8963;
-  options.asa = {176, 128, 128};
-  SensorChain chain;
-  ASSERT_TRUE(SensorChain::Create(options, &chain).ok());
+  const SensorChain chain = MakeChain(SensorModel::kAk8963, {176, 128, 128});
   SamplesCsvOptions csv;
   csv.find_overflow_column = true;
   const SampleTable table =
@@ -38,11 +36,7 @@ TEST(ImuSamplesTest, SaturatedSamplesAreCountedNotKept) {
 
 // Handing the table over converts in place and gives the same samples and rows.
 TEST(ImuSamplesTest, HandingTheTableOverGivesTheSameSamples) {
-  SensorOptions options;
-  options.model = SensorModel::kAk8963;
-  options.asa = {176, 128, 128};
-  SensorChain chain;
-  ASSERT_TRUE(SensorChain::Create(options, &chain).ok());
+  const SensorChain chain = MakeChain(SensorModel::kAk8963, {176, 128, 128});
   for (const std::string& text : {std::string("x,y,z\n100,0,0\n32760,0,0\n7,8,9\n"),
                                   std::string("x,y,z\n100,0,0\n5,6,7\n7,8,9\n")}) {
     SampleTable table = Table(text);

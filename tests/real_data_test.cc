@@ -47,14 +47,8 @@ struct Recording {
 void CheckRecording(const std::string& path, const SensorOptions& sensor_options) {
   SensorChain chain;
   ASSERT_TRUE(SensorChain::Create(sensor_options, &chain).ok());
-  SamplesCsvOptions csv;
-  if (chain.reads_counts()) {
-    csv.integers_only = true;
-    csv.min_value = chain.min_raw();
-    csv.max_value = chain.max_raw();
-  }
   SampleTable table;
-  ASSERT_TRUE(ReadSamplesCsvFile(path, csv, &table).ok()) << path;
+  ASSERT_TRUE(ReadSamplesCsvFile(path, CsvOptionsForSensor(chain), &table).ok()) << path;
   const std::vector<ImuSamples> imus = SplitByImu(table, chain);
   const std::vector<Eigen::Vector3d>& samples = imus[0].field_ut;
 

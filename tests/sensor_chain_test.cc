@@ -2,18 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/test_chain.h"
+
 namespace ironfit {
 namespace {
-
-SensorChain MakeChain(SensorModel model, std::array<int, 3> asa = {128, 128, 128}, int bits = 16) {
-  SensorOptions options;
-  options.model = model;
-  options.asa = asa;
-  options.ak8963_bits = bits;
-  SensorChain chain;
-  EXPECT_TRUE(SensorChain::Create(options, &chain).ok());
-  return chain;
-}
 
 // The seed: ASA 140 -> (140 + 128) / 256.
 TEST(SensorChainTest, SeedAsaExample) { EXPECT_DOUBLE_EQ(AsaAdjustment(140), 1.046875); }

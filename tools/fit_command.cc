@@ -37,17 +37,7 @@ SamplesCsvOptions CsvOptionsFor(const SensorChain& chain) {
   options.columns = SplitList(FLAGS_columns);
   options.imu_column = FLAGS_imu_column;
   options.overflow_column = FLAGS_hofl_column;
-  options.find_overflow_column = chain.model() == SensorModel::kAk8963;
-  if (chain.reads_counts()) {
-    options.integers_only = true;
-    options.min_value = chain.min_raw();
-    options.max_value = chain.max_raw();
-    options.range_description =
-        chain.model() == SensorModel::kAk8963
-            ? "the AK8963's " + std::to_string(chain.ak8963_bits()) + "-bit output counts"
-            : "the LIS2MDL's int16 output counts";
-  }
-  return options;
+  return CsvOptionsForSensor(chain, options);
 }
 
 // A line on a terminal's stderr that says what a long run is doing, overwritten in place and
