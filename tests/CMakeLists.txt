@@ -33,3 +33,7 @@ target_link_libraries(csv_read_benchmark PRIVATE ironfit_io benchmark::benchmark
 
 # The floor that tests/fit_benchmark.sh compares the whole `ironfit fit` run with.
 add_executable(csv_floor csv_floor.cc)
+
+# The README's accuracy table over 50 seeds (tests assert the bounds on fewer).
+add_executable(accuracy_report accuracy_report.cc)
+target_link_libraries(accuracy_report PRIVATE ironfit_solver)
