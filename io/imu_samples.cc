@@ -1,6 +1,14 @@
 #include "io/imu_samples.h"
 
+#include "solver/parallel_for.h"
+
 namespace ironfit {
+namespace {
+
+// Threads for the per-row conversion: as many as the reader parses on (samples_csv.cc).
+constexpr int kThreads = 2;
+
+}  // namespace
 
 SamplesCsvOptions CsvOptionsForSensor(const SensorChain& chain, SamplesCsvOptions options) {
   options.find_overflow_column = chain.model() == SensorModel::kAk8963;
@@ -53,18 +61,29 @@ std::vector<ImuSamples> SplitByImu(SampleTable&& table, const SensorChain& chain
   imu.field_ut = std::move(table.values);
   table.values.clear();
   const bool flags = !table.overflow.empty();
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < imu.read; ++i) {
-    const Eigen::Vector3d raw = imu.field_ut[i];
-    if ((flags && table.overflow[i]) || chain.IsSaturated(raw)) {
-      if (imu.saturated++ == 0) {  // From here on samples are no longer rows: say which.
-        imu.rows.resize(kept);
-        for (std::size_t k = 0; k < kept; ++k) imu.rows[k] = static_cast<uint32_t>(k);
-      }
-      continue;
+  // Converted in place on all threads, the saturated ones marked; closed up after, on one
+  // thread and only when some are saturated.
+  std::vector<uint8_t> saturated(imu.read, 0);
+  const int workers = ParallelForThreads(imu.read, kThreads);
+  std::vector<std::size_t> saturated_counts(workers, 0);
+  ParallelFor(imu.read, kThreads, [&](int t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      Eigen::Vector3d& m = imu.field_ut[i];
+      saturated[i] = (flags && table.overflow[i]) || chain.IsSaturated(m);
+      saturated_counts[t] += saturated[i];
+      m = chain.ToMicrotesla(m);
     }
-    imu.field_ut[kept++] = chain.ToMicrotesla(raw);
-    if (imu.saturated > 0) imu.rows.push_back(static_cast<uint32_t>(i));
+  });
+  for (std::size_t count : saturated_counts) imu.saturated += count;
+  std::size_t kept = imu.read;
+  if (imu.saturated > 0) {  // From here on samples are no longer rows: say which.
+    kept = 0;
+    imu.rows.reserve(imu.read - imu.saturated);
+    for (std::size_t i = 0; i < imu.read; ++i) {
+      if (saturated[i]) continue;
+      imu.field_ut[kept++] = imu.field_ut[i];
+      imu.rows.push_back(static_cast<uint32_t>(i));
+    }
   }
   imu.field_ut.resize(kept);
   return imus;

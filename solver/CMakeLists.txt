@@ -4,8 +4,10 @@ add_library(ironfit_solver
   ellipsoid_cost.cc
   ellipsoid_fit.cc
   ellipsoid_model.cc
+  ellipsoid_solve.cc
   firmware_formula.cc
   imu_calibration.cc
+  method_summaries.cc
   minmax.cc
   model_selection.cc
   residual_stats.cc
@@ -13,8 +15,12 @@ add_library(ironfit_solver
   synthetic.cc
 )
 target_link_libraries(ironfit_solver PUBLIC ironfit_common Eigen3::Eigen Ceres::ceres glog::glog)
-# Vectorised per-sample loops (ellipsoid_cost.cc, and Summarize in imu_calibration.cc):
+# Vectorised per-sample loops (ellipsoid_cost.cc, method_summaries.cc, residual_stats.cc):
 # -fopenmp-simd enables only the simd pragmas, without OpenMP's runtime; -fno-math-errno lets
 # sqrt be a vector instruction (no errno is read here).
-set_source_files_properties(ellipsoid_cost.cc imu_calibration.cc PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(ellipsoid_cost.cc residual_stats.cc PROPERTIES COMPILE_OPTIONS
                             "-fopenmp-simd;-fno-math-errno")
+# -fno-trapping-math lets GCC if-convert the coverage cell's comparisons (no FP exception is
+# ever tested here), without which that loop does not vectorise.
+set_source_files_properties(method_summaries.cc PROPERTIES COMPILE_OPTIONS
+                            "-fopenmp-simd;-fno-math-errno;-fno-trapping-math")

@@ -7,6 +7,7 @@
 #define IRONFIT_SOLVER_COVERAGE_H_
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <string>
 #include <vector>
@@ -31,15 +32,13 @@ inline int CoverageCell(double x, double y, double z, double norm) {
   constexpr double kSin[4] = {0.58778525229247314, 0.95105651629515357, 0.95105651629515357,
                               0.58778525229247314};
   int zone = static_cast<int>((z / norm + 1.0) * (kCoverageZones / 2.0));
-  zone = zone < 0 ? 0 : (zone > kCoverageZones - 1 ? kCoverageZones - 1 : zone);
-  int above = 0;
-  int below = 0;
-  for (int k = 0; k < 4; ++k) {
-    const double c = kCos[k] * y - kSin[k] * x;
-    above += c >= 0.0;
-    below += c <= 0.0;
-  }
-  const bool upper = y > 0.0 || (y == 0.0 && x >= 0.0);
+  zone = std::min(std::max(zone, 0), kCoverageZones - 1);
+  // Unrolled by hand: GCC vectorises a sample loop around this only without an inner loop.
+  const double b0 = kCos[0] * y - kSin[0] * x, b1 = kCos[1] * y - kSin[1] * x;
+  const double b2 = kCos[2] * y - kSin[2] * x, b3 = kCos[3] * y - kSin[3] * x;
+  const int above = (b0 >= 0.0) + (b1 >= 0.0) + (b2 >= 0.0) + (b3 >= 0.0);
+  const int below = (b0 <= 0.0) + (b1 <= 0.0) + (b2 <= 0.0) + (b3 <= 0.0);
+  const bool upper = (y > 0.0) | ((y == 0.0) & (x >= 0.0));  // | and &: no branches.
   return zone * kCoverageSectors + (upper ? above : kCoverageSectors / 2 + below);
 }
 inline int CoverageCell(const Eigen::Vector3d& v) {

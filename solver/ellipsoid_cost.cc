@@ -5,6 +5,8 @@
 #include <cmath>
 #include <type_traits>
 
+#include "solver/vector_clones.h"
+
 namespace ironfit {
 namespace {
 
@@ -32,15 +34,6 @@ struct ModelTraits<EllipsoidModel::kFull> {
 // `omp simd` pragmas (compiled with -fopenmp-simd: no OpenMP runtime) allow the sums to be
 // vectorised, which reorders their additions.
 constexpr int kChunk = 128;
-
-// The loops over samples are compiled twice, for AVX2 and for the x86-64 baseline, and the
-// loader picks the clone the processor runs (GCC function multi-versioning): 4 doubles per
-// instruction where the machine has them, and a binary that still runs where it has not.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define IRONFIT_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define IRONFIT_VECTOR_CLONES
-#endif
 
 template <EllipsoidModel kModel>
 struct Chunk {

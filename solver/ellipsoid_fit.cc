@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 
+#include "solver/ellipsoid_solve.h"
 #include "solver/parallel_for.h"
 #include "solver/stage_timer.h"
 
@@ -27,32 +28,12 @@ constexpr double kMadToSigma = 1.4826;
 
 using Vector = Eigen::VectorXd;
 
-// The parameter blocks Ceres optimises: offset and soft iron, at a fixed radius.
-struct Parameters {
-  double offset[3];
-  double soft_iron[6];
-};
-
-Parameters ToParameters(EllipsoidModel model, const Vector& theta) {
-  Parameters p{};
-  for (int i = 0; i < 3; ++i) p.offset[i] = theta[i];
-  for (int j = 0; j < SoftIronParameterCount(model); ++j) p.soft_iron[j] = theta[3 + j];
-  return p;
-}
-
-Vector FromParameters(EllipsoidModel model, const Parameters& p) {
-  Vector theta(ParameterCount(model));
-  for (int i = 0; i < 3; ++i) theta[i] = p.offset[i];
-  for (int j = 0; j < SoftIronParameterCount(model); ++j) theta[3 + j] = p.soft_iron[j];
-  return theta;
-}
-
 // Residuals of the samples at theta; +∞ where undefined (a sample at the centre), which makes
 // it an outlier rather than a reason to stop.
 void Residuals(const std::vector<Eigen::Vector3d>& samples, double radius, EllipsoidModel model,
                ResidualSpace space, const Vector& theta, int threads,
                std::vector<double>* residuals) {
-  const Parameters p = ToParameters(model, theta);
+  const EllipsoidParameters p = ToParameters(model, theta);
   residuals->resize(samples.size());
   ParallelFor(samples.size(), threads, [&](int, std::size_t begin, std::size_t end) {
     EvaluateEllipsoidResiduals(samples.data() + begin, end - begin, radius, model, space, p.offset,
@@ -68,7 +49,7 @@ void Residuals(const std::vector<Eigen::Vector3d>& samples, double radius, Ellip
 std::size_t MarkOutliers(const std::vector<Eigen::Vector3d>& samples, double radius,
                          const EllipsoidFitOptions& options, const Vector& theta, double threshold,
                          std::vector<uint8_t>* outlier) {
-  const Parameters p = ToParameters(options.model, theta);
+  const EllipsoidParameters p = ToParameters(options.model, theta);
   const int workers = ParallelForThreads(samples.size(), options.num_threads);
   std::vector<std::size_t> counts(workers, 0);
   ParallelFor(samples.size(), options.num_threads, [&](int t, std::size_t begin, std::size_t end) {
@@ -131,92 +112,6 @@ std::vector<Eigen::Vector3d> Subsample(const std::vector<Eigen::Vector3d>& sampl
   return subsample;
 }
 
-struct SolveResult {
-  bool usable = false;
-  bool converged = false;
-  int iterations = 0;
-  double cost = 0.0;            // ½ Σ ρ(r²)
-  Eigen::MatrixXd information;  // JᵀJ at the solution (only when asked for).
-  Eigen::VectorXd gradient;     // Jᵀf at the solution (only when asked for).
-  Eigen::MatrixXd covariance;   // (JᵀJ)⁻¹ from Ceres (only when asked for).
-  bool covariance_ok = false;
-  std::string message;
-};
-
-// Levenberg–Marquardt over the samples from theta (updated in place), for at most
-// max_iterations iterations.
-SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
-                  const EllipsoidFitOptions& options, const ceres::LossFunction* loss,
-                  bool with_covariance, int max_iterations, Vector* theta,
-                  const std::vector<uint8_t>* excluded = nullptr) {
-  const EllipsoidModel model = options.model;
-  Parameters p = ToParameters(model, *theta);
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  for (std::size_t begin = 0; begin < samples.size(); begin += options.block_samples) {
-    const std::size_t count = std::min(options.block_samples, samples.size() - begin);
-    const uint8_t* excluded_begin =
-        excluded != nullptr && !excluded->empty() ? excluded->data() + begin : nullptr;
-    problem.AddResidualBlock(new EllipsoidBlockCost(samples.data() + begin, count, radius, model,
-                                                    options.residual_space, loss, excluded_begin),
-                             nullptr, p.offset, p.soft_iron);
-  }
-  ceres::Solver::Options solver_options;
-  solver_options.minimizer_type = ceres::TRUST_REGION;
-  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  solver_options.linear_solver_type = ceres::DENSE_QR;  // A few rows per block, ≤ 9 columns.
-  solver_options.num_threads = options.num_threads;
-  solver_options.max_num_iterations = max_iterations;
-  solver_options.function_tolerance = 1e-12;
-  solver_options.gradient_tolerance = 1e-14;
-  solver_options.parameter_tolerance = 1e-12;
-  solver_options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-
-  VLOG(1) << "solve over " << samples.size() << " samples: " << summary.iterations.size() - 1
-          << " iterations, " << summary.num_residual_evaluations << " cost and "
-          << summary.num_jacobian_evaluations << " Jacobian evaluations, "
-          << summary.total_time_in_seconds << " s";
-  VLOG(2) << summary.FullReport();
-  SolveResult result;
-  result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
-  result.converged = summary.termination_type == ceres::CONVERGENCE;
-  result.usable = summary.IsSolutionUsable();
-  result.cost = summary.final_cost;
-  result.message = summary.message;
-  *theta = FromParameters(model, p);
-  if (!result.usable || !with_covariance) return result;
-
-  // JᵀJ and Jᵀf from the compressed Jacobian: exactly the per-sample problem's
-  // (ellipsoid_cost.h), and no extra pass over the samples (the blocks cache the last one).
-  ceres::CRSMatrix crs;
-  std::vector<double> gradient;
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, &gradient, &crs);
-  result.gradient = Eigen::Map<const Eigen::VectorXd>(gradient.data(), gradient.size());
-  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-  for (int row = 0; row < crs.num_rows; ++row) {
-    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
-      jacobian(row, crs.cols[k]) = crs.values[k];
-  }
-  result.information = jacobian.transpose() * jacobian;
-
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.num_threads = options.num_threads;
-  ceres::Covariance covariance(covariance_options);
-  const std::vector<std::pair<const double*, const double*>> blocks = {
-      {p.offset, p.offset}, {p.offset, p.soft_iron}, {p.soft_iron, p.soft_iron}};
-  if (covariance.Compute(blocks, &problem)) {
-    const int n = ParameterCount(model);
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(n, n);
-    result.covariance_ok = covariance.GetCovarianceMatrix({p.offset, p.soft_iron}, c.data());
-    result.covariance = c;
-  }
-  return result;
-}
-
 // Smallest singular value of the Jacobian once its columns have unit norm.
 double Conditioning(const Eigen::MatrixXd& information) {
   const Eigen::VectorXd d = information.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
@@ -229,7 +124,7 @@ double Conditioning(const Eigen::MatrixXd& information) {
 // of c = S·(m − b) projected perpendicular to u, as an angle.
 DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& theta, double radius,
                                          const Eigen::MatrixXd& covariance) {
-  const Parameters p = ToParameters(model, theta);
+  const EllipsoidParameters p = ToParameters(model, theta);
   const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
   const Eigen::Matrix3d S_inverse = S.inverse();
   const int n = ParameterCount(model);
@@ -253,7 +148,7 @@ DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& the
 
 // Replaces S by the positive-definite root of S², which gives the same |S·d| for every d.
 bool MakePositiveDefinite(EllipsoidModel model, Vector* theta) {
-  Parameters p = ToParameters(model, *theta);
+  EllipsoidParameters p = ToParameters(model, *theta);
   const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(S);
   if (eigen.eigenvalues().minCoeff() > 0.0) return false;
@@ -435,14 +330,41 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
             .iterations;
   }
   timer.Stage("outliers and least squares warm start");
-  const int final_iterations = one_step ? 1 : options.max_iterations;
-  SolveResult solved =
-      Solve(samples_ut, radius, options, nullptr, true, final_iterations, &theta, &result.outlier);
-  iterations += solved.iterations;
-  if (solved.usable && MakePositiveDefinite(model, &theta)) {
-    solved = Solve(samples_ut, radius, options, nullptr, true, final_iterations, &theta,
+  SolveResult solved;
+  if (one_step) {
+    // One Gauss–Newton step from the warm start; linearised again where it lands, the Newton
+    // decrement gᵀH⁻¹g left there, in units of σ̂², is the distance to the optimum in standard
+    // errors squared. Below 1e-4 it is under 1 % of a standard error, and the step is the
+    // answer, with the cost, JᵀJ and covariance where it landed.
+    const SolveResult at_start =
+        Linearize(samples_ut, radius, options, theta, false, &result.outlier);
+    Vector step;
+    if (at_start.usable && NewtonStep(at_start, &step)) {
+      theta += step;
+      MakePositiveDefinite(model, &theta);
+      solved = Linearize(samples_ut, radius, options, theta, true, &result.outlier);
+      iterations += 1;
+    }
+    if (solved.usable && solved.covariance_ok) {
+      const double sigma2 = 2.0 * solved.cost / (used_count - n_parameters);
+      const double decrement =
+          solved.gradient.dot(solved.information.ldlt().solve(solved.gradient)) / sigma2;
+      solved.converged = std::isfinite(decrement) && decrement < 1e-4;
+      result.one_step = solved.converged;
+      VLOG(1) << "one-step Newton decrement " << decrement << " σ²";
+    }
+  }
+  if (!one_step || !solved.usable || !solved.converged) {
+    // Fewer samples than the subsample, or the subsample was too small a part of the data for
+    // one step: Levenberg–Marquardt to the end.
+    solved = Solve(samples_ut, radius, options, nullptr, true, options.max_iterations, &theta,
                    &result.outlier);
     iterations += solved.iterations;
+    if (solved.usable && MakePositiveDefinite(model, &theta)) {
+      solved = Solve(samples_ut, radius, options, nullptr, true, options.max_iterations, &theta,
+                     &result.outlier);
+      iterations += solved.iterations;
+    }
   }
   if (!solved.usable || !theta.allFinite()) {
     return Status::Undetermined("the " + model_name + " fit failed (" + solved.message +
@@ -454,28 +376,6 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   result.rss = 2.0 * solved.cost;
   result.sigma_ut = std::sqrt(result.rss / (result.used - n_parameters));
   result.converged = solved.converged;
-  if (one_step && !result.converged && solved.information.rows() == n_parameters) {
-    // Newton decrement gᵀH⁻¹g in units of σ̂²: the distance left to the optimum, in standard
-    // errors squared. Below 1e-4 the remaining step is under 1 % of a standard error.
-    const double decrement = solved.gradient.dot(solved.information.ldlt().solve(solved.gradient)) /
-                             (result.sigma_ut * result.sigma_ut);
-    result.converged = std::isfinite(decrement) && decrement < 1e-4;
-    VLOG(1) << "one-step Newton decrement " << decrement << " σ²";
-    if (!result.converged) {
-      // The subsample was too small a part of the data for one step: iterate to the end.
-      solved = Solve(samples_ut, radius, options, nullptr, true, options.max_iterations, &theta,
-                     &result.outlier);
-      iterations += solved.iterations;
-      if (!solved.usable || !theta.allFinite()) {
-        return Status::Undetermined("the " + model_name + " fit failed (" + solved.message +
-                                    "): " + Advice(model));
-      }
-      result.iterations = iterations;
-      result.rss = 2.0 * solved.cost;
-      result.sigma_ut = std::sqrt(result.rss / (result.used - n_parameters));
-      result.converged = solved.converged;
-    }
-  }
   result.conditioning = Conditioning(solved.information);
   if (!(result.conditioning >= options.min_conditioning)) {
     char buffer[64];
@@ -509,7 +409,7 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   }
 
   // 4: the radius convention, with the covariance carried through its Jacobian.
-  const Parameters p = ToParameters(model, theta);
+  const EllipsoidParameters p = ToParameters(model, theta);
   const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
   const int k = SoftIronParameterCount(model);
   double c;

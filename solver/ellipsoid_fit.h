@@ -8,7 +8,11 @@
 //     once with the scale of the robust fit's own residuals; then samples beyond
 //     outlier_sigmas robust standard deviations are outliers and leave the fit.
 //  3. Plain least squares on the remaining samples: the efficient estimate under Gaussian
-//     noise, with the covariance (JᵀJ)⁻¹·σ̂² from Ceres and σ̂² = RSS/(N − p).
+//     noise, with the covariance (JᵀJ)⁻¹·σ̂² from Ceres and σ̂² = RSS/(N − p). Beyond the
+//     warm-start size, iterated to the end on a subsample of max(warm_start_samples, N/64)
+//     and finished by one Gauss–Newton step over all samples (Le Cam's one-step estimator),
+//     accepted when the Newton decrement left after it is below 1e-4 σ̂²; otherwise
+//     Levenberg–Marquardt over all samples.
 //  4. The radius convention (below), and the checks that the data determine the model.
 //
 // Radius: with field_ut given, radius_ut = field_ut and S carries the scale. Otherwise S is
@@ -78,6 +82,7 @@ struct EllipsoidFit {
   std::vector<uint8_t> outlier;  // Per input sample: 1 if rejected.
   bool converged = false;
   int iterations = 0;
+  bool one_step = false;  // Finished by one Gauss–Newton step over all samples (stage 3).
   // Smallest singular value of the column-normalised Jacobian, 0..1 (1: orthogonal columns).
   double conditioning = 0.0;
   // What the fit's own uncertainty leaves in the calibrated direction (1σ, over the sphere).

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "solver/method_summaries.h"
 #include "solver/parallel_for.h"
 #include "solver/stage_timer.h"
 
@@ -27,90 +28,34 @@ std::string Format(const char* format, double a, double b = 0, double c = 0) {
   return buffer;
 }
 
-// Samples equal to the one before: a logger that reads faster than the sensor updates.
-std::size_t CountRepeats(const std::vector<Eigen::Vector3d>& samples) {
+// What CalibrateImu checks of every sample before it fits, in one parallel pass: the largest
+// |component|, and the number of samples equal to the one before (a logger that reads faster
+// than the sensor updates).
+struct SampleScan {
+  double max_abs_ut = 0.0;
   std::size_t repeats = 0;
-  for (std::size_t i = 1; i < samples.size(); ++i) repeats += samples[i] == samples[i - 1];
-  return repeats;
-}
-
-struct Summary {
-  ResidualStats stats;
-  Coverage100 coverage;
 };
 
-// Residual statistics and coverage of the samples under a calibration, skipping outliers, in
-// one parallel pass without a copy of the calibrated samples.
-// scratch holds the residuals; passed in so that its pages are touched once for all methods.
-// With offset_only not null, also the residuals |m − b| − R of the same offset and radius
-// without the soft iron, of the same samples, in the same pass.
-Summary Summarize(const std::vector<Eigen::Vector3d>& samples, const Calibration& calibration,
-                  const std::vector<uint8_t>* outlier, int threads, std::vector<double>* scratch,
-                  std::vector<double>* offset_only = nullptr) {
-  const bool skip = outlier != nullptr && !outlier->empty();
-  if (offset_only != nullptr) offset_only->resize(samples.size());
+SampleScan ScanSamples(const std::vector<Eigen::Vector3d>& samples, int threads) {
   const int workers = ParallelForThreads(samples.size(), threads);
-  // Each range writes its kept residuals to the front of its own stretch, then the stretches
-  // are closed up: no mask and no second array over all samples.
-  std::vector<double>& residuals = *scratch;
-  residuals.resize(samples.size());
-  std::vector<std::size_t> kept(workers, 0);
-  std::vector<std::size_t> first(workers, 0);
-  std::vector<std::array<int, kCoverageCells>> counts(workers);
-  for (auto& c : counts) c.fill(0);
+  std::vector<SampleScan> partials(workers);
   ParallelFor(samples.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
-    first[t] = begin;
-    std::size_t k = begin;
-    // In chunks: the arithmetic in a loop the compiler vectorises, the counting after it.
-    constexpr int kChunk = 256;
-    double residual[kChunk];
-    double plain[kChunk];
-    int cell[kChunk];
-    const Eigen::Matrix3d& S = calibration.soft_iron;
-    const Eigen::Vector3d& b = calibration.offset_ut;
-    for (std::size_t start = begin; start < end; start += kChunk) {
-      const int n = static_cast<int>(std::min<std::size_t>(kChunk, end - start));
-#pragma omp simd
-      for (int i = 0; i < n; ++i) {
-        const Eigen::Vector3d& m = samples[start + i];
-        const double d0 = m[0] - b[0], d1 = m[1] - b[1], d2 = m[2] - b[2];
-        const double c0 = S(0, 0) * d0 + S(0, 1) * d1 + S(0, 2) * d2;
-        const double c1 = S(1, 0) * d0 + S(1, 1) * d1 + S(1, 2) * d2;
-        const double c2 = S(2, 0) * d0 + S(2, 1) * d1 + S(2, 2) * d2;
-        const double norm = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
-        residual[i] = norm - calibration.radius_ut;
-        cell[i] = norm > 0.0 ? CoverageCell(c0, c1, c2, norm) : -1;
-        plain[i] = std::sqrt(d0 * d0 + d1 * d1 + d2 * d2) - calibration.radius_ut;
-      }
-      for (int i = 0; i < n; ++i) {
-        if (skip && (*outlier)[start + i]) continue;
-        if (offset_only != nullptr) (*offset_only)[k] = plain[i];
-        residuals[k++] = residual[i];
-        if (cell[i] >= 0) ++counts[t][cell[i]];
-      }
+    SampleScan scan;
+    for (std::size_t i = begin; i < end; ++i) {
+      const double a = samples[i].cwiseAbs().maxCoeff();
+      scan.max_abs_ut = a > scan.max_abs_ut || std::isnan(a) ? a : scan.max_abs_ut;
+      scan.repeats += i > 0 && samples[i] == samples[i - 1];
     }
-    kept[t] = k - begin;
+    partials[t] = scan;
   });
-  std::size_t size = kept[0];
-  for (int t = 1; t < workers; ++t) {
-    if (first[t] != size) {  // Close up over the outliers left out before this range.
-      std::move(residuals.begin() + first[t], residuals.begin() + first[t] + kept[t],
-                residuals.begin() + size);
-      if (offset_only != nullptr) {
-        std::move(offset_only->begin() + first[t], offset_only->begin() + first[t] + kept[t],
-                  offset_only->begin() + size);
-      }
-    }
-    size += kept[t];
+  SampleScan total;
+  for (const SampleScan& p : partials) {
+    total.max_abs_ut = p.max_abs_ut > total.max_abs_ut || std::isnan(p.max_abs_ut)
+                           ? p.max_abs_ut
+                           : total.max_abs_ut;
+    total.repeats += p.repeats;
   }
-  residuals.resize(size);
-  if (offset_only != nullptr) offset_only->resize(size);
-  std::array<int, kCoverageCells> total{};
-  for (const auto& c : counts) {
-    for (int cell = 0; cell < kCoverageCells; ++cell) total[cell] += c[cell];
-  }
-  return {ComputeResidualStats(residuals, calibration.radius_ut, threads),
-          CoverageFromCounts(total)};
+  return total;
 }
 
 void AddFitWarnings(const CalibrateOptions& options, ImuCalibration* result) {
@@ -151,14 +96,13 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
                counts.saturated, 100.0 * counts.saturated / counts.read));
   }
   // No magnetometer reads 100 T; beyond that the unit is wrong, and squares would overflow.
-  for (const Eigen::Vector3d& m : samples_ut) {
-    if (!(m.cwiseAbs().maxCoeff() <= kMaxFieldUt)) {
-      result.status = Status::BadInput(
-          Format("a sample reads %.3g µT, beyond any magnetometer (limit %.0g µT): check "
-                 "--input_scale, --sensitivity_ut or --sensor",
-                 m.cwiseAbs().maxCoeff(), kMaxFieldUt));
-      return result;
-    }
+  const SampleScan scan = ScanSamples(samples_ut, options.fit.num_threads);
+  if (!(scan.max_abs_ut <= kMaxFieldUt)) {
+    result.status = Status::BadInput(
+        Format("a sample reads %.3g µT, beyond any magnetometer (limit %.0g µT): check "
+               "--input_scale, --sensitivity_ut or --sensor",
+               scan.max_abs_ut, kMaxFieldUt));
+    return result;
   }
   if (samples_ut.size() < options.min_samples) {
     result.status = Status::Undetermined(
@@ -182,7 +126,7 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
     result.warnings.push_back("only " + std::to_string(samples_ut.size()) +
                               " samples: a calibration from so few is fragile; record more");
   }
-  const std::size_t repeats = CountRepeats(samples_ut);
+  const std::size_t repeats = scan.repeats;
   if (repeats > kRepeatWarningFraction * samples_ut.size()) {
     result.warnings.push_back(
         Format("%.0f %% of samples repeat the previous reading exactly: the logger reads faster "
@@ -216,36 +160,32 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   } else {
     fit_status = FitEllipsoid(samples_ut, minmax, options.fit, &result.fit);
   }
-  // Residuals of min/max and of the raw cloud, over the samples used: without the fit's
+  timer.Stage("fit");
+  // Residuals of the raw cloud, min/max and the fit over the samples used: without the fit's
   // outliers when there is a fit (interface.md), all unsaturated samples otherwise.
-  const std::vector<uint8_t>* used_mask = fit_status.ok() ? &result.fit.outlier : nullptr;
-  std::vector<double> scratch;
-  std::vector<double> offset_only_residuals;
-  const Summary minmax_summary = Summarize(samples_ut, minmax_calibration, used_mask, threads,
-                                           &scratch, &offset_only_residuals);
-  result.minmax_residuals = minmax_summary.stats;
-  result.minmax_coverage = minmax_summary.coverage;
-  result.raw_residuals = ComputeResidualStats(offset_only_residuals, minmax.average_ut, threads);
-  offset_only_residuals = std::vector<double>();
-  timer.Stage("raw and min/max residuals, coverage");
-  if (!fit_status.ok()) {
+  const bool fit_ok = fit_status.ok();
+  const MethodSummaries summaries =
+      SummarizeMethods(samples_ut, minmax_calibration, fit_ok ? &result.fit.calibration : nullptr,
+                       fit_ok ? &result.fit.outlier : nullptr, threads);
+  result.raw_residuals = summaries.raw;
+  result.minmax_residuals = summaries.minmax;
+  result.minmax_coverage = summaries.minmax_coverage;
+  timer.Stage("residuals and coverage");
+  if (!fit_ok) {
     result.status = fit_status;
     result.coverage = result.minmax_coverage;
     for (const std::string& missing : result.coverage.missing) result.warnings.push_back(missing);
     return result;
   }
-  timer.Stage("fit");
   result.fit_ok = true;
   const EllipsoidFit& fit = result.fit;
   result.samples.used = fit.used;
   result.samples.outliers = fit.outliers;
-  const Summary fit_summary =
-      Summarize(samples_ut, fit.calibration, &fit.outlier, threads, &scratch);
-  result.fit_residuals = fit_summary.stats;
-  result.coverage = fit_summary.coverage;
+  result.fit_residuals = summaries.fit;
+  result.coverage = summaries.fit_coverage;
   result.minmax_vs_fit = CompareDirections(fit.calibration, minmax_calibration);
   if (options.truth) result.fit_truth_error = CompareToTruth(*options.truth, fit.calibration);
-  timer.Stage("fit residuals, coverage, comparison");
+  timer.Stage("comparison");
   AddFitWarnings(options, &result);
   return result;
 }

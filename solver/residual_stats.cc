@@ -1,5 +1,7 @@
 #include "solver/residual_stats.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,58 +20,6 @@ std::vector<double> SphereResiduals(const std::vector<Eigen::Vector3d>& samples_
   return residuals;
 }
 
-namespace {
-
-struct Partial {
-  double sum = 0.0;          // Σ (r − shift)
-  double sum_squares = 0.0;  // Σ (r − shift)²
-  double max_abs = 0.0;
-};
-
-// The value of rank `rank` (0-based, ascending) among |values|: bucket them between 0 and their
-// largest, find the bucket that holds the rank, and select within it. Exact, in two parallel
-// passes without a copy; std::nth_element on a copy of a million values takes several times
-// longer, and this runs for every method's residuals.
-double SelectAbs(const std::vector<double>& values, std::size_t rank, double max_abs, int threads) {
-  if (!(max_abs > 0.0)) return 0.0;
-  if (!std::isfinite(max_abs)) {
-    // Buckets need a finite range; an overflowed residual takes the plain selection.
-    std::vector<double> abs_values;
-    abs_values.reserve(values.size());
-    for (double v : values) abs_values.push_back(std::abs(v));
-    std::nth_element(abs_values.begin(), abs_values.begin() + rank, abs_values.end());
-    return abs_values[rank];
-  }
-  constexpr int kBuckets = 4096;
-  const double scale = kBuckets / max_abs;
-  auto bucket_of = [scale](double v) {
-    return std::min(kBuckets - 1, static_cast<int>(std::abs(v) * scale));
-  };
-  const int workers = ParallelForThreads(values.size(), threads);
-  std::vector<std::vector<std::size_t>> counts(workers, std::vector<std::size_t>(kBuckets, 0));
-  ParallelFor(values.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
-    std::vector<std::size_t>& c = counts[t];
-    for (std::size_t i = begin; i < end; ++i) ++c[bucket_of(values[i])];
-  });
-  std::size_t below = 0;
-  int bucket = 0;
-  for (;; ++bucket) {
-    std::size_t in_bucket = 0;
-    for (const auto& c : counts) in_bucket += c[bucket];
-    if (below + in_bucket > rank || bucket == kBuckets - 1) break;
-    below += in_bucket;
-  }
-  std::vector<double> inside;
-  for (double v : values) {
-    if (bucket_of(v) == bucket) inside.push_back(std::abs(v));
-  }
-  const std::size_t k = std::min(rank - below, inside.size() - 1);
-  std::nth_element(inside.begin(), inside.begin() + k, inside.end());
-  return inside[k];
-}
-
-}  // namespace
-
 double NearestRank(const std::vector<double>& values, double fraction) {
   if (values.empty()) return 0.0;
   std::vector<double> sorted = values;
@@ -78,45 +28,98 @@ double NearestRank(const std::vector<double>& values, double fraction) {
   return sorted[rank];
 }
 
-ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut,
-                                   int threads) {
+void ResidualAccumulator::Add(const double* residuals_ut, std::size_t n) {
+  double sum = 0.0, sum_squares = 0.0, max_abs = 0.0;
+  int nan = 0;
+#pragma omp simd reduction(+ : sum, sum_squares, nan) reduction(max : max_abs)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = residuals_ut[i] - shift_;
+    sum += d;
+    sum_squares += d * d;
+    const double a = std::abs(residuals_ut[i]);
+    max_abs = std::max(max_abs, a);
+    nan += a != a;
+  }
+  for (std::size_t i = 0; i < n; ++i) ++histogram_[Bin(std::abs(residuals_ut[i]))];
+  sum_ += sum;
+  sum_squares_ += sum_squares;
+  max_abs_ = nan > 0 || std::isnan(max_abs_) ? std::numeric_limits<double>::quiet_NaN()
+                                             : std::max(max_abs_, max_abs);
+  count_ += n;
+}
+
+void ResidualAccumulator::Merge(const ResidualAccumulator& other) {
+  sum_ += other.sum_;
+  sum_squares_ += other.sum_squares_;
+  max_abs_ = other.max_abs_ > max_abs_ || std::isnan(other.max_abs_) ? other.max_abs_ : max_abs_;
+  count_ += other.count_;
+  for (int bin = 0; bin < kBins; ++bin) histogram_[bin] += other.histogram_[bin];
+}
+
+namespace {
+
+// The nearest rank of the 95th percentile among n values (0-based, ascending).
+std::size_t P95Rank(std::size_t n) { return static_cast<std::size_t>(std::ceil(0.95 * n)) - 1; }
+
+}  // namespace
+
+int ResidualAccumulator::P95Bin() const {
+  if (count_ == 0) return 0;
+  const std::size_t rank = P95Rank(count_);
+  std::size_t below = 0;
+  int bin = 0;
+  for (; bin < kBins - 1 && below + histogram_[bin] <= rank; ++bin) below += histogram_[bin];
+  return bin;
+}
+
+ResidualStats ResidualAccumulator::Finish(std::vector<double> abs_in_p95_bin,
+                                          double radius_ut) const {
   ResidualStats stats;
-  const std::size_t n = residuals_ut.size();
+  const std::size_t n = count_;
   stats.count = n;
   if (n == 0) return stats;
-  // Sums of r − shift with a shift near the mean: the one-pass variance then keeps its
-  // digits even when the mean dominates, as it does for the raw cloud's residuals.
-  const double shift = residuals_ut[n / 2];
-  const int workers = ParallelForThreads(n, threads);
-  std::vector<Partial> partials(workers);
-  ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
-    Partial p;
-    for (std::size_t i = begin; i < end; ++i) {
-      const double d = residuals_ut[i] - shift;
-      p.sum += d;
-      p.sum_squares += d * d;
-      const double a = std::abs(residuals_ut[i]);
-      p.max_abs = a > p.max_abs || std::isnan(a) ? a : p.max_abs;  // A NaN is kept, not lost.
-    }
-    partials[t] = p;
-  });
-  Partial total;
-  for (const Partial& p : partials) {
-    total.sum += p.sum;
-    total.sum_squares += p.sum_squares;
-    total.max_abs = p.max_abs > total.max_abs || std::isnan(p.max_abs) ? p.max_abs : total.max_abs;
-  }
-  const double mean_shifted = total.sum / n;
-  const double variance = std::max(0.0, total.sum_squares / n - mean_shifted * mean_shifted);
-  stats.mean_ut = shift + mean_shifted;
+  const double mean_shifted = sum_ / n;
+  const double variance = std::max(0.0, sum_squares_ / n - mean_shifted * mean_shifted);
+  stats.mean_ut = shift_ + mean_shifted;
   stats.stddev_ut = std::sqrt(variance);
   stats.rms_ut = std::sqrt(variance + stats.mean_ut * stats.mean_ut);
-  stats.max_abs_ut = total.max_abs;
-  // Nearest rank: the smallest value with at least 95 % of the samples at or below it.
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(0.95 * n)) - 1;
-  stats.p95_abs_ut = SelectAbs(residuals_ut, rank, total.max_abs, threads);
+  stats.max_abs_ut = max_abs_;
   stats.rms_percent = radius_ut > 0.0 ? 100.0 * stats.rms_ut / radius_ut : 0.0;
+  // Nearest rank: the smallest value with at least 95 % of the samples at or below it. The
+  // values in lower bins are all smaller, so it is the (rank − below)-th within the bin.
+  const int bin = P95Bin();
+  std::size_t below = 0;
+  for (int b = 0; b < bin; ++b) below += histogram_[b];
+  CHECK_EQ(abs_in_p95_bin.size(), histogram_[bin]) << "not the values of the 95th percentile bin";
+  const std::size_t k = P95Rank(n) - below;
+  std::nth_element(abs_in_p95_bin.begin(), abs_in_p95_bin.begin() + k, abs_in_p95_bin.end());
+  stats.p95_abs_ut = abs_in_p95_bin[k];
   return stats;
+}
+
+ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut,
+                                   int threads) {
+  const std::size_t n = residuals_ut.size();
+  const double shift = n > 0 ? residuals_ut[n / 2] : 0.0;
+  const int workers = ParallelForThreads(n, threads);
+  std::vector<ResidualAccumulator> partials(workers, ResidualAccumulator(shift));
+  ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
+    partials[t].Add(residuals_ut.data() + begin, end - begin);
+  });
+  for (int t = 1; t < workers; ++t) partials[0].Merge(partials[t]);
+  // The values of the percentile's bin, gathered in parallel: exact, without a copy of all
+  // values (std::nth_element on a copy of a million takes several times longer).
+  const int bin = partials[0].P95Bin();
+  std::vector<std::vector<double>> in_bin(workers);
+  ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const double a = std::abs(residuals_ut[i]);
+      if (ResidualAccumulator::Bin(a) == bin) in_bin[t].push_back(a);
+    }
+  });
+  for (int t = 1; t < workers; ++t)
+    in_bin[0].insert(in_bin[0].end(), in_bin[t].begin(), in_bin[t].end());
+  return partials[0].Finish(std::move(in_bin[0]), radius_ut);
 }
 
 }  // namespace ironfit

@@ -10,6 +10,7 @@ add_executable(ironfit_tests
   imu_calibration_test.cc
   imu_samples_test.cc
   json_format_test.cc
+  method_summaries_test.cc
   ironfit_cli_test.cc
   minmax_test.cc
   real_data_test.cc

@@ -154,6 +154,40 @@ TEST(EllipsoidFitTest, GrossOutliersDoNotMoveTheResult) {
   }
 }
 
+// Beyond the warm-start subsample the fit takes one Gauss–Newton step over all samples instead
+// of iterating (ellipsoid_fit.h). Forced here at 100,000 samples with a 5,000-sample warm
+// start (ratio 20; 1,000,000 and 10,000 by default) and compared with Levenberg–Marquardt to
+// the end on the same samples (plain least squares, so that both use every sample): the same
+// answer to a small fraction of a standard error, and the same standard errors.
+TEST(EllipsoidFitTest, OneStepFromTheWarmStartIsTheIteratedFit) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    SyntheticOptions o = StandardCase(seed);
+    o.samples = 100000;
+    const SyntheticSamples data = MakeSyntheticSamples(o);
+    EllipsoidFitOptions one_step = WithField(EllipsoidModel::kFull, 0.0);
+    one_step.loss = RobustLoss::kNone;
+    one_step.warm_start_samples = 5000;
+    EllipsoidFitOptions iterated = one_step;
+    iterated.warm_start_samples = o.samples;  // No subsample: iterate over all samples.
+    const Fitted stepped = Fit(data.field_ut, one_step);
+    const Fitted reference = Fit(data.field_ut, iterated);
+    ASSERT_TRUE(stepped.status.ok() && reference.status.ok()) << stepped.status.message();
+    EXPECT_TRUE(stepped.fit.one_step) << "seed " << seed;
+    EXPECT_FALSE(reference.fit.one_step) << "seed " << seed;
+    for (int i = 0; i < 3; ++i) {
+      const double sd = reference.fit.offset_stddev_ut[i];
+      EXPECT_LE(
+          std::abs(stepped.fit.calibration.offset_ut[i] - reference.fit.calibration.offset_ut[i]),
+          0.02 * sd)
+          << "seed " << seed << " offset " << i;
+      EXPECT_NEAR(stepped.fit.offset_stddev_ut[i], sd, 0.01 * sd) << "seed " << seed;
+    }
+    EXPECT_LE(CompareDirections(reference.fit.calibration, stepped.fit.calibration).max_deg,
+              0.02 * reference.fit.direction_uncertainty.max_deg)
+        << "seed " << seed;
+  }
+}
+
 // Without a robust loss the same spikes pull the fit far off: the loss is what protects it.
 TEST(EllipsoidFitTest, WithoutRobustLossOutliersDoMoveIt) {
   SyntheticOptions o = StandardCase(3);

@@ -1,0 +1,145 @@
+#include "solver/ellipsoid_solve.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "solver/ellipsoid_cost.h"
+
+namespace ironfit {
+namespace {
+
+// One residual block per options.block_samples samples (ellipsoid_cost.h), on the parameter
+// blocks of p, which must outlive the problem.
+void AddSampleBlocks(const std::vector<Eigen::Vector3d>& samples, double radius,
+                     const EllipsoidFitOptions& options, const ceres::LossFunction* loss,
+                     const std::vector<uint8_t>* excluded, EllipsoidParameters* p,
+                     ceres::Problem* problem) {
+  for (std::size_t begin = 0; begin < samples.size(); begin += options.block_samples) {
+    const std::size_t count = std::min(options.block_samples, samples.size() - begin);
+    const uint8_t* excluded_begin =
+        excluded != nullptr && !excluded->empty() ? excluded->data() + begin : nullptr;
+    problem->AddResidualBlock(
+        new EllipsoidBlockCost(samples.data() + begin, count, radius, options.model,
+                               options.residual_space, loss, excluded_begin),
+        nullptr, p->offset, p->soft_iron);
+  }
+}
+
+ceres::Problem::Options ProblemOptions() {
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  return problem_options;
+}
+
+// JᵀJ and Jᵀf at p, from the compressed Jacobian: exactly the per-sample problem's
+// (ellipsoid_cost.h), in one pass over the samples; and with with_covariance (JᵀJ)⁻¹ from
+// Ceres' covariance, which finds that Jacobian in the blocks' cache. Returns the cost ½|f|².
+double AddInformation(const EllipsoidFitOptions& options, bool with_covariance,
+                      EllipsoidParameters* p, ceres::Problem* problem, SolveResult* result) {
+  double cost = 0.0;
+  ceres::CRSMatrix crs;
+  std::vector<double> gradient;
+  ceres::Problem::EvaluateOptions evaluate_options;
+  evaluate_options.num_threads = options.num_threads;
+  problem->Evaluate(evaluate_options, &cost, nullptr, &gradient, &crs);
+  result->gradient = Eigen::Map<const Eigen::VectorXd>(gradient.data(), gradient.size());
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
+      jacobian(row, crs.cols[k]) = crs.values[k];
+  }
+  result->information = jacobian.transpose() * jacobian;
+  if (!with_covariance) return cost;
+
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.num_threads = options.num_threads;
+  ceres::Covariance covariance(covariance_options);
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {p->offset, p->offset}, {p->offset, p->soft_iron}, {p->soft_iron, p->soft_iron}};
+  if (covariance.Compute(blocks, problem)) {
+    const int n = ParameterCount(options.model);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(n, n);
+    result->covariance_ok = covariance.GetCovarianceMatrix({p->offset, p->soft_iron}, c.data());
+    result->covariance = c;
+  }
+  return cost;
+}
+
+}  // namespace
+
+EllipsoidParameters ToParameters(EllipsoidModel model, const Eigen::VectorXd& theta) {
+  EllipsoidParameters p{};
+  for (int i = 0; i < 3; ++i) p.offset[i] = theta[i];
+  for (int j = 0; j < SoftIronParameterCount(model); ++j) p.soft_iron[j] = theta[3 + j];
+  return p;
+}
+
+Eigen::VectorXd FromParameters(EllipsoidModel model, const EllipsoidParameters& p) {
+  Eigen::VectorXd theta(ParameterCount(model));
+  for (int i = 0; i < 3; ++i) theta[i] = p.offset[i];
+  for (int j = 0; j < SoftIronParameterCount(model); ++j) theta[3 + j] = p.soft_iron[j];
+  return theta;
+}
+
+SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
+                  const EllipsoidFitOptions& options, const ceres::LossFunction* loss,
+                  bool with_covariance, int max_iterations, Eigen::VectorXd* theta,
+                  const std::vector<uint8_t>* excluded) {
+  EllipsoidParameters p = ToParameters(options.model, *theta);
+  ceres::Problem problem(ProblemOptions());
+  AddSampleBlocks(samples, radius, options, loss, excluded, &p, &problem);
+  ceres::Solver::Options solver_options;
+  solver_options.minimizer_type = ceres::TRUST_REGION;
+  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver_options.linear_solver_type = ceres::DENSE_QR;  // A few rows per block, ≤ 9 columns.
+  solver_options.num_threads = options.num_threads;
+  solver_options.max_num_iterations = max_iterations;
+  solver_options.function_tolerance = 1e-12;
+  solver_options.gradient_tolerance = 1e-14;
+  solver_options.parameter_tolerance = 1e-12;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+
+  VLOG(1) << "solve over " << samples.size() << " samples: " << summary.iterations.size() - 1
+          << " iterations, " << summary.num_residual_evaluations << " cost and "
+          << summary.num_jacobian_evaluations << " Jacobian evaluations, "
+          << summary.total_time_in_seconds << " s";
+  VLOG(2) << summary.FullReport();
+  SolveResult result;
+  result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.usable = summary.IsSolutionUsable();
+  result.cost = summary.final_cost;
+  result.message = summary.message;
+  *theta = FromParameters(options.model, p);
+  if (result.usable && with_covariance) AddInformation(options, true, &p, &problem, &result);
+  return result;
+}
+
+SolveResult Linearize(const std::vector<Eigen::Vector3d>& samples, double radius,
+                      const EllipsoidFitOptions& options, const Eigen::VectorXd& theta,
+                      bool with_covariance, const std::vector<uint8_t>* excluded) {
+  EllipsoidParameters p = ToParameters(options.model, theta);
+  ceres::Problem problem(ProblemOptions());
+  AddSampleBlocks(samples, radius, options, nullptr, excluded, &p, &problem);
+  SolveResult result;
+  result.cost = AddInformation(options, with_covariance, &p, &problem, &result);
+  result.usable = std::isfinite(result.cost);
+  result.converged = false;  // The caller judges from the Newton decrement.
+  result.message = result.usable ? "linearised" : "the cost is not finite";
+  return result;
+}
+
+bool NewtonStep(const SolveResult& linearized, Eigen::VectorXd* step) {
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(linearized.information);
+  *step = -ldlt.solve(linearized.gradient);
+  return ldlt.info() == Eigen::Success && step->allFinite();
+}
+
+}  // namespace ironfit

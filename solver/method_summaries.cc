@@ -1,0 +1,189 @@
+#include "solver/method_summaries.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "solver/parallel_for.h"
+#include "solver/vector_clones.h"
+
+namespace ironfit {
+namespace {
+
+constexpr int kRaw = 0;
+constexpr int kMinMax = 1;
+constexpr int kFit = 2;
+constexpr int kMethods = 3;
+// Samples per chunk: the residuals of one chunk stay in L1 between the passes over them.
+constexpr int kChunk = 256;
+using ByMethod = double[kMethods][kChunk];  // Residuals of a chunk, by method.
+using Cells = int[2][kChunk];               // Coverage cells of a chunk: min/max, fit.
+static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "samples are read as x, y, z, x, ...");
+
+// One thread's share: the accumulators of the three methods and the coverage counts of the two
+// calibrations.
+struct Partial {
+  explicit Partial(const std::array<double, kMethods>& shifts)
+      : accumulators{ResidualAccumulator(shifts[kRaw]), ResidualAccumulator(shifts[kMinMax]),
+                     ResidualAccumulator(shifts[kFit])} {
+    minmax_cells.fill(0);
+    fit_cells.fill(0);
+  }
+  std::array<ResidualAccumulator, kMethods> accumulators;
+  std::array<int, kCoverageCells> minmax_cells;
+  std::array<int, kCoverageCells> fit_cells;
+};
+
+// A calibration as plain numbers in locals, which the vectoriser can keep in registers.
+struct Affine {
+  explicit Affine(const Calibration& c) : radius(c.radius_ut) {
+    for (int i = 0; i < 3; ++i) {
+      b[i] = c.offset_ut[i];
+      for (int j = 0; j < 3; ++j) S[3 * i + j] = c.soft_iron(i, j);
+    }
+  }
+  double b[3];
+  double S[9];  // Row-major.
+  double radius;
+};
+
+// |S·(m − b)| − R and the coverage cell of S·(m − b) (−1 at the centre), inline so that the
+// chunk loop below vectorises.
+inline double Residual(const double* m, const Affine& a, int* cell) {
+  const double d0 = m[0] - a.b[0], d1 = m[1] - a.b[1], d2 = m[2] - a.b[2];
+  const double c0 = a.S[0] * d0 + a.S[1] * d1 + a.S[2] * d2;
+  const double c1 = a.S[3] * d0 + a.S[4] * d1 + a.S[5] * d2;
+  const double c2 = a.S[6] * d0 + a.S[7] * d1 + a.S[8] * d2;
+  const double norm = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+  // Computed whatever the norm and then chosen, so that there is no branch to vectorise.
+  const int computed = CoverageCell(c0, c1, c2, norm > 0.0 ? norm : 1.0);
+  *cell = norm > 0.0 ? computed : -1;
+  return norm - a.radius;
+}
+
+// The three residuals and the two cells of `count` samples at m_ut (x, y, z, x, ...), in a loop
+// the compiler vectorises; the counting that cannot be vectorised comes after it.
+IRONFIT_VECTOR_CLONES void ChunkResiduals(const double* __restrict m_ut, int count,
+                                          const Affine& minmax, const Affine& fit,
+                                          double* __restrict raw, double* __restrict by_minmax,
+                                          double* __restrict by_fit, int* __restrict minmax_cell,
+                                          int* __restrict fit_cell) {
+#pragma omp simd
+  for (int i = 0; i < count; ++i) {
+    const double* m = m_ut + 3 * i;
+    by_minmax[i] = Residual(m, minmax, &minmax_cell[i]);
+    by_fit[i] = Residual(m, fit, &fit_cell[i]);
+    const double d0 = m[0] - minmax.b[0], d1 = m[1] - minmax.b[1], d2 = m[2] - minmax.b[2];
+    raw[i] = std::sqrt(d0 * d0 + d1 * d1 + d2 * d2) - minmax.radius;
+  }
+}
+
+}  // namespace
+
+MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
+                                 const Calibration& minmax, const Calibration* fit,
+                                 const std::vector<uint8_t>* excluded, int threads) {
+  const bool skip = excluded != nullptr && !excluded->empty();
+  const int methods = fit != nullptr ? kMethods : kFit;  // Raw and min/max, and the fit if any.
+  const std::size_t n = samples_ut.size();
+  const Affine minmax_affine(minmax);
+  const Affine fit_affine(fit != nullptr ? *fit : minmax);
+  // The shifts of the one-pass variances: the residuals of one sample.
+  std::array<double, kMethods> shifts{};
+  if (n > 0) {
+    int cell;
+    const Eigen::Vector3d& m = samples_ut[n / 2];
+    shifts[kRaw] = (m - minmax.offset_ut).norm() - minmax.radius_ut;
+    shifts[kMinMax] = Residual(m.data(), minmax_affine, &cell);
+    shifts[kFit] = Residual(m.data(), fit_affine, &cell);
+  }
+  const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
+  // Calls chunk(t, kept residuals by method, cells by method, count) for each chunk of the
+  // used samples, on thread t. The residuals are computed twice (for the moments, then for
+  // the 95th percentile's bins): that is cheaper than writing and reading back an array of
+  // them for every method.
+  auto for_each_chunk = [&](auto chunk) {
+    ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
+      ByMethod by_method;
+      Cells cells;
+      const Affine minmax_copy = minmax_affine;  // On this thread's stack, for the vectoriser.
+      const Affine fit_copy = fit_affine;
+      for (std::size_t start = begin; start < end; start += kChunk) {
+        int count = static_cast<int>(std::min<std::size_t>(kChunk, end - start));
+        ChunkResiduals(m_ut + 3 * start, count, minmax_copy, fit_copy, by_method[kRaw],
+                       by_method[kMinMax], by_method[kFit], cells[0], cells[1]);
+        if (skip) {  // Close up over the excluded samples.
+          int kept = 0;
+          for (int i = 0; i < count; ++i) {
+            if ((*excluded)[start + i]) continue;
+            for (int method = 0; method < kMethods; ++method) {
+              by_method[method][kept] = by_method[method][i];
+            }
+            cells[0][kept] = cells[0][i];
+            cells[1][kept] = cells[1][i];
+            ++kept;
+          }
+          count = kept;
+        }
+        chunk(t, by_method, cells, count);
+      }
+    });
+  };
+
+  const int workers = ParallelForThreads(n, threads);
+  std::vector<Partial> partials(workers, Partial(shifts));
+  for_each_chunk([&](int t, const ByMethod& by_method, const Cells& cells, int count) {
+    Partial& partial = partials[t];
+    for (int method = 0; method < methods; ++method) {
+      partial.accumulators[method].Add(by_method[method], count);
+    }
+    for (int i = 0; i < count; ++i) {
+      if (cells[0][i] >= 0) ++partial.minmax_cells[cells[0][i]];
+      if (cells[1][i] >= 0) ++partial.fit_cells[cells[1][i]];
+    }
+  });
+  for (int t = 1; t < workers; ++t) {
+    for (int method = 0; method < methods; ++method) {
+      partials[0].accumulators[method].Merge(partials[t].accumulators[method]);
+    }
+    for (int cell = 0; cell < kCoverageCells; ++cell) {
+      partials[0].minmax_cells[cell] += partials[t].minmax_cells[cell];
+      partials[0].fit_cells[cell] += partials[t].fit_cells[cell];
+    }
+  }
+  const Partial& total = partials[0];
+
+  // The second pass: the values in each method's 95th-percentile bin.
+  std::array<int, kMethods> bins{};
+  for (int method = 0; method < methods; ++method) {
+    bins[method] = total.accumulators[method].P95Bin();
+  }
+  std::vector<std::array<std::vector<double>, kMethods>> in_bin(workers);
+  for_each_chunk([&](int t, const ByMethod& by_method, const Cells&, int count) {
+    for (int method = 0; method < methods; ++method) {
+      for (int i = 0; i < count; ++i) {
+        const double a = std::abs(by_method[method][i]);
+        if (ResidualAccumulator::Bin(a) == bins[method]) in_bin[t][method].push_back(a);
+      }
+    }
+  });
+  for (int t = 1; t < workers; ++t) {
+    for (int method = 0; method < methods; ++method) {
+      in_bin[0][method].insert(in_bin[0][method].end(), in_bin[t][method].begin(),
+                               in_bin[t][method].end());
+    }
+  }
+
+  MethodSummaries summaries;
+  summaries.raw = total.accumulators[kRaw].Finish(std::move(in_bin[0][kRaw]), minmax.radius_ut);
+  summaries.minmax =
+      total.accumulators[kMinMax].Finish(std::move(in_bin[0][kMinMax]), minmax.radius_ut);
+  summaries.minmax_coverage = CoverageFromCounts(total.minmax_cells);
+  if (fit != nullptr) {
+    summaries.fit = total.accumulators[kFit].Finish(std::move(in_bin[0][kFit]), fit->radius_ut);
+    summaries.fit_coverage = CoverageFromCounts(total.fit_cells);
+  }
+  return summaries;
+}
+
+}  // namespace ironfit
