@@ -110,14 +110,6 @@ Status SensorChain::Create(const SensorOptions& options, SensorChain* chain) {
   return Status::Ok();
 }
 
-bool SensorChain::IsSaturated(const Eigen::Vector3d& raw) const {
-  if (model_ == SensorModel::kGeneric) return false;
-  for (int i = 0; i < 3; ++i) {
-    if (raw[i] >= saturation_high_ || raw[i] <= saturation_low_) return true;
-  }
-  return false;
-}
-
 std::string SensorChain::Describe() const {
   std::ostringstream out;
   out << SensorModelName(model_);

@@ -68,8 +68,14 @@ class SensorChain {
   double sensitivity_ut_per_lsb() const { return sensitivity_ut_per_lsb_; }
   int ak8963_bits() const { return ak8963_bits_; }
 
-  // True when any axis reached the output limit (never for generic input).
-  bool IsSaturated(const Eigen::Vector3d& raw) const;
+  // True when any axis reached the output limit (never for generic input). Inline: it runs
+  // once per row.
+  bool IsSaturated(const Eigen::Vector3d& raw) const {
+    if (model_ == SensorModel::kGeneric) return false;
+    return (raw[0] >= saturation_high_) | (raw[1] >= saturation_high_) |
+           (raw[2] >= saturation_high_) | (raw[0] <= saturation_low_) |
+           (raw[1] <= saturation_low_) | (raw[2] <= saturation_low_);
+  }
   Eigen::Vector3d ToMicrotesla(const Eigen::Vector3d& raw) const {
     return raw.cwiseProduct(adjustment_) * sensitivity_ut_per_lsb_;
   }

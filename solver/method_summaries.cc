@@ -1,5 +1,7 @@
 #include "solver/method_summaries.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -23,9 +25,11 @@ static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "samples are read a
 // One thread's share: the accumulators of the three methods and the coverage counts of the two
 // calibrations.
 struct Partial {
-  explicit Partial(const std::array<double, kMethods>& shifts)
-      : accumulators{ResidualAccumulator(shifts[kRaw]), ResidualAccumulator(shifts[kMinMax]),
-                     ResidualAccumulator(shifts[kFit])} {
+  Partial(const std::array<double, kMethods>& shifts,
+          const std::array<PercentileWindow, kMethods>& windows)
+      : accumulators{ResidualAccumulator(shifts[kRaw], windows[kRaw]),
+                     ResidualAccumulator(shifts[kMinMax], windows[kMinMax]),
+                     ResidualAccumulator(shifts[kFit], windows[kFit])} {
     minmax_cells.fill(0);
     fit_cells.fill(0);
   }
@@ -99,9 +103,8 @@ MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
   }
   const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
   // Calls chunk(t, kept residuals by method, cells by method, count) for each chunk of the
-  // used samples, on thread t. The residuals are computed twice (for the moments, then for
-  // the 95th percentile's bins): that is cheaper than writing and reading back an array of
-  // them for every method.
+  // used samples, on thread t. No array of all residuals is kept: writing and reading back
+  // one per method costs more than this whole pass.
   auto for_each_chunk = [&](auto chunk) {
     ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
       ByMethod by_method;
@@ -130,8 +133,27 @@ MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
     });
   };
 
+  // Where each method's 95th percentile is expected, from an even subsample: pass 1 keeps the
+  // values in that window, so that the exact percentile needs no array of all residuals.
+  std::array<PercentileWindow, kMethods> windows;
+  {
+    std::array<std::vector<double>, kMethods> abs_residuals;
+    const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
+    for (std::size_t i = 0; i < n; i += stride) {
+      if (skip && (*excluded)[i]) continue;
+      int cell;
+      const Eigen::Vector3d& m = samples_ut[i];
+      abs_residuals[kRaw].push_back(std::abs((m - minmax.offset_ut).norm() - minmax.radius_ut));
+      abs_residuals[kMinMax].push_back(std::abs(Residual(m.data(), minmax_affine, &cell)));
+      abs_residuals[kFit].push_back(std::abs(Residual(m.data(), fit_affine, &cell)));
+    }
+    for (int method = 0; method < kMethods; ++method) {
+      windows[method] = GuessP95Window(std::move(abs_residuals[method]));
+    }
+  }
+
   const int workers = ParallelForThreads(n, threads);
-  std::vector<Partial> partials(workers, Partial(shifts));
+  std::vector<Partial> partials(workers, Partial(shifts, windows));
   for_each_chunk([&](int t, const ByMethod& by_method, const Cells& cells, int count) {
     Partial& partial = partials[t];
     for (int method = 0; method < methods; ++method) {
@@ -152,35 +174,30 @@ MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
     }
   }
   const Partial& total = partials[0];
-
-  // The second pass: the values in each method's 95th-percentile bin.
-  std::array<int, kMethods> bins{};
+  std::array<ResidualStats, kMethods> stats;
+  const std::array<double, kMethods> radii = {minmax.radius_ut, minmax.radius_ut,
+                                              fit != nullptr ? fit->radius_ut : 0.0};
   for (int method = 0; method < methods; ++method) {
-    bins[method] = total.accumulators[method].P95Bin();
-  }
-  std::vector<std::array<std::vector<double>, kMethods>> in_bin(workers);
-  for_each_chunk([&](int t, const ByMethod& by_method, const Cells&, int count) {
-    for (int method = 0; method < methods; ++method) {
-      for (int i = 0; i < count; ++i) {
-        const double a = std::abs(by_method[method][i]);
-        if (ResidualAccumulator::Bin(a) == bins[method]) in_bin[t][method].push_back(a);
-      }
-    }
-  });
-  for (int t = 1; t < workers; ++t) {
-    for (int method = 0; method < methods; ++method) {
-      in_bin[0][method].insert(in_bin[0][method].end(), in_bin[t][method].begin(),
-                               in_bin[t][method].end());
-    }
+    if (total.accumulators[method].Finish(radii[method], &stats[method])) continue;
+    // The window missed (a distribution unlike the subsample's): all residuals of this
+    // method once more, and the plain selection.
+    VLOG(1) << "the 95th percentile was outside its window: selecting among all residuals";
+    std::vector<std::vector<double>> parts(workers);
+    for_each_chunk([&](int t, const ByMethod& by_method, const Cells&, int count) {
+      parts[t].insert(parts[t].end(), by_method[method], by_method[method] + count);
+    });
+    std::vector<double> all;
+    all.reserve(total.accumulators[method].count());
+    for (const std::vector<double>& part : parts) all.insert(all.end(), part.begin(), part.end());
+    stats[method].p95_abs_ut = AbsP95(all);
   }
 
   MethodSummaries summaries;
-  summaries.raw = total.accumulators[kRaw].Finish(std::move(in_bin[0][kRaw]), minmax.radius_ut);
-  summaries.minmax =
-      total.accumulators[kMinMax].Finish(std::move(in_bin[0][kMinMax]), minmax.radius_ut);
+  summaries.raw = stats[kRaw];
+  summaries.minmax = stats[kMinMax];
   summaries.minmax_coverage = CoverageFromCounts(total.minmax_cells);
   if (fit != nullptr) {
-    summaries.fit = total.accumulators[kFit].Finish(std::move(in_bin[0][kFit]), fit->radius_ut);
+    summaries.fit = stats[kFit];
     summaries.fit_coverage = CoverageFromCounts(total.fit_cells);
   }
   return summaries;

@@ -6,8 +6,6 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
-#include <cstdint>
-#include <cstring>
 #include <vector>
 
 #include "solver/calibration.h"
@@ -37,43 +35,49 @@ double NearestRank(const std::vector<double>& values, double fraction);
 ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut,
                                    int threads = 1);
 
+// Where the 95th percentile of |r| is expected: [low, high], from the nearest ranks 0.93 and
+// 0.97 of a subsample's |r| (over 4,096 samples the rank 0.95 lies within ±0.0034 of the
+// subsample's, so the window is about 6 of its standard deviations wide).
+inline constexpr std::size_t kPercentileGuessSamples = 4096;
+struct PercentileWindow {
+  double low = 0.0;
+  double high = 0.0;
+};
+PercentileWindow GuessP95Window(std::vector<double> abs_subsample);
+
 // What ComputeResidualStats needs of each residual, gathered as the residuals are made, so that
-// a pass that computes them needs no array of them: one accumulator per thread, merged; then
-// the values |r| that fall in P95Bin() (a second pass, which may compute them again) for
-// Finish, which selects the exact 95th percentile among them.
+// a pass that computes them needs no array of them: one accumulator per thread, merged, then
+// Finish. For the exact 95th percentile it keeps only the |r| inside a window and counts those
+// below it; when the percentile falls outside the window, Finish says so and the caller
+// selects among all |r| (AbsNearestRank).
 class ResidualAccumulator {
  public:
-  // A histogram of |r| by the leading bits of its binary representation, which order like the
-  // values for non-negative doubles: each bin spans 1/8 of an octave, whatever the scale.
-  static constexpr int kBins = 1 << 14;
-
   // shift: any value near the mean (e.g. one residual), so that the one-pass variance keeps
   // its digits when the mean dominates, as it does for the raw cloud's residuals.
-  explicit ResidualAccumulator(double shift_ut = 0.0) : shift_(shift_ut), histogram_(kBins, 0) {}
+  ResidualAccumulator(double shift_ut, PercentileWindow window)
+      : shift_(shift_ut), window_(window) {}
 
   // Adds n residuals; the sums live in registers for the length of the call.
   void Add(const double* residuals_ut, std::size_t n);
-  // Adds another accumulator's residuals; both must have been made with the same shift.
+  // Adds another accumulator's residuals; both must have the same shift and window.
   void Merge(const ResidualAccumulator& other);
-  // The bin (of Bin(|r|)) that holds the nearest-rank 95th percentile.
-  int P95Bin() const;
-  // The statistics, from the |r| of every residual added whose Bin is P95Bin().
-  ResidualStats Finish(std::vector<double> abs_in_p95_bin, double radius_ut) const;
-
-  static int Bin(double abs_value) {
-    uint64_t bits;
-    std::memcpy(&bits, &abs_value, sizeof(bits));
-    return static_cast<int>(bits >> 49);  // Sign (0), exponent, top 3 bits of the fraction.
-  }
+  // The statistics; false (p95 left 0) when the 95th percentile was not in the window.
+  bool Finish(double radius_ut, ResidualStats* stats) const;
+  std::size_t count() const { return count_; }
 
  private:
   double shift_;
+  PercentileWindow window_;
   double sum_ = 0.0;          // Σ (r − shift)
   double sum_squares_ = 0.0;  // Σ (r − shift)²
   double max_abs_ = 0.0;
   std::size_t count_ = 0;
-  std::vector<uint32_t> histogram_;  // Enough: a table holds at most 2³² − 1 rows.
+  std::size_t below_window_ = 0;   // |r| < window_.low
+  std::vector<double> in_window_;  // |r| in [window_.low, window_.high]
 };
+
+// The nearest-rank 95th percentile of |values| (0 for none), by selection on a copy.
+double AbsP95(const std::vector<double>& values);
 
 }  // namespace ironfit
 

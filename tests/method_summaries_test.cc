@@ -85,6 +85,30 @@ TEST(MethodSummariesTest, MatchTheDefinitions) {
   }
 }
 
+// Samples laid out so that the subsample that guesses the percentile's window sees only
+// samples on the sphere, while the others are 10 % outside: the percentile is still exact.
+TEST(MethodSummariesTest, AMisleadingSubsampleStillGivesTheExactPercentile) {
+  Calibration unit;
+  unit.offset_ut.setZero();
+  unit.soft_iron.setIdentity();
+  unit.radius_ut = 50.0;
+  std::vector<Eigen::Vector3d> samples;
+  for (int i = 0; i < 4096 * 40; ++i) {
+    const double z = -1.0 + 2.0 * ((i * 7919) % 4096 + 0.5) / 4096.0;
+    const double phi = i * 2.399963;
+    const Eigen::Vector3d u(std::sqrt(1 - z * z) * std::cos(phi),
+                            std::sqrt(1 - z * z) * std::sin(phi), z);
+    samples.push_back(u * (i % 40 == 0 ? 50.0 : 55.0 + (i % 3)));
+  }
+  const std::vector<uint8_t> none;
+  const MethodSummaries fast = SummarizeMethods(samples, unit, &unit, &none, 2);
+  ResidualStats stats;
+  Coverage100 coverage;
+  Reference(samples, unit, none, &stats, &coverage);
+  ExpectSameStats(fast.fit, stats, "misleading subsample");
+  EXPECT_NEAR(fast.fit.p95_abs_ut, 7.0, 1e-9);
+}
+
 TEST(MethodSummariesTest, NoSamples) {
   const Calibration calibration;
   const MethodSummaries summaries = SummarizeMethods({}, calibration, &calibration, nullptr, 2);

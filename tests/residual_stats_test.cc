@@ -65,6 +65,18 @@ TEST(ResidualStatsTest, FastStatisticsMatchTheDefinitions) {
   EXPECT_EQ(ComputeResidualStats(r, 48.0, 1).p95_abs_ut, fast.p95_abs_ut);
 }
 
+// The exact percentile is selected within a window guessed from every n/4096-th value; values
+// laid out so that the guess sees only zeros still give the exact nearest rank.
+TEST(ResidualStatsTest, AWindowThatMissesStillGivesTheExactPercentile) {
+  std::vector<double> r(4096 * 50);
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = i % 50 == 0 ? 0.0 : -1.0 - (i % 7);
+  const ResidualStats stats = ComputeResidualStats(r, 48.0, 2);
+  EXPECT_EQ(stats.p95_abs_ut, 7.0);  // The top 1/7 of the non-zero 98 % are 7.
+  std::vector<double> abs_r;
+  for (double x : r) abs_r.push_back(std::abs(x));
+  EXPECT_EQ(stats.p95_abs_ut, NearestRank(abs_r, 0.95));
+}
+
 TEST(ResidualStatsTest, NearestRankMatchesSorting) {
   std::vector<double> values;
   for (int i = 0; i < 100000; ++i) values.push_back(std::pow((i * 7919) % 100003 / 1000.0, 3));
