@@ -1,10 +1,13 @@
 add_library(ironfit_io
   atomic_file.cc
   calibration_json.cc
+  firmware_header.cc
+  html_report.cc
   imu_samples.cc
   json_format.cc
   samples_csv.cc
   samples_writer.cc
+  svg_plots.cc
   text_report.cc
   text_table.cc
   truth_json.cc

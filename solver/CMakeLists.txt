@@ -6,6 +6,7 @@ add_library(ironfit_solver
   ellipsoid_model.cc
   ellipsoid_solve.cc
   firmware_formula.cc
+  firmware_judgement.cc
   imu_calibration.cc
   method_summaries.cc
   minmax.cc

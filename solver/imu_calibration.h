@@ -14,6 +14,7 @@
 #include "solver/calibration_error.h"
 #include "solver/coverage.h"
 #include "solver/ellipsoid_fit.h"
+#include "solver/firmware_judgement.h"
 #include "solver/minmax.h"
 #include "solver/model_selection.h"
 #include "solver/residual_stats.h"
@@ -34,6 +35,8 @@ struct CalibrateOptions {
   bool auto_model = false;  // --model=auto: fit.model is then ignored.
   // Synthetic data: compare both methods with this truth.
   std::optional<Calibration> truth;
+  // For a counts sensor with a firmware formula (MPU9250/AK8963, LIS2MDL): judge it too.
+  std::optional<FirmwareOptions> firmware;
   // Above this 1σ direction uncertainty (degrees) the report warns.
   double warn_direction_uncertainty_deg = 0.5;
 };
@@ -58,6 +61,9 @@ struct ImuCalibration {
   ResidualStats fit_residuals;  // |S(m − b)| − R over the samples the fit used.
   Coverage100 coverage;         // Of the fit's calibrated directions.
   DirectionDifference minmax_vs_fit;
+
+  // The seed's firmware formula as a third method (with CalibrateOptions::firmware).
+  std::optional<FirmwareJudgement> firmware;
 
   std::optional<CalibrationError> minmax_truth_error;
   std::optional<CalibrationError> fit_truth_error;

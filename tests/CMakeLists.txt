@@ -7,6 +7,8 @@ add_executable(ironfit_tests
   ellipsoid_cost_test.cc
   ellipsoid_fit_test.cc
   firmware_formula_test.cc
+  firmware_header_test.cc
+  html_report_test.cc
   imu_calibration_test.cc
   imu_samples_test.cc
   json_format_test.cc
@@ -17,6 +19,7 @@ add_executable(ironfit_tests
   residual_stats_test.cc
   samples_csv_test.cc
   sensor_chain_test.cc
+  svg_plots_test.cc
   text_table_test.cc
 )
 target_link_libraries(ironfit_tests PRIVATE ironfit_io GTest::gtest_main)
