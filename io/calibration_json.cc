@@ -1,5 +1,7 @@
 #include "io/calibration_json.h"
 
+#include <cmath>
+
 namespace ironfit {
 namespace {
 
@@ -58,7 +60,20 @@ Json FitToJson(const ImuCalibration& imu) {
                 {"sigma_ut", fit.sigma_ut},
                 {"loss", RobustLossName(fit.loss)},
                 {"loss_scale_ut", fit.loss_scale_ut},
-                {"conditioning", fit.conditioning}};
+                {"conditioning", fit.conditioning},
+                {"one_step", fit.one_step}};
+  // The rule that made samples outliers, so that `ironfit apply` marks the same ones.
+  Json rule = {{"calibration",
+                {{"offset_ut", VectorToJson(fit.robust_calibration.offset_ut)},
+                 {"soft_iron", MatrixToJson(fit.robust_calibration.soft_iron)},
+                 {"radius_ut", fit.robust_calibration.radius_ut}}},
+               {"residual_space", entry["residual_space"]}};
+  if (std::isfinite(fit.outlier_threshold_ut)) {
+    rule["threshold_ut"] = fit.outlier_threshold_ut;
+  } else {
+    rule["threshold_ut"] = nullptr;  // No robust stage: nothing is an outlier.
+  }
+  entry["outlier_rule"] = rule;
   if (imu.model_selection) {
     Json candidates = Json::array();
     for (const ModelCandidate& c : imu.model_selection->candidates) {
@@ -72,6 +87,35 @@ Json FitToJson(const ImuCalibration& imu) {
                                 {"reference", EllipsoidModelName(imu.model_selection->reference)},
                                 {"candidates", candidates}};
   }
+  return entry;
+}
+
+Json FirmwareToJson(const FirmwareJudgement& f) {
+  const FirmwareConstants& c = f.constants;
+  const auto floats = [](const std::array<float, 3>& v) { return Json::array({v[0], v[1], v[2]}); };
+  Json entry = {
+      {"variant", f.variant == FirmwareVariant::kLis2mdl ? "lis2mdl" : "mpu9250"},
+      {"formula", "(int16)((((float)raw - offset) / scale) * sensitivity * factor * avg)"},
+      {"offset", floats(c.offset)},
+      {"scale", floats(c.scale)},
+      {"factor", floats(c.factor)},
+      {"avg", c.avg},
+      {"sensitivity", c.sensitivity},
+      {"raw_min_counts", VectorToJson(f.raw_min)},
+      {"raw_max_counts", VectorToJson(f.raw_max)}};
+  if (f.variant == FirmwareVariant::kLis2mdl) {
+    entry["offset_registers_counts"] =
+        Json::array({f.offset_registers[0], f.offset_registers[1], f.offset_registers[2]});
+  }
+  entry["radius_ut"] = f.radius_ut;
+  entry["axis_radius_ut"] = VectorToJson(f.axis_radius_ut);
+  entry["residuals"] = ResidualStatsToJson(f.residuals);
+  entry["vs_fit_direction_deg"] = DirectionsToJson(f.vs_fit);
+  entry["corrected"] = {
+      {"formula", "(int16)((((float)raw - offset) / scale) * sensitivity * avg_adjusted)"},
+      {"avg_adjusted", f.avg_adjusted},
+      {"residuals", ResidualStatsToJson(f.corrected_residuals)},
+      {"vs_fit_direction_deg", DirectionsToJson(f.corrected_vs_fit)}};
   return entry;
 }
 
@@ -101,6 +145,7 @@ Json ImuToJson(const ImuCalibration& imu) {
                        {"coverage", CoverageToJson(imu.minmax_coverage)}};
     entry["raw"] = {{"residuals", ResidualStatsToJson(imu.raw_residuals)}};
   }
+  if (imu.firmware) entry["firmware"] = FirmwareToJson(*imu.firmware);
   if (imu.fit_ok) {
     entry["fit"] = FitToJson(imu);
     entry["comparison"] = {{"minmax_vs_fit_direction_deg", DirectionsToJson(imu.minmax_vs_fit)}};
@@ -124,10 +169,18 @@ Json ResidualStatsToJson(const ResidualStats& stats) {
           {"p95_abs_ut", stats.p95_abs_ut}, {"rms_percent", stats.rms_percent}};
 }
 
-Json CalibrationToJson(const SensorChain& chain, const std::vector<ImuCalibration>& imus) {
+Json CalibrationToJson(const SensorChain& chain, const std::vector<ImuCalibration>& imus,
+                       const CalibrationInput& input) {
   Json file;
   file["format"] = kCalibrationFormat;
   file["sensor"] = SensorToJson(chain);
+  const auto name_or_null = [](const std::string& name) {
+    return name.empty() ? Json(nullptr) : Json(name);
+  };
+  file["input"] = {{"source", input.source},
+                   {"columns", input.columns},
+                   {"imu_column", name_or_null(input.imu_column)},
+                   {"overflow_column", name_or_null(input.overflow_column)}};
   file["imus"] = Json::array();
   for (const ImuCalibration& imu : imus) file["imus"].push_back(ImuToJson(imu));
   return file;

@@ -92,6 +92,43 @@ void ErrorRow(TextTable* table, const std::string& label, const CalibrationError
                  FormatFixed(e.direction.rms_deg, 4)});
 }
 
+// What the seed's firmware formula does to these samples, and how to do better, in words
+// (solver/firmware_judgement.h has the derivation).
+std::string FirmwareNotes(const ImuCalibration& imu) {
+  const FirmwareJudgement& f = *imu.firmware;
+  const FirmwareConstants& c = f.constants;
+  std::string out;
+  if (f.variant == FirmwareVariant::kMpu9250) {
+    const double spread =
+        100.0 * (f.axis_radius_ut.maxCoeff() - f.axis_radius_ut.minCoeff()) / f.radius_ut;
+    out += WrapText(
+        Printf("firmware formula (seed notes, MPU9250): each axis is divided by its raw "
+               "half-range and only then multiplied by its ASA factor, so the axes come out with "
+               "radii %.2f, %.2f and %.2f µT: the factors re-distort the sphere by %.1f %%. ",
+               f.axis_radius_ut[0], f.axis_radius_ut[1], f.axis_radius_ut[2], spread) +
+            Printf(
+                "Corrected order: no per-axis factor, one avg_adjusted[k] = (factor·scale summed "
+                "over the axes) / 3 = %.3f instead of factor[k][i]·avg[k] (avg %.3f).",
+                f.avg_adjusted, c.avg),
+        "  ", "    ", 96);
+  } else {
+    out += WrapText(
+        Printf("firmware formula (seed notes, LIS2MDL): offset 0 because the chip subtracts the "
+               "hard-iron offset itself: write OFFSET_X/Y/Z_REG (0x45-0x4A) = %.0f, %.0f, %.0f "
+               "counts; the formula is judged on the counts the chip then delivers.",
+               f.offset_registers[0], f.offset_registers[1], f.offset_registers[2]),
+        "  ", "    ", 96);
+  }
+  // The corrected formula is min/max in µT but for the cast: their difference is the cast's.
+  out += WrapText(
+      Printf("The (int16) cast truncates each axis toward zero to whole µT, which shifts |B| by "
+             "%.2f µT on average here (corrected formula vs min/max); keep the result in float, "
+             "or in units of 0.01 µT.",
+             f.corrected_residuals.mean_ut - imu.minmax_residuals.mean_ut),
+      "    ", "    ", 96);
+  return out;
+}
+
 std::string FormatImu(const ImuCalibration& imu) {
   std::string out = "IMU " + imu.imu + ": " + std::to_string(imu.samples.read) + " samples read, " +
                     std::to_string(imu.samples.used) + " used, " +
@@ -106,6 +143,12 @@ std::string FormatImu(const ImuCalibration& imu) {
         {"residual |cal| − radius", "rms µT", "mean µT", "stddev µT", "max µT", "p95 µT", "rms %"});
     residuals.AddRow(StatsRow("raw, offset removed", imu.raw_residuals));
     residuals.AddRow(StatsRow("min/max", imu.minmax_residuals));
+    if (imu.firmware) {
+      residuals.AddRow(StatsRow("firmware formula", imu.firmware->residuals));
+      if (imu.firmware->variant == FirmwareVariant::kMpu9250) {
+        residuals.AddRow(StatsRow("firmware, corrected", imu.firmware->corrected_residuals));
+      }
+    }
     if (imu.fit_ok) residuals.AddRow(StatsRow("fit", imu.fit_residuals));
     out += "\n" + residuals.Render("  ");
     out += "\n  coverage (100 equal-area cells)  min/max " +
@@ -119,6 +162,16 @@ std::string FormatImu(const ImuCalibration& imu) {
                   fit.direction_uncertainty.rms_deg, fit.direction_uncertainty.max_deg);
     out += Printf("  min/max points away from the fit by  rms %.2f°, max %.2f°\n",
                   imu.minmax_vs_fit.rms_deg, imu.minmax_vs_fit.max_deg);
+    if (imu.firmware) {
+      out += Printf("  firmware formula away from the fit by  rms %.2f°, max %.2f°",
+                    imu.firmware->vs_fit.rms_deg, imu.firmware->vs_fit.max_deg);
+      if (imu.firmware->variant == FirmwareVariant::kMpu9250) {
+        out +=
+            Printf(" (corrected order: rms %.2f°, max %.2f°)",
+                   imu.firmware->corrected_vs_fit.rms_deg, imu.firmware->corrected_vs_fit.max_deg);
+      }
+      out += "\n";
+    }
     std::string details =
         "  fit: " + EllipsoidModelName(fit.model) + " model, " + RobustLossName(fit.loss) + " loss";
     if (fit.loss != RobustLoss::kNone) details += Printf(" (σ %.3g µT)", fit.loss_scale_ut);
@@ -131,6 +184,7 @@ std::string FormatImu(const ImuCalibration& imu) {
       }
     }
   }
+  if (imu.firmware) out += "\n" + FirmwareNotes(imu);
   if (imu.minmax_truth_error || imu.fit_truth_error) {
     TextTable truth;
     truth.AddRow({"against the truth", "offset µT", "shape %", "max dir °", "rms dir °"});

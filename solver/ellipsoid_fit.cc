@@ -44,21 +44,21 @@ void Residuals(const std::vector<Eigen::Vector3d>& samples, double radius, Ellip
   });
 }
 
-// Flags the samples whose residual at theta is beyond threshold, or undefined; returns how
-// many. In chunks, so that no array of all residuals is needed.
+// Flags the samples whose residual under (model, p) is beyond threshold, or undefined;
+// returns how many. In chunks, so that no array of all residuals is needed.
 std::size_t MarkOutliers(const std::vector<Eigen::Vector3d>& samples, double radius,
-                         const EllipsoidFitOptions& options, const Vector& theta, double threshold,
-                         std::vector<uint8_t>* outlier) {
-  const EllipsoidParameters p = ToParameters(options.model, theta);
-  const int workers = ParallelForThreads(samples.size(), options.num_threads);
+                         EllipsoidModel model, ResidualSpace space, const EllipsoidParameters& p,
+                         double threshold, int threads, std::vector<uint8_t>* outlier) {
+  outlier->resize(samples.size());
+  const int workers = ParallelForThreads(samples.size(), threads);
   std::vector<std::size_t> counts(workers, 0);
-  ParallelFor(samples.size(), options.num_threads, [&](int t, std::size_t begin, std::size_t end) {
+  ParallelFor(samples.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
     constexpr std::size_t kChunk = 1024;
     double residuals[kChunk];
     for (std::size_t start = begin; start < end; start += kChunk) {
       const std::size_t n = std::min(kChunk, end - start);
-      EvaluateEllipsoidResiduals(samples.data() + start, n, radius, options.model,
-                                 options.residual_space, p.offset, p.soft_iron, residuals);
+      EvaluateEllipsoidResiduals(samples.data() + start, n, radius, model, space, p.offset,
+                                 p.soft_iron, residuals);
       for (std::size_t i = 0; i < n; ++i) {
         const bool out = !(std::abs(residuals[i]) <= threshold);  // NaN is out too.
         (*outlier)[start + i] = out;
@@ -166,6 +166,17 @@ std::string Advice(EllipsoidModel model) {
 }
 
 }  // namespace
+
+std::size_t OutliersByRule(const std::vector<Eigen::Vector3d>& samples_ut,
+                           const Calibration& robust_calibration, ResidualSpace space,
+                           double threshold_ut, int threads, std::vector<uint8_t>* outlier) {
+  // Any model's matrix is a full one: the general kernel gives the same residuals.
+  Eigen::VectorXd theta(ParameterCount(EllipsoidModel::kFull));
+  theta.head(3) = robust_calibration.offset_ut;
+  theta.tail(6) = SoftIronToParameters(EllipsoidModel::kFull, robust_calibration.soft_iron);
+  return MarkOutliers(samples_ut, robust_calibration.radius_ut, EllipsoidModel::kFull, space,
+                      ToParameters(EllipsoidModel::kFull, theta), threshold_ut, threads, outlier);
+}
 
 std::string RobustLossName(RobustLoss loss) {
   switch (loss) {
@@ -296,8 +307,14 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
     Residuals(distinct, radius, model, options.residual_space, theta, options.num_threads,
               &residuals);
     result.loss_scale_ut = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
-    result.outliers = MarkOutliers(samples_ut, radius, options, theta,
-                                   options.outlier_sigmas * result.loss_scale_ut, &result.outlier);
+    result.outlier_threshold_ut = options.outlier_sigmas * result.loss_scale_ut;
+    const EllipsoidParameters robust = ToParameters(model, theta);
+    result.robust_calibration.offset_ut = theta.head(3);
+    result.robust_calibration.soft_iron = SoftIronFromParameters(model, robust.soft_iron);
+    result.robust_calibration.radius_ut = radius;
+    result.outliers =
+        MarkOutliers(samples_ut, radius, model, options.residual_space, robust,
+                     result.outlier_threshold_ut, options.num_threads, &result.outlier);
     if (2 * result.outliers > samples_ut.size()) {
       return Status::Undetermined(
           std::to_string(result.outliers) + " of " + std::to_string(samples_ut.size()) +

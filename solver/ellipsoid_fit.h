@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,12 @@ struct EllipsoidFit {
   std::size_t used = 0;
   std::size_t outliers = 0;
   std::vector<uint8_t> outlier;  // Per input sample: 1 if rejected.
+  // The rule that made them outliers, so that other samples (or a later `ironfit apply`) are
+  // judged the same way: a residual in residual_space under robust_calibration (the robust
+  // fit, at internal_radius_ut) beyond outlier_threshold_ut, or undefined (OutliersByRule).
+  // Without a robust loss the threshold is infinite: nothing is an outlier.
+  Calibration robust_calibration;
+  double outlier_threshold_ut = std::numeric_limits<double>::infinity();
   bool converged = false;
   int iterations = 0;
   bool one_step = false;  // Finished by one Gauss–Newton step over all samples (stage 3).
@@ -92,6 +99,12 @@ struct EllipsoidFit {
   Eigen::MatrixXd covariance;
   double internal_radius_ut = 0.0;
 };
+
+// 1 for each sample that the rule of a fit (EllipsoidFit::robust_calibration and
+// outlier_threshold_ut) makes an outlier; returns how many.
+std::size_t OutliersByRule(const std::vector<Eigen::Vector3d>& samples_ut,
+                           const Calibration& robust_calibration, ResidualSpace space,
+                           double threshold_ut, int threads, std::vector<uint8_t>* outlier);
 
 // Fits options.model to the samples, starting from their min/max calibration. kUndetermined
 // with the reason and what to do when the data cannot determine the model.

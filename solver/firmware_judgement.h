@@ -67,12 +67,13 @@ struct FirmwareJudgement {
   DirectionDifference corrected_vs_fit;
 };
 
-// Judges the formula on samples_ut (unsaturated, in µT); excluded (when not empty) flags the
-// fit's outliers, and fit is null when there is no fit.
+// Judges the formula on samples_ut (unsaturated, in µT), on up to `threads` threads; excluded
+// (when not empty) flags the fit's outliers, and fit is null when there is no fit. samples_ut
+// must not be empty.
 FirmwareJudgement JudgeFirmwareFormula(const FirmwareOptions& options,
                                        const std::vector<Eigen::Vector3d>& samples_ut,
                                        const std::vector<uint8_t>& excluded,
-                                       const Calibration* fit);
+                                       const Calibration* fit, int threads = 1);
 
 }  // namespace ironfit
 

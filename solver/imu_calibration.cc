@@ -171,6 +171,12 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   result.minmax_residuals = summaries.minmax;
   result.minmax_coverage = summaries.minmax_coverage;
   timer.Stage("residuals and coverage");
+  if (options.firmware) {
+    result.firmware = JudgeFirmwareFormula(*options.firmware, samples_ut,
+                                           fit_ok ? result.fit.outlier : std::vector<uint8_t>(),
+                                           fit_ok ? &result.fit.calibration : nullptr, threads);
+    timer.Stage("firmware formula");
+  }
   if (!fit_ok) {
     result.status = fit_status;
     result.coverage = result.minmax_coverage;

@@ -7,6 +7,7 @@ add_executable(ironfit_tests
   ellipsoid_cost_test.cc
   ellipsoid_fit_test.cc
   firmware_formula_test.cc
+  firmware_judgement_test.cc
   firmware_header_test.cc
   html_report_test.cc
   imu_calibration_test.cc

@@ -188,6 +188,26 @@ TEST(EllipsoidFitTest, OneStepFromTheWarmStartIsTheIteratedFit) {
   }
 }
 
+// The fit's outlier rule, carried in its result (and its calibration file), marks exactly the
+// samples the fit rejected, for every model: what `ironfit apply` relies on.
+TEST(EllipsoidFitTest, TheOutlierRuleMarksTheSameSamples) {
+  SyntheticOptions o = StandardCase(4);
+  o.outlier_fraction = 0.03;
+  const SyntheticSamples data = MakeSyntheticSamples(o);
+  for (EllipsoidModel model :
+       {EllipsoidModel::kFull, EllipsoidModel::kDiagonal, EllipsoidModel::kSphere}) {
+    const Fitted fitted = Fit(data.field_ut, WithField(model, 0.0));
+    ASSERT_TRUE(fitted.status.ok()) << fitted.status.message();
+    std::vector<uint8_t> marked;
+    const std::size_t count =
+        OutliersByRule(data.field_ut, fitted.fit.robust_calibration, fitted.fit.residual_space,
+                       fitted.fit.outlier_threshold_ut, 2, &marked);
+    EXPECT_EQ(count, fitted.fit.outliers) << EllipsoidModelName(model);
+    EXPECT_EQ(marked, fitted.fit.outlier) << EllipsoidModelName(model);
+    EXPECT_GT(count, 0u);
+  }
+}
+
 // Without a robust loss the same spikes pull the fit far off: the loss is what protects it.
 TEST(EllipsoidFitTest, WithoutRobustLossOutliersDoMoveIt) {
   SyntheticOptions o = StandardCase(3);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "io/atomic_file.h"
@@ -66,6 +67,18 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The seed's firmware formula exists for the two counts sensors it names.
+std::optional<FirmwareOptions> FirmwareOptionsFor(const SensorChain& chain) {
+  if (!chain.reads_counts()) return std::nullopt;
+  FirmwareOptions options;
+  options.variant = chain.model() == SensorModel::kLis2mdl ? FirmwareVariant::kLis2mdl
+                                                           : FirmwareVariant::kMpu9250;
+  options.asa = chain.asa();
+  options.sensitivity = static_cast<float>(chain.sensitivity_ut_per_lsb());
+  options.ut_per_count = chain.adjustment() * chain.sensitivity_ut_per_lsb();
+  return options;
+}
+
 }  // namespace
 
 const char* FitUsage() {
@@ -120,6 +133,7 @@ int RunFitCommand(const std::vector<std::string>& files) {
   CalibrateOptions calibrate_options;
   status = CalibrateOptionsFromFlags(&calibrate_options);
   if (!status.ok()) return ReportFailure(status);
+  calibrate_options.firmware = FirmwareOptionsFor(chain);
 
   const auto start = std::chrono::steady_clock::now();
   ProgressLine progress;
@@ -134,6 +148,8 @@ int RunFitCommand(const std::vector<std::string>& files) {
   std::vector<ImuCalibration> results;
   int exit_status = 0;
   const std::string source = table.source;
+  const CalibrationInput input = {table.source, table.columns, FLAGS_imu_column,
+                                  table.overflow_column};
   const std::vector<ImuSamples> imus = SplitByImu(std::move(table), chain);
   VLOG(1) << "split into " << imus.size() << " IMU(s) at " << SecondsSince(start) << " s";
   for (const ImuSamples& imu : imus) {
@@ -155,7 +171,7 @@ int RunFitCommand(const std::vector<std::string>& files) {
   report_stream << FormatTextReport(source, chain, results) << std::flush;
 
   if (!FLAGS_json.empty()) {
-    status = WriteFileAtomically(FLAGS_json, FormatJson(CalibrationToJson(chain, results)));
+    status = WriteFileAtomically(FLAGS_json, FormatJson(CalibrationToJson(chain, results, input)));
     if (!status.ok()) return ReportFailure(status);
   }
   for (const ImuCalibration& imu : results) {
