@@ -1,5 +1,7 @@
 add_library(ironfit_io
+  applied_csv.cc
   atomic_file.cc
+  calibration_file.cc
   calibration_json.cc
   firmware_header.cc
   html_report.cc

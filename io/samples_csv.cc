@@ -294,6 +294,8 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
 
 Status Reader::ParseHeader(std::string_view header, int64_t line) {
   separator_ = DetectSeparator(header);
+  table_->separator = separator_;
+  table_->header_line = line;
   std::vector<std::string_view> fields(4096);
   field_count_ = Split(header, separator_, &fields);
   if (field_count_ > fields.size()) return Error(line, "the header has too many columns");

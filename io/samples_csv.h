@@ -53,6 +53,8 @@ struct SampleTable {
   std::vector<std::string> imu_names;  // In order of first appearance.
   std::vector<uint8_t> overflow;       // 1 where the overflow flag is set; empty without one.
   std::string overflow_column;         // The overflow column used, if any.
+  int64_t header_line = 0;             // 1-based line of the header.
+  char separator = ',';                // ',', ';', '\t', or ' ' for runs of spaces and tabs.
 
   int64_t LineOf(std::size_t row) const {
     return lines.empty() ? first_line + static_cast<int64_t>(row) : lines[row];

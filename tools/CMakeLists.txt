@@ -1,6 +1,7 @@
 # The command's own sources are compiled into the executable, not a library: gflags' DEFINE_*
 # registrations in an unreferenced archive member would be dropped by the linker.
 add_executable(ironfit
+  apply_command.cc
   command_line.cc
   fit_command.cc
   sensor_flags.cc

@@ -4,14 +4,20 @@
 #include <glog/logging.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "io/atomic_file.h"
 #include "io/calibration_json.h"
+#include "io/firmware_header.h"
+#include "io/html_report.h"
 #include "io/imu_samples.h"
 #include "io/json_format.h"
 #include "io/samples_csv.h"
@@ -21,14 +27,11 @@
 #include "tools/command_line.h"
 #include "tools/sensor_flags.h"
 
-DEFINE_string(columns, "", "the three field columns of the CSV header (default x,y,z or mx,my,mz)");
-DEFINE_string(imu_column, "", "a column naming the sensor of each row; each is fitted on its own");
-DEFINE_string(hofl_column, "",
-              "AK8963 overflow column: 0/1, or the ST2 status byte if named st2 (default: a "
-              "column named hofl or st2)");
 DEFINE_string(model, "full", "soft-iron model: full, diagonal, sphere, or auto");
 DEFINE_string(loss, "cauchy", "robust loss for samples far off the ellipsoid: cauchy, huber, none");
 DEFINE_string(json, "", "write the calibration file here ('-': stdout, the report goes to stderr)");
+DEFINE_string(header, "", "write a C header for firmware here (counts sensors)");
+DEFINE_string(report, "", "write a self-contained HTML report with plots here");
 
 namespace ironfit {
 namespace {
@@ -94,7 +97,11 @@ const char* FitUsage() {
          "  --model=M            full (default), diagonal, sphere, or auto\n"
          "  --loss=L             cauchy (default), huber, or none\n"
          "  --truth=PATH         synthetic truth file: also report errors against it\n"
-         "  --json=PATH          write the calibration file ('-': stdout)\n";
+         "  --json=PATH          write the calibration file ('-': stdout)\n"
+         "  --header=PATH        write a C header for firmware (ak8963, lis2mdl)\n"
+         "  --report=PATH        write a self-contained HTML report with plots\n"
+         "  several files, or a directory of .csv files: one summary line each; output\n"
+         "  paths then name a directory or contain {name} (the input's name)\n";
 }
 
 // The calibration options the flags ask for; checked before any file is read, so that a typo
@@ -121,64 +128,224 @@ Status CalibrateOptionsFromFlags(CalibrateOptions* options) {
   return Status::Ok();
 }
 
-int RunFitCommand(const std::vector<std::string>& files) {
-  if (files.size() != 1) {
-    return ReportFailure(Status::BadInput(files.empty()
-                                              ? "fit needs a samples file (or - for stdin)"
-                                              : "fit takes one samples file"));
-  }
-  SensorChain chain;
-  Status status = SensorFromFlags(&chain);
-  if (!status.ok()) return ReportFailure(status);
-  CalibrateOptions calibrate_options;
-  status = CalibrateOptionsFromFlags(&calibrate_options);
-  if (!status.ok()) return ReportFailure(status);
-  calibrate_options.firmware = FirmwareOptionsFor(chain);
+namespace {
 
+// Where one output of one input goes. A value naming an existing directory, or any value with
+// several inputs, must say where each goes: "{name}" in the value is replaced by the input's
+// file name without extension; a directory gets NAME.extension inside it.
+Status OutputPath(const std::string& flag, const std::string& value, const std::string& input,
+                  const std::string& extension, bool batch, std::string* path) {
+  *path = "";
+  if (value.empty()) return Status::Ok();
+  const std::filesystem::path input_path(input);
+  const std::string name = input == "-" ? "stdin" : input_path.stem().string();
+  std::error_code error;
+  if (value != "-" && std::filesystem::is_directory(value, error)) {
+    *path = (std::filesystem::path(value) / (name + extension)).string();
+    return Status::Ok();
+  }
+  const std::size_t token = value.find("{name}");
+  if (token != std::string::npos) {
+    *path = value;
+    path->replace(token, 6, name);
+    return Status::Ok();
+  }
+  if (batch) {
+    return Status::BadInput("--" + flag + "=" + value +
+                            ": with several input files, give a directory or a path with "
+                            "{name} (e.g. out/{name}" +
+                            extension + ")");
+  }
+  *path = value;
+  return Status::Ok();
+}
+
+// The input files: the arguments, with a directory standing for the .csv files in it.
+Status ExpandInputs(const std::vector<std::string>& arguments, std::vector<std::string>* files) {
+  for (const std::string& argument : arguments) {
+    std::error_code error;
+    if (argument == "-" || !std::filesystem::is_directory(argument, error)) {
+      files->push_back(argument);
+      continue;
+    }
+    std::vector<std::string> found;
+    for (const auto& entry : std::filesystem::directory_iterator(argument, error)) {
+      if (entry.is_regular_file() && entry.path().extension() == ".csv") {
+        found.push_back(entry.path().string());
+      }
+    }
+    if (error) return Status::BadInput(argument + ": cannot list: " + error.message());
+    if (found.empty()) return Status::BadInput(argument + ": no .csv files in this directory");
+    std::sort(found.begin(), found.end());
+    files->insert(files->end(), found.begin(), found.end());
+  }
+  return Status::Ok();
+}
+
+struct FitSettings {
+  SensorChain chain;
+  CalibrateOptions calibrate;
+  bool batch = false;
+};
+
+struct FileOutcome {
+  int exit_status = 0;
+  std::string summary;  // One line, for batches.
+};
+
+// "IMU 0: fit rms 1.219 µT (2.41 %), min/max 2.386 µT, coverage 79 %, 0 outliers".
+std::string ImuSummary(const ImuCalibration& imu) {
+  char buffer[320];
+  if (imu.fit_ok) {
+    std::snprintf(buffer, sizeof(buffer),
+                  "IMU %s: fit rms %.3f µT (%.2f %%), min/max %.3f µT, coverage %.0f %%, %zu "
+                  "outliers",
+                  imu.imu.c_str(), imu.fit_residuals.rms_ut, imu.fit_residuals.rms_percent,
+                  imu.minmax_residuals.rms_ut, 100.0 * imu.coverage.fraction, imu.samples.outliers);
+  } else {
+    std::snprintf(buffer, sizeof(buffer), "IMU %s: not calibrated (exit %d): %s", imu.imu.c_str(),
+                  imu.status.exit_status(), imu.status.message().c_str());
+  }
+  return buffer;
+}
+
+// Reads, calibrates and writes the outputs of one input file.
+FileOutcome FitFile(const std::string& file, const FitSettings& settings, ProgressLine* progress,
+                    const std::string& what) {
+  FileOutcome outcome;
+  const auto fail = [&](const Status& status) {
+    if (!settings.batch) ReportFailure(status);
+    outcome.exit_status = std::max(outcome.exit_status, status.exit_status());
+    outcome.summary =
+        file + ": error (exit " + std::to_string(status.exit_status()) + "): " + status.message();
+    return outcome;
+  };
+  std::string json_path, header_path, report_path;
+  Status status = OutputPath("json", FLAGS_json, file, ".json", settings.batch, &json_path);
+  if (status.ok()) {
+    status = OutputPath("header", FLAGS_header, file, ".h", settings.batch, &header_path);
+  }
+  if (status.ok()) {
+    status = OutputPath("report", FLAGS_report, file, ".html", settings.batch, &report_path);
+  }
+  if (!status.ok()) return fail(status);
+
+  const SensorChain& chain = settings.chain;
   const auto start = std::chrono::steady_clock::now();
-  ProgressLine progress;
-  progress.Show("reading " + files[0]);
+  progress->Show(what + "reading " + file);
   SampleTable table;
-  status = ReadSamplesCsvFile(files[0], CsvOptionsFor(chain), &table);
-  progress.Clear();
-  if (!status.ok()) return ReportFailure(status);
+  status = ReadSamplesCsvFile(file, CsvOptionsFor(chain), &table);
+  progress->Clear();
+  if (!status.ok()) return fail(status);
   LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "
             << SecondsSince(start) << " s";
 
   std::vector<ImuCalibration> results;
-  int exit_status = 0;
   const std::string source = table.source;
   const CalibrationInput input = {table.source, table.columns, FLAGS_imu_column,
                                   table.overflow_column};
   const std::vector<ImuSamples> imus = SplitByImu(std::move(table), chain);
   VLOG(1) << "split into " << imus.size() << " IMU(s) at " << SecondsSince(start) << " s";
   for (const ImuSamples& imu : imus) {
-    progress.Show("fitting IMU " + imu.name + " (" + std::to_string(results.size() + 1) + " of " +
-                  std::to_string(imus.size()) + ", " + std::to_string(imu.field_ut.size()) +
-                  " samples)");
+    progress->Show(what + "fitting IMU " + imu.name + " (" + std::to_string(results.size() + 1) +
+                   " of " + std::to_string(imus.size()) + ", " +
+                   std::to_string(imu.field_ut.size()) + " samples)");
     SampleCounts counts;
     counts.read = imu.read;
     counts.saturated = imu.saturated;
-    results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, calibrate_options));
-    exit_status = std::max(exit_status, results.back().status.exit_status());
+    results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, settings.calibrate));
+    outcome.exit_status = std::max(outcome.exit_status, results.back().status.exit_status());
     VLOG(1) << "IMU " << imu.name << " calibrated at " << SecondsSince(start) << " s";
   }
-  progress.Clear();
+  progress->Clear();
   LOG(INFO) << "calibrated " << results.size() << " IMU(s) in " << SecondsSince(start) << " s";
 
-  const bool json_to_stdout = FLAGS_json == "-";
-  std::ostream& report_stream = json_to_stdout ? std::cerr : std::cout;
-  report_stream << FormatTextReport(source, chain, results) << std::flush;
-
-  if (!FLAGS_json.empty()) {
-    status = WriteFileAtomically(FLAGS_json, FormatJson(CalibrationToJson(chain, results, input)));
-    if (!status.ok()) return ReportFailure(status);
+  if (!settings.batch) {
+    std::ostream& report_stream = json_path == "-" ? std::cerr : std::cout;
+    report_stream << FormatTextReport(source, chain, results) << std::flush;
+  }
+  if (!json_path.empty()) {
+    status = WriteFileAtomically(json_path, FormatJson(CalibrationToJson(chain, results, input)));
+    if (!status.ok()) return fail(status);
+  }
+  const std::string date = FormatUtcDate(std::time(nullptr));
+  if (!header_path.empty()) {
+    std::string header;
+    status = FormatFirmwareHeader(source, chain, results, date, &header);
+    if (status.ok()) status = WriteFileAtomically(header_path, header);
+    if (!status.ok()) return fail(status);
+  }
+  if (!report_path.empty()) {
+    std::vector<const std::vector<Eigen::Vector3d>*> samples;
+    for (const ImuSamples& imu : imus) samples.push_back(&imu.field_ut);
+    status =
+        WriteFileAtomically(report_path, FormatHtmlReport(source, chain, results, samples, date));
+    if (!status.ok()) return fail(status);
   }
   for (const ImuCalibration& imu : results) {
-    if (!imu.status.ok()) {
+    if (!imu.status.ok() && !settings.batch) {
       std::cerr << "ironfit: IMU " << imu.imu << ": " << imu.status.message() << "\n";
     }
   }
+  outcome.summary = file + ": " + (outcome.exit_status == 0 ? "ok" : "failed") + " - ";
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    outcome.summary += (k > 0 ? "; " : "") + ImuSummary(results[k]);
+  }
+  return outcome;
+}
+
+}  // namespace
+
+int RunFitCommand(const std::vector<std::string>& arguments) {
+  if (arguments.empty()) {
+    return ReportFailure(Status::BadInput("fit needs a samples file (or - for stdin)"));
+  }
+  FitSettings settings;
+  Status status = SensorFromFlags(&settings.chain);
+  if (!status.ok()) return ReportFailure(status);
+  status = CalibrateOptionsFromFlags(&settings.calibrate);
+  if (!status.ok()) return ReportFailure(status);
+  settings.calibrate.firmware = FirmwareOptionsFor(settings.chain);
+  if (!FLAGS_header.empty()) {
+    status = CheckFirmwareHeaderSensor(settings.chain);
+    if (!status.ok()) return ReportFailure(status);
+  }
+  std::vector<std::string> files;
+  status = ExpandInputs(arguments, &files);
+  if (!status.ok()) return ReportFailure(status);
+  settings.batch = files.size() > 1 || arguments.size() > 1 ||
+                   (arguments[0] != "-" && std::filesystem::is_directory(arguments[0]));
+  if (settings.batch && FLAGS_json == "-") {
+    return ReportFailure(
+        Status::BadInput("--json=- writes one file to stdout; with several "
+                         "input files give a directory or a path with {name}"));
+  }
+  // Output paths that cannot serve every file are a usage error before any file is read.
+  for (const auto& [flag, value, extension] :
+       {std::tuple<const char*, std::string, const char*>{"json", FLAGS_json, ".json"},
+        {"header", FLAGS_header, ".h"},
+        {"report", FLAGS_report, ".html"}}) {
+    std::string path;
+    status = OutputPath(flag, value, files[0], extension, settings.batch, &path);
+    if (!status.ok()) return ReportFailure(status);
+  }
+  if (!settings.batch) {
+    ProgressLine progress;
+    return FitFile(files[0], settings, &progress, "").exit_status;
+  }
+  // A batch: one line per file on stdout, and every file tried whatever the others did.
+  ProgressLine progress;
+  int exit_status = 0;
+  std::size_t failed = 0;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string what =
+        "file " + std::to_string(i + 1) + " of " + std::to_string(files.size()) + ": ";
+    const FileOutcome outcome = FitFile(files[i], settings, &progress, what);
+    exit_status = std::max(exit_status, outcome.exit_status);
+    failed += outcome.exit_status != 0;
+    std::cout << outcome.summary << "\n" << std::flush;
+  }
+  std::cout << files.size() << " files, " << failed << " failed\n";
   return exit_status;
 }
 

@@ -7,8 +7,9 @@
 
 namespace ironfit {
 
-// Returns the process exit status (interface.md).
-int RunFitCommand(const std::vector<std::string>& files);
+// arguments: samples files, or directories of .csv files. Returns the process exit status
+// (interface.md): with several files, the worst of them.
+int RunFitCommand(const std::vector<std::string>& arguments);
 
 // The flags of `fit`, for `ironfit help`.
 const char* FitUsage();

@@ -6,6 +6,7 @@
 
 #include <iostream>
 
+#include "tools/apply_command.h"
 #include "tools/command_line.h"
 #include "tools/fit_command.h"
 #include "tools/synth_command.h"
@@ -17,10 +18,13 @@ void PrintUsage(std::ostream& out) {
          " - magnetometer hard- and soft-iron calibration\n\n"
          "usage:\n"
          "  ironfit fit [flags] SAMPLES.csv   calibrate, print a report, write the outputs\n"
+         "  ironfit apply --calibration=CAL.json [--output=OUT.csv] SAMPLES.csv\n"
+         "                                    add calibrated µT, |B| and a flag to every row\n"
          "  ironfit synth [flags] --output=SAMPLES.csv [--truth=TRUTH.json]\n"
          "  ironfit help | ironfit --version\n\n"
          "fit flags:\n"
-      << ironfit::FitUsage() << "\nsynth flags:\n"
+      << ironfit::FitUsage() << "\napply flags:\n"
+      << ironfit::ApplyUsage() << "\nsynth flags:\n"
       << ironfit::SynthUsage()
       << "\nexit status: 0 calibrated; 2 bad input or usage; 3 the data cannot determine the\n"
          "calibration (the message says why and what to do).\n"
@@ -53,6 +57,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (command_line.command == "fit") return ironfit::RunFitCommand(command_line.positional);
+  if (command_line.command == "apply") return ironfit::RunApplyCommand(command_line.positional);
   if (command_line.command == "synth") return ironfit::RunSynthCommand(command_line.positional);
   if (command_line.command.empty()) {
     std::cerr << "ironfit: no command given (see 'ironfit help')\n";

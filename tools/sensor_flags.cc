@@ -16,6 +16,11 @@ DEFINE_double(input_scale, 1.0, "generic sensor: µT per input unit (100 for gau
 DEFINE_double(field_ut, 0.0,
               "local field magnitude in µT: the radius of the reference sphere (synth: the "
               "field to simulate, default 48)");
+DEFINE_string(columns, "", "the three field columns of the CSV header (default x,y,z or mx,my,mz)");
+DEFINE_string(imu_column, "", "a column naming the sensor of each row; each is fitted on its own");
+DEFINE_string(hofl_column, "",
+              "AK8963 overflow column: 0/1, or the ST2 status byte if named st2 (default: a "
+              "column named hofl or st2)");
 DEFINE_string(truth, "", "fit: report errors against this synthetic truth file; synth: write it");
 
 namespace ironfit {

@@ -1,4 +1,5 @@
-// Flags that several commands share: the sensor chain, the local field, the truth file.
+// Flags that several commands share: the sensor chain, the local field, the truth file, the
+// CSV columns.
 #ifndef IRONFIT_TOOLS_SENSOR_FLAGS_H_
 #define IRONFIT_TOOLS_SENSOR_FLAGS_H_
 
@@ -14,6 +15,9 @@ DECLARE_double(sensitivity_ut);
 DECLARE_double(input_scale);
 DECLARE_double(field_ut);
 DECLARE_string(truth);
+DECLARE_string(columns);
+DECLARE_string(imu_column);
+DECLARE_string(hofl_column);
 
 namespace ironfit {
 

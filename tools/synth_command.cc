@@ -31,7 +31,8 @@ DEFINE_double(outlier_max_ut, 50.0, "synth: largest spike, µT");
 DEFINE_double(saturated_fraction, 0.0,
               "synth, counts sensors: share of samples with one axis at the output limit");
 DEFINE_uint64(seed, 1, "synth: random seed");
-DEFINE_string(output, "", "synth: the samples CSV to write");
+DEFINE_string(output, "",
+              "synth: the samples CSV to write; apply: the CSV to write (default stdout)");
 
 namespace ironfit {
 namespace {

@@ -1,0 +1,233 @@
+#include "io/calibration_file.h"
+
+#include <Eigen/Eigenvalues>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "io/truth_json.h"
+
+namespace ironfit {
+namespace {
+
+using Json = nlohmann::json;
+
+// Reads the members of one JSON object, collecting the first problem with its path.
+class Members {
+ public:
+  Members(const Json& object, std::string path, Status* status)
+      : object_(object), path_(std::move(path)), status_(status) {}
+
+  const Json* Get(const std::string& name) {
+    if (!status_->ok()) return nullptr;
+    if (!object_.is_object() || !object_.contains(name)) {
+      Fail(name, "is missing");
+      return nullptr;
+    }
+    return &object_[name];
+  }
+  std::string String(const std::string& name) {
+    const Json* value = Get(name);
+    if (value == nullptr) return "";
+    if (!value->is_string()) Fail(name, "must be a string");
+    return value->is_string() ? value->get<std::string>() : "";
+  }
+  // A name or null (for none).
+  std::string OptionalString(const std::string& name) {
+    if (!object_.is_object() || !object_.contains(name) || object_[name].is_null()) return "";
+    return String(name);
+  }
+  double Number(const std::string& name) {
+    const Json* value = Get(name);
+    if (value == nullptr) return 0.0;
+    if (!value->is_number() || !std::isfinite(value->get<double>())) {
+      Fail(name, "must be a finite number");
+      return 0.0;
+    }
+    return value->get<double>();
+  }
+  Eigen::Vector3d Vector(const std::string& name) {
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    const Json* value = Get(name);
+    if (value != nullptr && !JsonToVector3(*value, &v)) Fail(name, "must be 3 finite numbers");
+    return v;
+  }
+  Eigen::Matrix3d Matrix(const std::string& name) {
+    Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
+    const Json* value = Get(name);
+    if (value != nullptr && !JsonToMatrix3(*value, &m)) {
+      Fail(name, "must be a 3×3 array of finite numbers");
+    }
+    return m;
+  }
+  void Fail(const std::string& name, const std::string& problem) {
+    if (status_->ok()) *status_ = Status::BadInput(path_ + "." + name + " " + problem);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  const Json object_;  // A copy: callers pass temporaries too.
+  std::string path_;
+  Status* status_;
+};
+
+// calibrated = soft_iron·(m − offset) needs a symmetric positive-definite soft_iron
+// (interface.md) and a positive radius.
+Calibration ReadCalibration(Members* members) {
+  Calibration c;
+  c.offset_ut = members->Vector("offset_ut");
+  c.soft_iron = members->Matrix("soft_iron");
+  c.radius_ut = members->Number("radius_ut");
+  if (!(c.radius_ut > 0.0)) members->Fail("radius_ut", "must be positive");
+  const double size = c.soft_iron.cwiseAbs().maxCoeff();
+  if (!((c.soft_iron - c.soft_iron.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * size)) {
+    members->Fail("soft_iron", "is not symmetric");
+  } else {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(c.soft_iron, Eigen::EigenvaluesOnly);
+    if (!(eigen.eigenvalues().minCoeff() > 1e-9 * size)) {
+      members->Fail("soft_iron", "is singular or not positive definite");
+    }
+  }
+  return c;
+}
+
+Status ReadSensor(const Json& document, const std::string& source, CalibrationFile* file) {
+  Status status;
+  Members sensor(document.contains("sensor") ? document["sensor"] : Json(), source + ": sensor",
+                 &status);
+  const std::string model = sensor.String("model");
+  if (!status.ok()) return status;
+  if (!ParseSensorModel(model, &file->sensor.model)) {
+    return Status::BadInput(source + ": sensor.model '" + model +
+                            "' is not generic, ak8963 or lis2mdl");
+  }
+  if (file->sensor.model == SensorModel::kAk8963) {
+    const Eigen::Vector3d asa = sensor.Vector("asa");
+    for (int i = 0; i < 3 && status.ok(); ++i) {
+      if (asa[i] != std::floor(asa[i]) || asa[i] < 0 || asa[i] > 255) {
+        sensor.Fail("asa", "must be whole numbers 0..255");
+      }
+      file->sensor.asa[i] = static_cast<int>(asa[i]);
+    }
+    file->sensor.ak8963_bits = static_cast<int>(sensor.Number("bits"));
+  }
+  if (file->sensor.model == SensorModel::kGeneric) {
+    file->sensor.input_scale = sensor.Number("input_scale_ut_per_unit");
+  } else {
+    file->sensor.sensitivity_ut_per_lsb = sensor.Number("sensitivity_ut_per_lsb");
+  }
+  if (!status.ok()) return status;
+  status = SensorChain::Create(file->sensor, &file->chain);
+  if (!status.ok()) return Status::BadInput(source + ": sensor: " + status.message());
+  return Status::Ok();
+}
+
+}  // namespace
+
+const CalibrationFileImu* CalibrationFile::Find(const std::string& imu) const {
+  for (const CalibrationFileImu& entry : imus) {
+    if (entry.imu == imu) return &entry;
+  }
+  return nullptr;
+}
+
+Status ParseCalibrationFile(const std::string& text, const std::string& source,
+                            CalibrationFile* file) {
+  Json document;
+  try {
+    document = Json::parse(text);
+  } catch (const Json::parse_error& error) {
+    return Status::BadInput(source + ": not a calibration file: not JSON (" + error.what() + ")");
+  }
+  if (!document.is_object() || !document.contains("format") || !document["format"].is_string()) {
+    return Status::BadInput(source + ": not a calibration file: no \"format\" member");
+  }
+  const std::string format = document["format"].get<std::string>();
+  if (format != kCalibrationFormat) {
+    return Status::BadInput(source + ": format '" + format + "'; this ironfit reads " +
+                            kCalibrationFormat + " (write it again with this version's fit)");
+  }
+  CalibrationFile result;
+  Status status = ReadSensor(document, source, &result);
+  if (!status.ok()) return status;
+
+  if (document.contains("input")) {
+    Members input(document["input"], source + ": input", &status);
+    result.input.source = input.OptionalString("source");
+    const Json* columns = input.Get("columns");
+    if (columns != nullptr) {
+      if (!columns->is_array() || columns->size() != 3) {
+        input.Fail("columns", "must name 3 columns");
+      } else {
+        for (int i = 0; i < 3; ++i) {
+          if (!(*columns)[i].is_string()) input.Fail("columns", "must name 3 columns");
+          if (status.ok()) result.input.columns[i] = (*columns)[i].get<std::string>();
+        }
+      }
+    }
+    result.input.imu_column = input.OptionalString("imu_column");
+    result.input.overflow_column = input.OptionalString("overflow_column");
+    if (!status.ok()) return status;
+  }
+
+  if (!document.contains("imus") || !document["imus"].is_array() || document["imus"].empty()) {
+    return Status::BadInput(source + ": \"imus\" must be a non-empty array");
+  }
+  for (std::size_t k = 0; k < document["imus"].size(); ++k) {
+    const Json& entry = document["imus"][k];
+    Members imu(entry, source + ": imus[" + std::to_string(k) + "]", &status);
+    CalibrationFileImu parsed;
+    parsed.imu = imu.String("imu");
+    if (entry.is_object() && entry.contains("error")) {
+      parsed.error = entry["error"].is_string() ? entry["error"].get<std::string>() : "error";
+    } else {
+      const Json* fit = imu.Get("fit");
+      if (fit != nullptr) {
+        Members fit_members(*fit, imu.path() + ".fit", &status);
+        parsed.fit = ReadCalibration(&fit_members);
+        const Json* rule = fit_members.Get("outlier_rule");
+        if (rule != nullptr) {
+          Members rule_members(*rule, fit_members.path() + ".outlier_rule", &status);
+          const Json* robust = rule_members.Get("calibration");
+          if (robust != nullptr) {
+            Members robust_members(*robust, rule_members.path() + ".calibration", &status);
+            parsed.robust = ReadCalibration(&robust_members);
+          }
+          const std::string space = rule_members.String("residual_space");
+          if (status.ok() && space != "measurement" && space != "calibrated") {
+            rule_members.Fail("residual_space", "must be measurement or calibrated");
+          }
+          parsed.residual_space =
+              space == "calibrated" ? ResidualSpace::kCalibrated : ResidualSpace::kMeasurement;
+          if (rule->is_object() && rule->contains("threshold_ut") &&
+              !(*rule)["threshold_ut"].is_null()) {
+            parsed.outlier_threshold_ut = rule_members.Number("threshold_ut");
+            if (!(parsed.outlier_threshold_ut > 0.0)) {
+              rule_members.Fail("threshold_ut", "must be positive (or null for no rule)");
+            }
+          }
+        }
+      }
+    }
+    if (!status.ok()) return status;
+    if (result.Find(parsed.imu) != nullptr) {
+      return Status::BadInput(source + ": IMU '" + parsed.imu + "' appears twice");
+    }
+    result.imus.push_back(parsed);
+  }
+  *file = std::move(result);
+  return Status::Ok();
+}
+
+Status ReadCalibrationFile(const std::string& path, CalibrationFile* file) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return Status::BadInput(path + ": cannot read: " + std::strerror(errno));
+  return ParseCalibrationFile(text.str(), path, file);
+}
+
+}  // namespace ironfit

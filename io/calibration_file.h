@@ -1,0 +1,49 @@
+// A calibration file (interface.md, "ironfit.calibration/1") read back, with what `ironfit
+// apply` needs to apply it to other samples of the same sensor: the sensor chain, the columns,
+// and per IMU the fit and the rule that marks outliers. Every way a file can be unusable — not
+// JSON, another format version, a missing member, a matrix that is not symmetric positive
+// definite, a number that is not finite — is a kBadInput naming the file and the member.
+#ifndef IRONFIT_IO_CALIBRATION_FILE_H_
+#define IRONFIT_IO_CALIBRATION_FILE_H_
+
+#include <iosfwd>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "io/calibration_json.h"
+#include "sensors/sensor_chain.h"
+#include "solver/calibration.h"
+#include "solver/ellipsoid_cost.h"
+
+namespace ironfit {
+
+struct CalibrationFileImu {
+  std::string imu;
+  std::string error;  // Not empty: the file says this IMU could not be calibrated.
+  Calibration fit;    // calibrated = soft_iron·(m − offset), |calibrated| ≈ radius.
+  // EllipsoidFit's outlier rule (OutliersByRule); an infinite threshold marks nothing.
+  Calibration robust;
+  ResidualSpace residual_space = ResidualSpace::kMeasurement;
+  double outlier_threshold_ut = std::numeric_limits<double>::infinity();
+};
+
+struct CalibrationFile {
+  SensorOptions sensor;
+  SensorChain chain;
+  CalibrationInput input;
+  std::vector<CalibrationFileImu> imus;
+
+  // The entry of that IMU, or null.
+  const CalibrationFileImu* Find(const std::string& imu) const;
+};
+
+// source names the file in messages.
+Status ParseCalibrationFile(const std::string& text, const std::string& source,
+                            CalibrationFile* file);
+Status ReadCalibrationFile(const std::string& path, CalibrationFile* file);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_IO_CALIBRATION_FILE_H_
