@@ -4,24 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "solver/parallel_for.h"
+#include "solver/vector_clones.h"
 
 namespace ironfit {
 namespace {
 
 int16_t ToInt16(double counts) {
   return static_cast<int16_t>(std::clamp(std::round(counts), -32768.0, 32767.0));
-}
-
-// The counts the firmware sees for a sample: ironfit's chain undone, less the offset registers
-// (LIS2MDL; zero otherwise).
-std::array<int16_t, 3> FirmwareCounts(const Eigen::Vector3d& m_ut,
-                                      const Eigen::Vector3d& ut_per_count,
-                                      const std::array<int16_t, 3>& offset_registers) {
-  std::array<int16_t, 3> raw;
-  for (int i = 0; i < 3; ++i) raw[i] = ToInt16(m_ut[i] / ut_per_count[i] - offset_registers[i]);
-  return raw;
 }
 
 // The formula without its cast as a calibration of µT samples: out[i] = (m[i] − c·o[i])·d[i]
@@ -41,9 +33,49 @@ Calibration AsCalibration(const FirmwareConstants& constants, const Eigen::Vecto
   return calibration;
 }
 
+// The two formulas (as found and corrected) for a chunk of samples, in a loop the compiler
+// vectorises: the same float operations in the same order as ApplyFirmwareFormula, so the
+// same outputs (tests/firmware_judgement_test.cc checks against it). Counts are recovered as
+// floor(x + 0.5), which is round() for the near-integers that whole counts through the chain
+// give, and vectorises.
+struct FormulaChunkInput {
+  double ut_per_count[3];
+  double registers[3];
+  float offset[2][3];
+  float scale[2][3];
+  float gain[2][3][3];  // sensitivity, factor, avg: multiplied in this order.
+  double radius[2];
+};
+
+IRONFIT_VECTOR_CLONES void FormulaChunk(const double* __restrict m_ut, int n,
+                                        const FormulaChunkInput& in, double* __restrict out0,
+                                        double* __restrict out1) {
+  // Written out per axis and formula, without inner loops, which GCC does not vectorise
+  // across samples.
+  const auto counts = [&](const double* m, int axis) {
+    const double x = std::floor(m[axis] / in.ut_per_count[axis] - in.registers[axis] + 0.5);
+    return static_cast<float>(std::min(32767.0, std::max(-32768.0, x)));
+  };
+  const auto out = [&](float raw, int f, int axis) {
+    const float v = ((raw - in.offset[f][axis]) / in.scale[f][axis]) * in.gain[f][axis][0] *
+                    in.gain[f][axis][1] * in.gain[f][axis][2];
+    // The int16 cast, clamped as ApplyFirmwareFormula does (NaN → 0).
+    const double cast = v != v ? 0.0f : std::min(32767.0f, std::max(-32768.0f, std::trunc(v)));
+    return cast;
+  };
+#pragma omp simd
+  for (int i = 0; i < n; ++i) {
+    const double* m = m_ut + 3 * i;
+    const float x = counts(m, 0), y = counts(m, 1), z = counts(m, 2);
+    const double x0 = out(x, 0, 0), y0 = out(y, 0, 1), z0 = out(z, 0, 2);
+    const double x1 = out(x, 1, 0), y1 = out(y, 1, 1), z1 = out(z, 1, 2);
+    out0[i] = std::sqrt(x0 * x0 + y0 * y0 + z0 * z0) - in.radius[0];
+    out1[i] = std::sqrt(x1 * x1 + y1 * y1 + z1 * z1) - in.radius[1];
+  }
+}
+
 // |formula output| − radius for both formulas, over the samples not excluded: one parallel
-// pass with per-thread accumulators, no array of residuals (imu_calibration's statistics do the
-// same, method_summaries.cc).
+// pass with per-thread accumulators, no array of residuals (as method_summaries.cc).
 void FormulaResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
                       const std::vector<uint8_t>& excluded, const FirmwareOptions& options,
                       const std::array<int16_t, 3>& offset_registers,
@@ -52,51 +84,79 @@ void FormulaResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
                       std::array<ResidualStats, 2>* stats) {
   const bool skip = !excluded.empty();
   const std::size_t n = samples_ut.size();
-  auto residual = [&](std::size_t i, int formula) {
-    const std::array<int16_t, 3> out = ApplyFirmwareFormula(
-        constants[formula], FirmwareCounts(samples_ut[i], options.ut_per_count, offset_registers));
-    const double x = out[0], y = out[1], z = out[2];
-    return std::sqrt(x * x + y * y + z * z) - radii[formula];
+  FormulaChunkInput in;
+  for (int axis = 0; axis < 3; ++axis) {
+    in.ut_per_count[axis] = options.ut_per_count[axis];
+    in.registers[axis] = offset_registers[axis];
+    for (int f = 0; f < 2; ++f) {
+      in.offset[f][axis] = constants[f].offset[axis];
+      in.scale[f][axis] = constants[f].scale[axis];
+      in.gain[f][axis][0] = constants[f].sensitivity;
+      in.gain[f][axis][1] = constants[f].factor[axis];
+      in.gain[f][axis][2] = constants[f].avg;
+    }
+  }
+  in.radius[0] = radii[0];
+  in.radius[1] = radii[1];
+  const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
+  // Calls chunk(t, residuals of formula 0, of formula 1, count) over the used samples.
+  constexpr int kChunk = 256;
+  auto for_each_chunk = [&](auto chunk) {
+    ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
+      double r[2][kChunk];
+      for (std::size_t start = begin; start < end; start += kChunk) {
+        int count = static_cast<int>(std::min<std::size_t>(kChunk, end - start));
+        FormulaChunk(m_ut + 3 * start, count, in, r[0], r[1]);
+        if (skip) {
+          int kept = 0;
+          for (int i = 0; i < count; ++i) {
+            if (excluded[start + i]) continue;
+            r[0][kept] = r[0][i];
+            r[1][kept] = r[1][i];
+            ++kept;
+          }
+          count = kept;
+        }
+        chunk(t, r[0], r[1], count);
+      }
+    });
   };
   // The windows for the exact 95th percentile, from an even subsample.
   std::array<PercentileWindow, 2> windows;
   std::array<double, 2> shifts{};
-  for (int formula = 0; formula < 2; ++formula) {
-    std::vector<double> abs_residuals;
+  {
+    std::array<std::vector<double>, 2> abs_residuals;
     const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
     for (std::size_t i = 0; i < n; i += stride) {
-      if (!skip || !excluded[i]) abs_residuals.push_back(std::abs(residual(i, formula)));
+      if (skip && excluded[i]) continue;
+      double r0, r1;
+      FormulaChunk(m_ut + 3 * i, 1, in, &r0, &r1);
+      abs_residuals[0].push_back(std::abs(r0));
+      abs_residuals[1].push_back(std::abs(r1));
     }
-    shifts[formula] = residual(n / 2, formula);
-    windows[formula] = GuessP95Window(std::move(abs_residuals));
+    FormulaChunk(m_ut + 3 * (n / 2), 1, in, &shifts[0], &shifts[1]);
+    for (int f = 0; f < 2; ++f) windows[f] = GuessP95Window(std::move(abs_residuals[f]));
   }
   const int workers = ParallelForThreads(n, threads);
   std::vector<std::array<ResidualAccumulator, 2>> partials(
       workers,
       {ResidualAccumulator(shifts[0], windows[0]), ResidualAccumulator(shifts[1], windows[1])});
-  ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
-    constexpr std::size_t kChunk = 256;
-    double chunk[2][kChunk];
-    for (std::size_t start = begin; start < end; start += kChunk) {
-      std::size_t count = 0;
-      for (std::size_t i = start; i < std::min(end, start + kChunk); ++i) {
-        if (skip && excluded[i]) continue;
-        chunk[0][count] = residual(i, 0);
-        chunk[1][count] = residual(i, 1);
-        ++count;
-      }
-      partials[t][0].Add(chunk[0], count);
-      partials[t][1].Add(chunk[1], count);
-    }
+  for_each_chunk([&](int t, const double* r0, const double* r1, int count) {
+    partials[t][0].Add(r0, count);
+    partials[t][1].Add(r1, count);
   });
-  for (int formula = 0; formula < 2; ++formula) {
-    for (int t = 1; t < workers; ++t) partials[0][formula].Merge(partials[t][formula]);
-    if (partials[0][formula].Finish(radii[formula], &(*stats)[formula])) continue;
-    std::vector<double> all;  // The window missed: the plain selection over all of them.
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!skip || !excluded[i]) all.push_back(residual(i, formula));
-    }
-    (*stats)[formula].p95_abs_ut = AbsP95(all);
+  for (int f = 0; f < 2; ++f) {
+    for (int t = 1; t < workers; ++t) partials[0][f].Merge(partials[t][f]);
+    if (partials[0][f].Finish(radii[f], &(*stats)[f])) continue;
+    // The window missed: the plain selection over all of them.
+    std::vector<std::vector<double>> parts(workers);
+    for_each_chunk([&](int t, const double* r0, const double* r1, int count) {
+      const double* r = f == 0 ? r0 : r1;
+      parts[t].insert(parts[t].end(), r, r + count);
+    });
+    std::vector<double> all;
+    for (const std::vector<double>& part : parts) all.insert(all.end(), part.begin(), part.end());
+    (*stats)[f].p95_abs_ut = AbsP95(all);
   }
 }
 
@@ -104,19 +164,16 @@ void FormulaResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
 
 FirmwareJudgement JudgeFirmwareFormula(const FirmwareOptions& options,
                                        const std::vector<Eigen::Vector3d>& samples_ut,
+                                       const MinMaxCalibration& minmax,
                                        const std::vector<uint8_t>& excluded, const Calibration* fit,
                                        int threads) {
   CHECK(!samples_ut.empty());
   FirmwareJudgement judgement;
   judgement.variant = options.variant;
-  // The extremes in counts, over every unsaturated sample, as the firmware's min/max has them.
-  judgement.raw_min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  judgement.raw_max = -judgement.raw_min;
-  for (const Eigen::Vector3d& m : samples_ut) {
-    const Eigen::Vector3d raw = m.cwiseQuotient(options.ut_per_count).array().round();
-    judgement.raw_min = judgement.raw_min.cwiseMin(raw);
-    judgement.raw_max = judgement.raw_max.cwiseMax(raw);
-  }
+  // The extremes in counts, over every unsaturated sample, as the firmware's min/max has them:
+  // min/max's own extremes through the chain (µT per count is positive), whole counts again.
+  judgement.raw_min = minmax.min_ut.cwiseQuotient(options.ut_per_count).array().round();
+  judgement.raw_max = minmax.max_ut.cwiseQuotient(options.ut_per_count).array().round();
   if (options.variant == FirmwareVariant::kLis2mdl) {
     for (int i = 0; i < 3; ++i) {
       judgement.offset_registers[i] = ToInt16((judgement.raw_max[i] + judgement.raw_min[i]) / 2.0);

@@ -7,8 +7,8 @@
 // 165). The corrected order takes the factor inside the normalisation: in µT the half-range is
 // factor[i]·scale[i]·sensitivity, and the formula becomes
 //
-//   out[i] = (int16)( ((float)raw[i] − offset[k][i]) / scale[k][i] · sensitivity · avg_adjusted[k] )
-//   avg_adjusted[k] = (factor[k][0]·scale[k][0] + factor[k][1]·scale[k][1]
+//   out[i] = (int16)( ((float)raw[i] − offset[k][i]) / scale[k][i] · sensitivity · avg_adjusted[k]
+//   ) avg_adjusted[k] = (factor[k][0]·scale[k][0] + factor[k][1]·scale[k][1]
 //                      + factor[k][2]·scale[k][2]) / 3
 //
 // which is min/max on the µT values (minmax.h), cast to whole µT. LIS2MDL's factor is 1, so it
@@ -25,6 +25,7 @@
 
 #include "solver/calibration.h"
 #include "solver/firmware_formula.h"
+#include "solver/minmax.h"
 #include "solver/residual_stats.h"
 #include "solver/sphere_directions.h"
 
@@ -67,13 +68,14 @@ struct FirmwareJudgement {
   DirectionDifference corrected_vs_fit;
 };
 
-// Judges the formula on samples_ut (unsaturated, in µT), on up to `threads` threads; excluded
-// (when not empty) flags the fit's outliers, and fit is null when there is no fit. samples_ut
-// must not be empty.
+// Judges the formula on samples_ut (unsaturated, in µT; not empty), whose min/max is minmax,
+// on up to `threads` threads; excluded (when not empty) flags the fit's outliers, and fit is
+// null when there is no fit.
 FirmwareJudgement JudgeFirmwareFormula(const FirmwareOptions& options,
                                        const std::vector<Eigen::Vector3d>& samples_ut,
-                                       const std::vector<uint8_t>& excluded,
-                                       const Calibration* fit, int threads = 1);
+                                       const MinMaxCalibration& minmax,
+                                       const std::vector<uint8_t>& excluded, const Calibration* fit,
+                                       int threads = 1);
 
 }  // namespace ironfit
 

@@ -172,7 +172,7 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   result.minmax_coverage = summaries.minmax_coverage;
   timer.Stage("residuals and coverage");
   if (options.firmware) {
-    result.firmware = JudgeFirmwareFormula(*options.firmware, samples_ut,
+    result.firmware = JudgeFirmwareFormula(*options.firmware, samples_ut, result.minmax,
                                            fit_ok ? result.fit.outlier : std::vector<uint8_t>(),
                                            fit_ok ? &result.fit.calibration : nullptr, threads);
     timer.Stage("firmware formula");

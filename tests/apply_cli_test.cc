@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -210,6 +211,83 @@ TEST(ApplyCliTest, RefusesWhatItCannotApply) {
   EXPECT_EQ(Slurp(samples), before);
 }
 
+// The firmware header's ironfit_calibrate, compiled as C99, gives the numbers `ironfit apply`
+// writes, to float precision: on the bundled recording and on AK8963 counts with realistic
+// ASA values (the chain's factors matter there).
+TEST(ApplyCliTest, TheFirmwareHeaderGivesWhatApplyWrites) {
+  if (std::system("cc --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "no C compiler (cc)";
+  const std::string recording =
+      std::string(IRONFIT_SOURCE_DIR) + "/datasets/wwr-magcal/samples.csv";
+  struct Case {
+    std::string samples;
+    std::string sensor;
+  };
+  const std::vector<Case> cases = {{recording, "--sensor=ak8963"},
+                                   {MakeSamples("header.csv", 12), kSensor}};
+  const std::string driver = TempPath("driver.c");
+  std::ofstream(driver) << R"(#include <stdio.h>
+/* cal.h comes in by -include. Rows "x,y,z" of counts after a header line; prints ironfit_calibrate's µT per row. */
+int main(void) {
+  char line[256];
+  if (!fgets(line, sizeof line, stdin)) return 1;
+  int x, y, z;
+  while (fgets(line, sizeof line, stdin) && sscanf(line, "%d,%d,%d", &x, &y, &z) == 3) {
+    const int16_t raw[3] = {(int16_t)x, (int16_t)y, (int16_t)z};
+    float out[3];
+    ironfit_calibrate(0, raw, out);
+    printf("%.9g %.9g %.9g\n", (double)out[0], (double)out[1], (double)out[2]);
+  }
+  return 0;
+}
+)";
+  for (const Case& c : cases) {
+    const std::string json = TempPath("header_cal.json");
+    const std::string header = TempPath("cal.h");
+    const std::string applied = TempPath("header_applied.csv");
+    ASSERT_EQ(
+        Ironfit("fit " + c.sensor + " --json=" + json + " --header=" + header + " " + c.samples)
+            .exit_status,
+        0)
+        << c.samples;
+    ASSERT_EQ(Ironfit("apply --calibration=" + json + " --output=" + applied + " " + c.samples)
+                  .exit_status,
+              0);
+    const std::string binary = TempPath("driver");
+    const std::string printed = TempPath("driver_out.txt");
+    ASSERT_EQ(std::system(("cc -std=c99 -Wall -Wextra -Werror -I" + testing::TempDir() +
+                           " -include " + header + " -o " + binary + " " + driver)
+                              .c_str()),
+              0);
+    ASSERT_EQ(std::system((binary + " <" + c.samples + " >" + printed).c_str()), 0);
+    const nlohmann::json cal = nlohmann::json::parse(Slurp(json));
+    const nlohmann::json& fit = cal["imus"][0]["fit"];
+    const std::vector<std::string> from_apply = Lines(Slurp(applied));
+    std::ifstream from_c(printed);
+    double worst = 0.0;
+    for (std::size_t i = 1; i < from_apply.size(); ++i) {
+      const std::vector<std::string> f = Fields(from_apply[i]);
+      double c_value[3];
+      ASSERT_TRUE(from_c >> c_value[0] >> c_value[1] >> c_value[2]) << "row " << i;
+      for (int axis = 0; axis < 3; ++axis) {
+        // Float arithmetic: about 7 roundings of 2^-24 of the terms' size; apply prints 1e-6.
+        double size = 0.0;
+        for (int j = 0; j < 3; ++j) {
+          const double ut_per_count = cal["sensor"]["sensitivity_ut_per_lsb"].get<double>() *
+                                      cal["sensor"]["adjustment"][j].get<double>();
+          const double m = std::abs(std::stod(f[j])) * ut_per_count +
+                           std::abs(fit["offset_ut"][j].get<double>());
+          size += std::abs(fit["soft_iron"][axis][j].get<double>()) * m;
+        }
+        const double bound = 8 * FLT_EPSILON * size + 1e-6;
+        const double difference = std::abs(c_value[axis] - std::stod(f[3 + axis]));
+        EXPECT_LE(difference, bound) << c.samples << " row " << i << " axis " << axis;
+        worst = std::max(worst, difference / bound);
+      }
+    }
+    RecordProperty("header_vs_apply_" + std::to_string(&c - cases.data()), std::to_string(worst));
+  }
+}
+
 // Several files (here a directory): one line each, every file tried, the worst exit status,
 // one output set per file.
 TEST(FitBatchCliTest, ADirectoryGivesOneLineAndOneOutputSetPerFile) {
@@ -231,9 +309,9 @@ TEST(FitBatchCliTest, ADirectoryGivesOneLineAndOneOutputSetPerFile) {
   EXPECT_NE(lines[1].find("b.csv: error (exit 2)"), std::string::npos) << lines[1];
   EXPECT_NE(lines[2].find("c.csv: ok"), std::string::npos) << lines[2];
   EXPECT_EQ(lines[3], "3 files, 1 failed");
-  for (const std::string& name : {"a", "c"}) {
-    EXPECT_TRUE(std::filesystem::exists(out + "/" + name + ".json")) << name;
-    EXPECT_TRUE(std::filesystem::exists(out + "/" + name + "_report.html")) << name;
+  for (const char* name : {"a", "c"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + std::string(name) + ".json")) << name;
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + std::string(name) + "_report.html")) << name;
   }
   EXPECT_FALSE(std::filesystem::exists(out + "/b.json"));
 

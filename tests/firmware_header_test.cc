@@ -1,0 +1,677 @@
+// The firmware header compiled as firmware would compile it (cc -std=c99, warnings as errors)
+// and run on every raw sample: ironfit_calibrate must give the library's calibrated µT to float
+// precision, and the seed's own line, compiled unchanged against the header's constants, must
+// give ApplyFirmwareFormula's int16 exactly.
+//
+// The reference for ironfit_calibrate is LibraryReference below (Calibration::Apply of
+// chain.ToMicrotesla(raw), in double). Once `ironfit apply` exists, its calibrated x,y,z per
+// row of the same file can replace it: the rows, their order and the comparison stay as they are.
+#include "io/firmware_header.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "io/imu_samples.h"
+#include "io/samples_csv.h"
+#include "solver/firmware_formula.h"
+#include "solver/imu_calibration.h"
+#include "solver/synthetic.h"
+#include "tests/test_chain.h"
+
+namespace ironfit {
+namespace {
+
+// The warnings firmware builds commonly turn on, beyond the issue's -Wall -Wextra: implicit
+// conversions and float-to-double promotion matter on single-precision FPUs.
+constexpr char kCFlags[] =
+    "-std=c99 -O2 -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow";
+
+// The firmware side. Each input line is "k x y z sx sy sz": the raw counts as recorded (for
+// ironfit_calibrate) and the counts the seed's formula sees (LIS2MDL: after the chip subtracted
+// its offset registers). Prints "sample k ok cx cy cz seed_x seed_y seed_z saturated" per line,
+// then the constants as the compiler read them.
+constexpr char kDriver[] = R"(#include <stdio.h>
+#include "cal.h"
+
+typedef int16_t int16;
+static struct {
+  int16 magvalue[3];
+} gimuNew[IRONFIT_NUM_IMUS];
+
+int main(void) {
+  int k_imu, x, y, z, sx, sy, sz;
+  while (scanf("%d %d %d %d %d %d %d", &k_imu, &x, &y, &z, &sx, &sy, &sz) == 7) {
+    const int16_t raw[3] = {(int16_t)x, (int16_t)y, (int16_t)z};
+    float calibrated_ut[3];
+    const int ok = ironfit_calibrate(k_imu, raw, calibrated_ut);
+    gimuNew[k_imu].magvalue[0] = (int16)sx;
+    gimuNew[k_imu].magvalue[1] = (int16)sy;
+    gimuNew[k_imu].magvalue[2] = (int16)sz;
+    for (int i = 0; i < 3; ++i) {
+      /* The seed notes' line, verbatim. */
+      gimuNew[k_imu].magvalue[i] = (int16)((((float)gimuNew[k_imu].magvalue[i] - offset[k_imu][i]) / scale[k_imu][i]) * sensitivity * factor[k_imu][i] * avg[k_imu]);
+    }
+    printf("sample %d %d %.9g %.9g %.9g %d %d %d %d\n", k_imu, ok, (double)calibrated_ut[0],
+           (double)calibrated_ut[1], (double)calibrated_ut[2], gimuNew[k_imu].magvalue[0],
+           gimuNew[k_imu].magvalue[1], gimuNew[k_imu].magvalue[2], ironfit_saturated(raw));
+  }
+  for (int k = 0; k < IRONFIT_NUM_IMUS; ++k) {
+    printf("seed %d %d", k, ironfit_seed_ok[k]);
+    for (int i = 0; i < 3; ++i) {
+      printf(" %.9g %.9g %.9g", (double)offset[k][i], (double)scale[k][i], (double)factor[k][i]);
+    }
+    printf(" %.9g %.9g %.9g\n", (double)avg[k], (double)avg_adjusted[k], (double)sensitivity);
+    printf("fit %d %d %.9g", k, ironfit_fit_ok[k], (double)ironfit_radius_ut[k]);
+    for (int i = 0; i < 3; ++i) {
+      printf(" %.9g %.9g", (double)ironfit_offset_ut[k][i], (double)ironfit_offset_counts[k][i]);
+      for (int j = 0; j < 3; ++j) printf(" %.9g", (double)ironfit_soft_iron[k][i][j]);
+    }
+    printf("\n");
+#ifdef IRONFIT_SENSOR_LIS2MDL
+    printf("registers %d", k);
+    for (int i = 0; i < 3; ++i) printf(" %d", ironfit_lis2mdl_offset_register[k][i]);
+    for (int b = 0; b < 6; ++b) printf(" %d", ironfit_lis2mdl_offset_register_bytes[k][b]);
+    printf("\n");
+#endif
+  }
+#ifdef IRONFIT_SENSOR_LIS2MDL
+  printf("addresses %d %d %d %d %d %d\n", IRONFIT_LIS2MDL_OFFSET_X_REG_L,
+         IRONFIT_LIS2MDL_OFFSET_X_REG_H, IRONFIT_LIS2MDL_OFFSET_Y_REG_L,
+         IRONFIT_LIS2MDL_OFFSET_Y_REG_H, IRONFIT_LIS2MDL_OFFSET_Z_REG_L,
+         IRONFIT_LIS2MDL_OFFSET_Z_REG_H);
+#endif
+  return 0;
+}
+)";
+
+// Firmware that has its own `offset`, `scale`, ... must still compile with the header.
+constexpr char kCollidingDriver[] = R"(#define IRONFIT_NO_SEED_NAMES
+#include "cal.h"
+
+static const double offset = 1.0, scale = 2.0, factor = 3.0, avg = 4.0, sensitivity = 5.0,
+                    avg_adjusted = 6.0;
+
+int main(void) {
+  const int16_t raw[3] = {1, 2, 3};
+  float calibrated_ut[3];
+  const int ok = ironfit_calibrate(0, raw, calibrated_ut);
+  return ok + (int)(offset + scale + factor + avg + sensitivity + avg_adjusted) == 0;
+}
+)";
+
+// A C++ firmware including the header.
+constexpr char kCxxDriver[] = R"(#include "cal.h"
+int main() { return ironfit_seed_ok[0] + static_cast<int>(offset[0][0] + sensitivity) == -1; }
+)";
+
+bool HaveCommand(const std::string& name) {
+  return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void WriteFile(const std::string& path, const std::string& contents) {
+  std::ofstream out(path);
+  out << contents;
+  ASSERT_TRUE(out.good()) << path;
+}
+
+// A fresh directory under the test's temporary directory, removed when the test passed (kept
+// for a look at the header and driver when it failed).
+class TempDirectory {
+ public:
+  TempDirectory() {
+    std::string pattern = ::testing::TempDir() + "/firmware_header_XXXXXX";
+    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
+  }
+  ~TempDirectory() {
+    if (!path_.empty() && !::testing::Test::HasFailure()) {
+      std::error_code ignored;
+      std::filesystem::remove_all(path_, ignored);
+    }
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// Runs a shell command with its output in `log`; true on exit status 0.
+bool RunShell(const std::string& command, const std::string& log) {
+  return std::system((command + " > '" + log + "' 2>&1").c_str()) == 0;
+}
+
+// One raw sample of the file: its IMU's index into the results and its counts as recorded.
+struct Row {
+  int k = 0;
+  Eigen::Vector3d raw;
+};
+
+std::vector<Row> RowsOf(const SampleTable& table, const std::vector<ImuCalibration>& results) {
+  std::map<std::string, int> index;
+  for (std::size_t k = 0; k < results.size(); ++k) index[results[k].imu] = static_cast<int>(k);
+  std::vector<Row> rows;
+  for (std::size_t r = 0; r < table.values.size(); ++r) {
+    Row row;
+    row.k = table.imu.empty() ? 0 : index.at(table.imu_names[table.imu[r]]);
+    row.raw = table.values[r];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// What `ironfit fit` hands CalibrateImu for a counts sensor (tools/fit_command.cc).
+FirmwareOptions FirmwareOptionsFor(const SensorChain& chain) {
+  FirmwareOptions options;
+  options.variant = chain.model() == SensorModel::kLis2mdl ? FirmwareVariant::kLis2mdl
+                                                           : FirmwareVariant::kMpu9250;
+  options.asa = chain.asa();
+  options.sensitivity = static_cast<float>(chain.sensitivity_ut_per_lsb());
+  options.ut_per_count = chain.adjustment() * chain.sensitivity_ut_per_lsb();
+  return options;
+}
+
+std::vector<ImuCalibration> CalibrateAll(const SampleTable& table, const SensorChain& chain) {
+  CalibrateOptions options;
+  options.firmware = FirmwareOptionsFor(chain);
+  std::vector<ImuCalibration> results;
+  for (const ImuSamples& imu : SplitByImu(table, chain)) {
+    SampleCounts counts;
+    counts.read = imu.read;
+    counts.saturated = imu.saturated;
+    results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, options));
+  }
+  return results;
+}
+
+// The reference for ironfit_calibrate: the library's calibration in double precision, for the
+// IMUs with a fit (empty for the others). Swap for `ironfit apply`'s output here.
+std::vector<std::optional<Eigen::Vector3d>> LibraryReference(
+    const SensorChain& chain, const std::vector<ImuCalibration>& results,
+    const std::vector<Row>& rows) {
+  std::vector<std::optional<Eigen::Vector3d>> reference;
+  for (const Row& row : rows) {
+    const ImuCalibration& imu = results[row.k];
+    if (imu.fit_ok) {
+      reference.push_back(imu.fit.calibration.Apply(chain.ToMicrotesla(row.raw)));
+    } else {
+      reference.push_back(std::nullopt);
+    }
+  }
+  return reference;
+}
+
+int16_t ClampToInt16(double counts) {
+  return static_cast<int16_t>(std::clamp(counts, -32768.0, 32767.0));
+}
+
+// The counts the seed's formula sees: LIS2MDL's output after the chip subtracted the offset
+// registers (its datasheet), the register as recorded otherwise.
+std::array<int16_t, 3> SeedInput(const ImuCalibration& imu, const Eigen::Vector3d& raw) {
+  std::array<int16_t, 3> counts;
+  for (int i = 0; i < 3; ++i) {
+    const double registers = imu.firmware ? imu.firmware->offset_registers[i] : 0;
+    counts[i] = ClampToInt16(raw[i] - registers);
+  }
+  return counts;
+}
+
+struct DriverSample {
+  int k = 0;
+  int ok = 0;
+  Eigen::Vector3d calibrated_ut;
+  std::array<int, 3> seed{};
+  int saturated = 0;
+};
+
+struct DriverOutput {
+  std::vector<DriverSample> samples;
+  std::map<std::string, std::vector<std::vector<double>>> lines;  // Other lines, by their tag.
+};
+
+DriverOutput ParseDriverOutput(const std::string& text) {
+  DriverOutput output;
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    std::istringstream in(line);
+    std::string tag;
+    in >> tag;
+    if (tag == "sample") {
+      DriverSample s;
+      in >> s.k >> s.ok >> s.calibrated_ut[0] >> s.calibrated_ut[1] >> s.calibrated_ut[2] >>
+          s.seed[0] >> s.seed[1] >> s.seed[2] >> s.saturated;
+      output.samples.push_back(s);
+    } else {
+      std::vector<double> values;
+      double v;
+      while (in >> v) values.push_back(v);
+      output.lines[tag].push_back(values);
+    }
+  }
+  return output;
+}
+
+// Writes the header and the driver into `dir`, compiles the driver with `defines`, runs it on
+// the rows (input counts transformed by `raw_for_driver`) and parses what it printed.
+bool CompileAndRun(const std::string& dir, const std::string& header, const std::string& defines,
+                   const std::vector<Row>& rows, const std::vector<ImuCalibration>& results,
+                   const std::function<Eigen::Vector3d(const Row&)>& raw_for_driver,
+                   DriverOutput* output) {
+  WriteFile(dir + "/cal.h", header);
+  WriteFile(dir + "/driver.c", kDriver);
+  std::ostringstream input;
+  for (const Row& row : rows) {
+    const Eigen::Vector3d raw = raw_for_driver(row);
+    const std::array<int16_t, 3> seed = SeedInput(results[row.k], row.raw);
+    input << row.k << " " << raw[0] << " " << raw[1] << " " << raw[2] << " " << seed[0] << " "
+          << seed[1] << " " << seed[2] << "\n";
+  }
+  WriteFile(dir + "/input.txt", input.str());
+  const std::string compile = std::string("cc ") + kCFlags + " " + defines + " -o '" + dir +
+                              "/driver' '" + dir + "/driver.c'";
+  if (!RunShell(compile, dir + "/compile.log")) {
+    ADD_FAILURE() << compile << "\n" << ReadFile(dir + "/compile.log");
+    return false;
+  }
+  if (!RunShell("'" + dir + "/driver' < '" + dir + "/input.txt'", dir + "/output.txt")) {
+    ADD_FAILURE() << "the driver failed:\n" << ReadFile(dir + "/output.txt");
+    return false;
+  }
+  *output = ParseDriverOutput(ReadFile(dir + "/output.txt"));
+  return true;
+}
+
+Eigen::Vector3d AsRecorded(const Row& row) { return row.raw; }
+
+// The largest deviation of ironfit_calibrate from the reference, in µT and as a share of its
+// float tolerance.
+struct Deviation {
+  double ut = 0.0;
+  double of_tolerance = 0.0;
+};
+
+// Every row through the compiled header against the library.
+Deviation CheckSamples(const SensorChain& chain, const std::vector<ImuCalibration>& results,
+                       const std::vector<Row>& rows, const DriverOutput& output) {
+  const std::vector<std::optional<Eigen::Vector3d>> reference =
+      LibraryReference(chain, results, rows);
+  EXPECT_EQ(output.samples.size(), rows.size());
+  Deviation worst;
+  for (std::size_t r = 0; r < std::min(rows.size(), output.samples.size()); ++r) {
+    const Row& row = rows[r];
+    const DriverSample& s = output.samples[r];
+    const ImuCalibration& imu = results[row.k];
+    if (s.k != row.k) {
+      ADD_FAILURE() << "row " << r << " came back as IMU " << s.k;
+      continue;
+    }
+    EXPECT_EQ(s.saturated, chain.IsSaturated(row.raw) ? 1 : 0) << "row " << r;
+    if (reference[r]) {
+      EXPECT_EQ(s.ok, 1) << "row " << r;
+      // Float rounding bound: ut_per_count, offset and soft iron are rounded once each, and the
+      // product, difference, three products and two sums once each, every error at most 2^-24
+      // of the terms' magnitudes Σ_j |S_ij|·(|m_j| + |b_j|): under 7·2^-24 = 3.5·FLT_EPSILON.
+      const Calibration& c = imu.fit.calibration;
+      const Eigen::Vector3d m_ut = chain.ToMicrotesla(row.raw);
+      const Eigen::Vector3d magnitude =
+          c.soft_iron.cwiseAbs() * (m_ut.cwiseAbs() + c.offset_ut.cwiseAbs());
+      for (int i = 0; i < 3; ++i) {
+        const double tolerance = 4 * FLT_EPSILON * magnitude[i];
+        const double deviation = std::abs(s.calibrated_ut[i] - (*reference[r])[i]);
+        EXPECT_LE(deviation, tolerance) << "row " << r << " axis " << i;
+        worst.ut = std::max(worst.ut, deviation);
+        worst.of_tolerance = std::max(worst.of_tolerance, deviation / tolerance);
+      }
+    } else {
+      EXPECT_EQ(s.ok, 0) << "row " << r;
+      EXPECT_EQ(s.calibrated_ut, Eigen::Vector3d::Zero()) << "row " << r;
+    }
+    // The seed's line against the formula as ironfit implements it, to the last bit.
+    std::array<int16_t, 3> expected_seed = {0, 0, 0};
+    if (imu.firmware) {
+      expected_seed = ApplyFirmwareFormula(imu.firmware->constants, SeedInput(imu, row.raw));
+    }
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(s.seed[i], expected_seed[i]) << "row " << r;
+  }
+  return worst;
+}
+
+// The constants as the C compiler read them are exactly the floats of the library's values.
+void CheckConstants(const SensorChain& chain, const std::vector<ImuCalibration>& results,
+                    const DriverOutput& output) {
+  const auto& seeds = output.lines.at("seed");
+  const auto& fits = output.lines.at("fit");
+  ASSERT_EQ(seeds.size(), results.size());
+  ASSERT_EQ(fits.size(), results.size());
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    const ImuCalibration& imu = results[k];
+    const std::vector<double>& seed = seeds[k];
+    ASSERT_EQ(seed.size(), 14u);
+    EXPECT_EQ(seed[1], imu.firmware ? 1 : 0) << "IMU " << k;
+    if (imu.firmware) {
+      const FirmwareConstants& c = imu.firmware->constants;
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(static_cast<float>(seed[2 + 3 * i]), c.offset[i]) << "IMU " << k;
+        EXPECT_EQ(static_cast<float>(seed[3 + 3 * i]), c.scale[i]) << "IMU " << k;
+        EXPECT_EQ(static_cast<float>(seed[4 + 3 * i]), c.factor[i]) << "IMU " << k;
+      }
+      EXPECT_EQ(static_cast<float>(seed[11]), c.avg);
+      EXPECT_EQ(static_cast<float>(seed[12]), imu.firmware->avg_adjusted);
+      EXPECT_EQ(static_cast<float>(seed[13]), c.sensitivity);
+    } else {
+      EXPECT_EQ(seed[11], 0.0) << "avg 0: the formula gives 0 for an IMU without constants";
+    }
+    const std::vector<double>& fit = fits[k];
+    ASSERT_EQ(fit.size(), 3u + 3 * 5);
+    EXPECT_EQ(fit[1], imu.fit_ok ? 1 : 0) << "IMU " << k;
+    if (!imu.fit_ok) continue;
+    const Calibration& c = imu.fit.calibration;
+    EXPECT_EQ(static_cast<float>(fit[2]), static_cast<float>(c.radius_ut));
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(static_cast<float>(fit[3 + 5 * i]), static_cast<float>(c.offset_ut[i]));
+      EXPECT_EQ(static_cast<float>(fit[4 + 5 * i]),
+                static_cast<float>(c.offset_ut[i] /
+                                   (chain.adjustment()[i] * chain.sensitivity_ut_per_lsb())));
+      for (int j = 0; j < 3; ++j) {
+        EXPECT_EQ(static_cast<float>(fit[5 + 5 * i + j]), static_cast<float>(c.soft_iron(i, j)));
+      }
+    }
+  }
+}
+
+bool IsAscii(const std::string& text) {
+  for (const char c : text) {
+    if (static_cast<unsigned char>(c) >= 0x80) return false;
+  }
+  return true;
+}
+
+SampleTable CountsTable(const SensorChain& chain, const std::vector<Eigen::Vector3d>& field_ut) {
+  SampleTable table;
+  for (const Eigen::Vector3d& m : field_ut) table.values.push_back(chain.ToRaw(m).array().round());
+  return table;
+}
+
+// Appends an IMU's samples (rounded to counts) to a table with an IMU column.
+void AddImu(const std::string& name, const SensorChain& chain,
+            const std::vector<Eigen::Vector3d>& field_ut, SampleTable* table) {
+  const uint32_t index = static_cast<uint32_t>(table->imu_names.size());
+  table->imu_names.push_back(name);
+  for (const Eigen::Vector3d& m : field_ut) {
+    table->values.push_back(chain.ToRaw(m).array().round());
+    table->imu.push_back(index);
+  }
+}
+
+SyntheticSamples Synthetic(const Eigen::Vector3d& offset_ut, const Eigen::Vector3d& axes,
+                           const Eigen::Vector3d& rotation_deg, uint64_t seed,
+                           Coverage coverage = Coverage::kFull, int samples = 3000) {
+  SyntheticOptions o;
+  o.samples = samples;
+  o.offset_ut = offset_ut;
+  o.distortion = DistortionFromAxes(axes, rotation_deg);
+  o.coverage = coverage;
+  o.seed = seed;
+  return MakeSyntheticSamples(o);
+}
+
+TEST(FirmwareHeaderTest, WwrRecordingCompilesAndMatchesTheLibrary) {
+  const SensorChain chain = MakeChain(SensorModel::kAk8963);
+  const std::string path = std::string(IRONFIT_SOURCE_DIR) + "/datasets/wwr-magcal/samples.csv";
+  SampleTable table;
+  ASSERT_TRUE(ReadSamplesCsvFile(path, CsvOptionsForSensor(chain), &table).ok());
+  const std::vector<ImuCalibration> results = CalibrateAll(table, chain);
+  ASSERT_EQ(results.size(), 1u);
+  ASSERT_TRUE(results[0].fit_ok) << results[0].status.message();
+  ASSERT_TRUE(results[0].firmware.has_value());
+
+  std::string header;
+  ASSERT_TRUE(FormatFirmwareHeader(path, chain, results, "2025-01-31", &header).ok());
+  EXPECT_TRUE(IsAscii(header));
+  for (const char* text :
+       {"#define IRONFIT_NUM_IMUS 1", "#include <stdint.h>", "#ifndef IRONFIT_NO_SEED_NAMES",
+        "static const float sensitivity = 0.150000006f;",
+        "static const float offset[IRONFIT_NUM_IMUS][3]",
+        "static const float scale[IRONFIT_NUM_IMUS][3]",
+        "static const float factor[IRONFIT_NUM_IMUS][3]",
+        "static const float avg[IRONFIT_NUM_IMUS]",
+        "static const float avg_adjusted[IRONFIT_NUM_IMUS]", "static inline int ironfit_calibrate(",
+        "ironfit " IRONFIT_VERSION, "ak8963, 16-bit, 0.15 uT/LSB", "2025-01-31",
+        "wwr-magcal/samples.csv"}) {
+    EXPECT_NE(header.find(text), std::string::npos) << text;
+  }
+  // The residual rms in the comment is the report's.
+  char rms[64];
+  std::snprintf(rms, sizeof(rms), "fit %.3f uT", results[0].fit_residuals.rms_ut);
+  EXPECT_NE(header.find(rms), std::string::npos) << rms;
+  EXPECT_EQ(header.find("LIS2MDL_OFFSET"), std::string::npos);
+
+  if (!HaveCommand("cc")) GTEST_SKIP() << "no C compiler 'cc' on PATH (CI installs gcc)";
+  TempDirectory dir;
+  ASSERT_FALSE(dir.path().empty());
+  const std::vector<Row> rows = RowsOf(table, results);
+  ASSERT_EQ(rows.size(), 1139u);
+  DriverOutput output;
+  ASSERT_TRUE(CompileAndRun(dir.path(), header, "", rows, results, AsRecorded, &output));
+  const Deviation worst = CheckSamples(chain, results, rows, output);
+  CheckConstants(chain, results, output);
+  std::printf("wwr: largest deviation from the library %.3g uT, %.3f of the float bound\n",
+              worst.ut, worst.of_tolerance);
+}
+
+// Two calibrated IMUs with realistic ASA values, one whose fit fails (samples on a plane: min/max
+// and the seed constants only) and one with too few samples for anything, under names that
+// need escaping in C.
+TEST(FirmwareHeaderTest, SeveralImusWithFailuresAndAwkwardNames) {
+  const SensorChain chain = MakeChain(SensorModel::kAk8963, {176, 178, 165});
+  const std::vector<std::string> names = {"left", "right */ \"arm\" ?\?/ \\ /* \xC2\xB5\n", "flat",
+                                          "few"};
+  SampleTable table;
+  SyntheticSamples left = Synthetic({25, -40, 12}, {1.1, 1.0, 0.92}, {20, -30, 45}, 1);
+  // 1 % saturated: counts pinned at the register's limit on one axis.
+  std::vector<Eigen::Vector3d> left_ut = left.field_ut;
+  for (std::size_t i = 0; i < left_ut.size(); i += 100) {
+    left_ut[i][i % 3] =
+        chain.ToMicrotesla(Eigen::Vector3d::Constant(chain.saturation_high()))[i % 3];
+  }
+  AddImu(names[0], chain, left_ut, &table);
+  AddImu(names[1], chain, Synthetic({-60, 15, 80}, {0.95, 1.15, 1.0}, {-10, 40, 5}, 2).field_ut,
+         &table);
+  AddImu(names[2], chain,
+         Synthetic({5, 5, 5}, {1.05, 1.0, 0.97}, {30, 20, 10}, 3, Coverage::kPlane).field_ut,
+         &table);
+  AddImu(names[3], chain,
+         Synthetic({5, 5, 5}, {1, 1, 1}, {0, 0, 0}, 4, Coverage::kFull, 4).field_ut, &table);
+  const std::vector<ImuCalibration> results = CalibrateAll(table, chain);
+  ASSERT_EQ(results.size(), 4u);
+  for (std::size_t k = 0; k < results.size(); ++k) ASSERT_EQ(results[k].imu, names[k]);
+  ASSERT_TRUE(results[0].fit_ok) << results[0].status.message();
+  ASSERT_GT(results[0].samples.saturated, 0u);
+  ASSERT_TRUE(results[1].fit_ok) << results[1].status.message();
+  ASSERT_FALSE(results[2].fit_ok) << "samples on a plane must not determine the full fit";
+  ASSERT_TRUE(results[2].minmax_ok && results[2].firmware.has_value());
+  ASSERT_FALSE(results[3].minmax_ok);
+  ASSERT_FALSE(results[3].firmware.has_value());
+
+  std::string header;
+  ASSERT_TRUE(FormatFirmwareHeader("two imus.csv", chain, results, "today", &header).ok());
+  EXPECT_TRUE(IsAscii(header));
+  EXPECT_NE(header.find("#define IRONFIT_NUM_IMUS 4"), std::string::npos);
+  EXPECT_NE(header.find("static const int ironfit_fit_ok[IRONFIT_NUM_IMUS] = {1, 1, 0, 0};"),
+            std::string::npos);
+  EXPECT_NE(header.find("static const int ironfit_seed_ok[IRONFIT_NUM_IMUS] = {1, 1, 1, 0};"),
+            std::string::npos);
+  EXPECT_NE(header.find("NO FULL FIT: " + results[2].status.message().substr(0, 20)),
+            std::string::npos);
+  EXPECT_NE(header.find("NO SEED CONSTANTS"), std::string::npos);
+
+  if (!HaveCommand("cc")) GTEST_SKIP() << "no C compiler 'cc' on PATH (CI installs gcc)";
+  TempDirectory dir;
+  ASSERT_FALSE(dir.path().empty());
+  const std::vector<Row> rows = RowsOf(table, results);
+  DriverOutput output;
+  ASSERT_TRUE(CompileAndRun(dir.path(), header, "", rows, results, AsRecorded, &output));
+  const Deviation worst = CheckSamples(chain, results, rows, output);
+  CheckConstants(chain, results, output);
+  std::printf("4 IMUs: largest deviation from the library %.3g uT, %.3f of the float bound\n",
+              worst.ut, worst.of_tolerance);
+
+  // The names come back byte for byte through the C string literals.
+  WriteFile(dir.path() + "/names.c",
+            "#include <stdio.h>\n#include \"cal.h\"\nint main(void) {\n  for (int k = 0; k < "
+            "IRONFIT_NUM_IMUS; ++k) printf(\"%s|\", ironfit_imu_names[k]);\n  return 0;\n}\n");
+  ASSERT_TRUE(RunShell(
+      std::string("cc ") + kCFlags + " -o '" + dir.path() + "/names' '" + dir.path() + "/names.c'",
+      dir.path() + "/names.log"))
+      << ReadFile(dir.path() + "/names.log");
+  ASSERT_TRUE(RunShell("'" + dir.path() + "/names'", dir.path() + "/names.txt"));
+  std::string expected_names;
+  for (const std::string& name : names) expected_names += name + "|";
+  EXPECT_EQ(ReadFile(dir.path() + "/names.txt"), expected_names);
+
+  // Firmware with its own short names compiles with IRONFIT_NO_SEED_NAMES; C++ firmware too.
+  WriteFile(dir.path() + "/colliding.c", kCollidingDriver);
+  EXPECT_TRUE(RunShell(std::string("cc ") + kCFlags + " -c -o '" + dir.path() + "/colliding.o' '" +
+                           dir.path() + "/colliding.c'",
+                       dir.path() + "/colliding.log"))
+      << ReadFile(dir.path() + "/colliding.log");
+  if (HaveCommand("c++")) {
+    WriteFile(dir.path() + "/driver.cc", kCxxDriver);
+    EXPECT_TRUE(RunShell("c++ -std=c++11 -Wall -Wextra -Werror -pedantic -fsyntax-only '" +
+                             dir.path() + "/driver.cc'",
+                         dir.path() + "/cxx.log"))
+        << ReadFile(dir.path() + "/cxx.log");
+  }
+}
+
+// LIS2MDL: the seed formula runs on the chip's output after it subtracted the offset registers,
+// the registers are the min/max centre in two's complement, and ironfit_calibrate gives the same
+// result from the chip's output once IRONFIT_OFFSET_REGISTERS_WRITTEN says they were written.
+TEST(FirmwareHeaderTest, Lis2mdlOffsetRegisters) {
+  const SensorChain chain = MakeChain(SensorModel::kLis2mdl);
+  // A hard iron of hundreds of µT, negative on y: the registers' high bytes and sign matter.
+  const SyntheticSamples data = Synthetic({310, -455, 12}, {1.08, 0.95, 1.0}, {15, 25, -35}, 7);
+  SampleTable table = CountsTable(chain, data.field_ut);
+  const std::vector<ImuCalibration> results = CalibrateAll(table, chain);
+  ASSERT_EQ(results.size(), 1u);
+  ASSERT_TRUE(results[0].fit_ok) << results[0].status.message();
+  ASSERT_TRUE(results[0].firmware.has_value());
+  // The centre of the counts' range, found here without the library.
+  Eigen::Vector3d raw_min = table.values[0], raw_max = table.values[0];
+  for (const Eigen::Vector3d& raw : table.values) {
+    raw_min = raw_min.cwiseMin(raw);
+    raw_max = raw_max.cwiseMax(raw);
+  }
+  std::array<int, 3> centre;
+  for (int i = 0; i < 3; ++i)
+    centre[i] = static_cast<int>(std::round((raw_min[i] + raw_max[i]) / 2));
+  ASSERT_LT(centre[1], -256) << "the test needs a negative offset beyond one byte";
+
+  std::string header;
+  ASSERT_TRUE(FormatFirmwareHeader("lis.csv", chain, results, "today", &header).ok());
+  EXPECT_NE(header.find("#define IRONFIT_LIS2MDL_OFFSET_X_REG_L 0x45"), std::string::npos);
+  EXPECT_NE(header.find("#define IRONFIT_LIS2MDL_OFFSET_Z_REG_H 0x4A"), std::string::npos);
+  EXPECT_NE(header.find("DS12144"), std::string::npos);
+
+  if (!HaveCommand("cc")) GTEST_SKIP() << "no C compiler 'cc' on PATH (CI installs gcc)";
+  TempDirectory dir;
+  ASSERT_FALSE(dir.path().empty());
+  const std::vector<Row> rows = RowsOf(table, results);
+  DriverOutput output;
+  ASSERT_TRUE(CompileAndRun(dir.path(), header, "", rows, results, AsRecorded, &output));
+  const Deviation worst = CheckSamples(chain, results, rows, output);
+  CheckConstants(chain, results, output);
+  std::printf("LIS2MDL: largest deviation from the library %.3g uT, %.3f of the float bound\n",
+              worst.ut, worst.of_tolerance);
+
+  const std::vector<double>& registers = output.lines.at("registers").at(0);
+  ASSERT_EQ(registers.size(), 1u + 3 + 6);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(registers[1 + i], centre[i]) << "axis " << i;
+    // Low byte first, two's complement.
+    const int low = static_cast<int>(registers[4 + 2 * i]);
+    const int high = static_cast<int>(registers[5 + 2 * i]);
+    EXPECT_EQ(static_cast<int16_t>(static_cast<uint16_t>(low | (high << 8))), centre[i]);
+  }
+  EXPECT_EQ(output.lines.at("addresses").at(0),
+            (std::vector<double>{0x45, 0x46, 0x47, 0x48, 0x49, 0x4A}));
+
+  // The chip's output with the registers written, back to the same calibrated field.
+  DriverOutput written;
+  TempDirectory dir2;
+  ASSERT_FALSE(dir2.path().empty());
+  ASSERT_TRUE(CompileAndRun(
+      dir2.path(), header, "-DIRONFIT_OFFSET_REGISTERS_WRITTEN", rows, results,
+      [&](const Row& row) {
+        return Eigen::Vector3d(row.raw - Eigen::Vector3d(centre[0], centre[1], centre[2]));
+      },
+      &written));
+  ASSERT_EQ(written.samples.size(), output.samples.size());
+  for (std::size_t r = 0; r < output.samples.size(); ++r) {
+    // Exactly: the registers are added back as whole counts.
+    EXPECT_EQ(written.samples[r].calibrated_ut, output.samples[r].calibrated_ut) << "row " << r;
+  }
+}
+
+TEST(FirmwareHeaderTest, Ak8963HeaderRefusesTheLis2mdlRegisterMacro) {
+  if (!HaveCommand("cc")) GTEST_SKIP() << "no C compiler 'cc' on PATH (CI installs gcc)";
+  const SensorChain chain = MakeChain(SensorModel::kAk8963);
+  const SampleTable table =
+      CountsTable(chain, Synthetic({1, 2, 3}, {1, 1, 1}, {0, 0, 0}, 9).field_ut);
+  std::string header;
+  ASSERT_TRUE(
+      FormatFirmwareHeader("a.csv", chain, CalibrateAll(table, chain), "today", &header).ok());
+  TempDirectory dir;
+  ASSERT_FALSE(dir.path().empty());
+  WriteFile(dir.path() + "/cal.h", header);
+  WriteFile(dir.path() + "/m.c", "#include \"cal.h\"\nint main(void) { return 0; }\n");
+  EXPECT_TRUE(RunShell(std::string("cc ") + kCFlags + " -c -o /dev/null '" + dir.path() + "/m.c'",
+                       dir.path() + "/ok.log"));
+  EXPECT_FALSE(RunShell(std::string("cc ") + kCFlags +
+                            " -DIRONFIT_OFFSET_REGISTERS_WRITTEN -c -o " + "/dev/null '" +
+                            dir.path() + "/m.c'",
+                        dir.path() + "/error.log"));
+  EXPECT_NE(ReadFile(dir.path() + "/error.log").find("only the LIS2MDL"), std::string::npos);
+}
+
+TEST(FirmwareHeaderTest, GenericSensorAndNoImuAreRefused) {
+  const SensorChain generic = MakeChain(SensorModel::kGeneric);
+  const Status check = CheckFirmwareHeaderSensor(generic);
+  EXPECT_EQ(check.code(), Status::Code::kBadInput);
+  EXPECT_NE(check.message().find("--sensor=ak8963"), std::string::npos);
+  ImuCalibration imu;
+  imu.imu = "0";
+  std::string header = "untouched";
+  EXPECT_EQ(FormatFirmwareHeader("g.csv", generic, {imu}, "today", &header).code(),
+            Status::Code::kBadInput);
+  EXPECT_EQ(header, "untouched");
+  EXPECT_TRUE(CheckFirmwareHeaderSensor(MakeChain(SensorModel::kLis2mdl)).ok());
+  EXPECT_EQ(
+      FormatFirmwareHeader("g.csv", MakeChain(SensorModel::kAk8963), {}, "today", &header).code(),
+      Status::Code::kBadInput);
+}
+
+TEST(FirmwareHeaderTest, FormatUtcDate) {
+  EXPECT_EQ(FormatUtcDate(0), "1970-01-01 00:00:00 UTC");
+  EXPECT_EQ(FormatUtcDate(1738326896), "2025-01-31 12:34:56 UTC");
+}
+
+}  // namespace
+}  // namespace ironfit

@@ -49,11 +49,18 @@ Case MakeCase(FirmwareVariant variant) {
   return c;
 }
 
+MinMaxCalibration MinMaxOf(const std::vector<Eigen::Vector3d>& samples_ut) {
+  MinMaxCalibration minmax;
+  EXPECT_TRUE(ComputeMinMax(samples_ut, &minmax).ok());
+  return minmax;
+}
+
 // The residuals reported are the formula's own: (int16) outputs of ApplyFirmwareFormula on
 // the counts, against the radius sensitivity·avg·mean(factor).
 TEST(FirmwareJudgementTest, ResidualsAreTheFormulasOwn) {
   const Case c = MakeCase(FirmwareVariant::kMpu9250);
-  const FirmwareJudgement j = JudgeFirmwareFormula(c.options, c.samples_ut, {}, &c.truth, 2);
+  const FirmwareJudgement j =
+      JudgeFirmwareFormula(c.options, c.samples_ut, MinMaxOf(c.samples_ut), {}, &c.truth, 2);
   double sum_squares = 0.0;
   for (const Eigen::Vector3d& m : c.samples_ut) {
     std::array<int16_t, 3> raw;
@@ -61,7 +68,8 @@ TEST(FirmwareJudgementTest, ResidualsAreTheFormulasOwn) {
       raw[i] = static_cast<int16_t>(std::lround(m[i] / c.options.ut_per_count[i]));
     const std::array<int16_t, 3> out = ApplyFirmwareFormula(j.constants, raw);
     const double r =
-        std::sqrt(double{out[0]} * out[0] + double{out[1]} * out[1] + double{out[2]} * out[2]) -
+        std::sqrt(static_cast<double>(out[0]) * out[0] + static_cast<double>(out[1]) * out[1] +
+                  static_cast<double>(out[2]) * out[2]) -
         j.radius_ut;
     sum_squares += r * r;
   }
@@ -80,7 +88,8 @@ TEST(FirmwareJudgementTest, ResidualsAreTheFormulasOwn) {
 // while min/max is a fraction of one; the corrected order is min/max itself up to the cast.
 TEST(FirmwareJudgementTest, TheAsaOrderReDistortsAndTheCorrectionUndoesIt) {
   const Case c = MakeCase(FirmwareVariant::kMpu9250);
-  const FirmwareJudgement j = JudgeFirmwareFormula(c.options, c.samples_ut, {}, &c.truth, 2);
+  const FirmwareJudgement j =
+      JudgeFirmwareFormula(c.options, c.samples_ut, MinMaxOf(c.samples_ut), {}, &c.truth, 2);
   MinMaxCalibration minmax;
   ASSERT_TRUE(ComputeMinMax(c.samples_ut, &minmax).ok());
   const double minmax_deg = CompareToTruth(c.truth, minmax.AsCalibration()).direction.max_deg;
@@ -100,7 +109,8 @@ TEST(FirmwareJudgementTest, TheAsaOrderReDistortsAndTheCorrectionUndoesIt) {
 // re-distortion, so the formula is min/max but for the cast.
 TEST(FirmwareJudgementTest, Lis2mdlOffsetRegistersCarryTheHardIron) {
   const Case c = MakeCase(FirmwareVariant::kLis2mdl);
-  const FirmwareJudgement j = JudgeFirmwareFormula(c.options, c.samples_ut, {}, &c.truth, 2);
+  const FirmwareJudgement j =
+      JudgeFirmwareFormula(c.options, c.samples_ut, MinMaxOf(c.samples_ut), {}, &c.truth, 2);
   MinMaxCalibration minmax;
   ASSERT_TRUE(ComputeMinMax(c.samples_ut, &minmax).ok());
   for (int i = 0; i < 3; ++i) {
@@ -121,7 +131,8 @@ TEST(FirmwareJudgementTest, ExcludedSamplesAreLeftOut) {
   const Case c = MakeCase(FirmwareVariant::kMpu9250);
   std::vector<uint8_t> excluded(c.samples_ut.size(), 0);
   for (std::size_t i = 0; i < excluded.size(); i += 3) excluded[i] = 1;
-  const FirmwareJudgement j = JudgeFirmwareFormula(c.options, c.samples_ut, excluded, nullptr, 2);
+  const FirmwareJudgement j =
+      JudgeFirmwareFormula(c.options, c.samples_ut, MinMaxOf(c.samples_ut), excluded, nullptr, 2);
   EXPECT_EQ(j.residuals.count, c.samples_ut.size() - (c.samples_ut.size() + 2) / 3);
   EXPECT_EQ(j.vs_fit.max_deg, 0.0);  // No fit, no comparison.
 }
