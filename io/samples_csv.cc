@@ -55,9 +55,9 @@ std::string Lower(std::string_view s) {
 }
 
 // A field as it may be shown in a message: printable, short.
-std::string Quote(std::string_view s) {
+std::string Quote(std::string_view s, std::size_t max_shown = 40) {
   std::string out = "'";
-  const std::size_t shown = std::min<std::size_t>(s.size(), 40);
+  const std::size_t shown = std::min<std::size_t>(s.size(), max_shown);
   for (std::size_t i = 0; i < shown; ++i) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     if (c >= 0x20 && c < 0x7f) {
@@ -222,6 +222,8 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
   };
   std::string header_list;
   for (const std::string& n : names) header_list += (header_list.empty() ? "" : ",") + n;
+  // As shown in messages: a binary file's "header" must not reach the terminal raw.
+  const std::string shown = Quote(header_list, 120);
 
   std::array<std::string, 3> chosen;
   if (!options_.columns.empty()) {
@@ -237,8 +239,8 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
       }
     }
     if (matches == 0) {
-      return Error(line, "no field columns x,y,z (or mx,my,mz, mag_x,...) in the header '" +
-                             header_list + "': name them with --columns=X,Y,Z");
+      return Error(line, "no field columns x,y,z (or mx,my,mz, mag_x,...) in the header " + shown +
+                             ": name them with --columns=X,Y,Z");
     }
     if (matches > 1) {
       return Error(line, "the header has both " + matched_sets +
@@ -249,7 +251,7 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
     const std::ptrdiff_t index = find(chosen[k]);
     if (index == -2) return Error(line, "column '" + chosen[k] + "' appears twice in the header");
     if (index < 0) {
-      return Error(line, "no column '" + chosen[k] + "' in the header '" + header_list + "'");
+      return Error(line, "no column '" + chosen[k] + "' in the header " + shown);
     }
     field_index_[k] = static_cast<std::size_t>(index);
     table_->columns[k] = names[index];
@@ -258,8 +260,7 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
     imu_index_ = find(options_.imu_column);
     if (imu_index_ == -2) return Error(line, "column '" + options_.imu_column + "' appears twice");
     if (imu_index_ < 0) {
-      return Error(
-          line, "no IMU column '" + options_.imu_column + "' in the header '" + header_list + "'");
+      return Error(line, "no IMU column '" + options_.imu_column + "' in the header " + shown);
     }
   }
   for (std::ptrdiff_t other : {imu_index_}) {
@@ -286,13 +287,24 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
     }
   }
   if (!options_.overflow_column.empty() && overflow_index_ < 0) {
-    return Error(line, "no overflow column '" + options_.overflow_column + "' in the header '" +
-                           header_list + "'");
+    return Error(line,
+                 "no overflow column '" + options_.overflow_column + "' in the header " + shown);
   }
   return Status::Ok();
 }
 
 Status Reader::ParseHeader(std::string_view header, int64_t line) {
+  // Control characters (other than tab) or bytes that are not UTF-8 text: a binary file, or a
+  // serial log caught mid-byte; no column name holds them.
+  const std::size_t binary = std::count_if(header.begin(), header.end(), [](char c) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    return (u < 0x20 && u != '\t') || u == 0x7f || u == 0xff || u == 0xfe;
+  });
+  if (binary > 0) {
+    return Error(line, "the header holds " + std::to_string(binary) +
+                           " binary (control) bytes: this is not a CSV text file, or its first "
+                           "line is garbage (cut it off)");
+  }
   separator_ = DetectSeparator(header);
   table_->separator = separator_;
   table_->header_line = line;
