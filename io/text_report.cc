@@ -92,19 +92,13 @@ void ErrorRow(TextTable* table, const std::string& label, const CalibrationError
                  FormatFixed(e.direction.rms_deg, 4)});
 }
 
-// Whether the ASA factors differ, and so the seed's order of operations matters.
-bool FactorsDiffer(const FirmwareJudgement& f) {
-  return f.constants.factor[0] != f.constants.factor[1] ||
-         f.constants.factor[1] != f.constants.factor[2];
-}
-
 // What the seed's firmware formula does to these samples, and how to do better, in words
 // (solver/firmware_judgement.h has the derivation).
 std::string FirmwareNotes(const ImuCalibration& imu) {
   const FirmwareJudgement& f = *imu.firmware;
   const FirmwareConstants& c = f.constants;
   std::string out;
-  if (f.variant == FirmwareVariant::kMpu9250 && !FactorsDiffer(f)) {
+  if (f.variant == FirmwareVariant::kMpu9250 && !AsaFactorsDiffer(f)) {
     out += WrapText(Printf("firmware formula (seed notes, MPU9250): the three ASA factors are "
                            "equal (×%.5g), so multiplying by them after the per-axis "
                            "normalisation costs nothing here; unequal factors would re-distort "
@@ -158,7 +152,7 @@ std::string FormatImu(const ImuCalibration& imu) {
     residuals.AddRow(StatsRow("min/max", imu.minmax_residuals));
     if (imu.firmware) {
       residuals.AddRow(StatsRow("firmware formula", imu.firmware->residuals));
-      if (FactorsDiffer(*imu.firmware)) {
+      if (AsaFactorsDiffer(*imu.firmware)) {
         residuals.AddRow(StatsRow("firmware, corrected", imu.firmware->corrected_residuals));
       }
     }
@@ -178,7 +172,7 @@ std::string FormatImu(const ImuCalibration& imu) {
     if (imu.firmware) {
       out += Printf("  firmware formula away from the fit by  rms %.2f°, max %.2f°",
                     imu.firmware->vs_fit.rms_deg, imu.firmware->vs_fit.max_deg);
-      if (FactorsDiffer(*imu.firmware)) {
+      if (AsaFactorsDiffer(*imu.firmware)) {
         out +=
             Printf(" (corrected order: rms %.2f°, max %.2f°)",
                    imu.firmware->corrected_vs_fit.rms_deg, imu.firmware->corrected_vs_fit.max_deg);

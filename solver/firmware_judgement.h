@@ -68,6 +68,13 @@ struct FirmwareJudgement {
   DirectionDifference corrected_vs_fit;
 };
 
+// Whether the three ASA factors differ, and so the seed's order of operations matters (the
+// corrected order is then worth showing).
+inline bool AsaFactorsDiffer(const FirmwareJudgement& f) {
+  return f.constants.factor[0] != f.constants.factor[1] ||
+         f.constants.factor[1] != f.constants.factor[2];
+}
+
 // Judges the formula on samples_ut (unsaturated, in µT; not empty), whose min/max is minmax,
 // on up to `threads` threads; excluded (when not empty) flags the fit's outliers, and fit is
 // null when there is no fit.

@@ -1,0 +1,234 @@
+// The HTML report: well-formed (XHTML syntax), self-contained, with the text report's numbers,
+// escaped names, an error box for an IMU that failed, and the plots inline; rendered by
+// headless Chromium when it is installed.
+#include "io/html_report.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "io/svg_plots.h"
+#include "io/text_report.h"
+#include "io/text_table.h"
+#include "solver/synthetic.h"
+#include "tests/test_chain.h"
+
+namespace ironfit {
+namespace {
+
+bool HaveCommand(const std::string& name) {
+  return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0;
+}
+
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/html_report_test_" + name;
+}
+
+void WriteFile(const std::string& path, const std::string& contents) {
+  std::ofstream out(path);
+  out << contents;
+}
+
+::testing::AssertionResult WellFormedXml(const std::string& text, const std::string& name) {
+  const std::string path = TempPath(name + ".xhtml");
+  WriteFile(path, text);
+  const std::string log = path + ".log";
+  const int status = std::system(("xmllint --noout '" + path + "' 2> '" + log + "'").c_str());
+  std::ifstream messages(log);
+  std::string first_line;
+  std::getline(messages, first_line);
+  std::filesystem::remove(log);
+  if (status != 0) return ::testing::AssertionFailure() << name << ": " << first_line;
+  std::filesystem::remove(path);
+  return ::testing::AssertionSuccess();
+}
+
+std::size_t Occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// Two IMUs as `ironfit fit` makes them: one calibrated from a hemisphere with spikes (so it has
+// outliers and warnings) with the firmware formula judged, and one on a plane, which fails.
+class HtmlReportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SyntheticOptions o;
+    o.samples = 3000;
+    o.distortion =
+        DistortionFromAxes(Eigen::Vector3d(1.1, 1.0, 0.92), Eigen::Vector3d(20, -30, 45));
+    o.coverage = Coverage::kHemisphere;
+    o.outlier_fraction = 0.03;
+    o.seed = 11;
+    good_ = MakeSyntheticSamples(o).field_ut;
+    o.coverage = Coverage::kPlane;
+    o.outlier_fraction = 0.0;
+    o.samples = 500;
+    plane_ = MakeSyntheticSamples(o).field_ut;
+
+    CalibrateOptions options;
+    options.firmware = FirmwareOptions();
+    results_.push_back(Calibrate("0", good_, options));
+    results_.push_back(Calibrate("1", plane_, CalibrateOptions()));
+    ASSERT_TRUE(results_[0].fit_ok) << results_[0].status.message();
+    ASSERT_TRUE(results_[0].firmware.has_value());
+    ASSERT_FALSE(results_[1].status.ok());
+    chain_ = MakeChain(SensorModel::kGeneric);
+  }
+
+  static ImuCalibration Calibrate(const std::string& name,
+                                  const std::vector<Eigen::Vector3d>& samples,
+                                  const CalibrateOptions& options) {
+    SampleCounts counts;
+    counts.read = samples.size();
+    return CalibrateImu(name, samples, counts, options);
+  }
+
+  std::string Report(const std::string& source = "samples.csv") const {
+    return FormatHtmlReport(source, chain_, results_, {&good_, &plane_}, "2026-12-14 20:45 UTC");
+  }
+
+  std::vector<Eigen::Vector3d> good_;
+  std::vector<Eigen::Vector3d> plane_;
+  std::vector<ImuCalibration> results_;
+  SensorChain chain_;
+};
+
+TEST_F(HtmlReportTest, IsWellFormed) {
+  if (!HaveCommand("xmllint")) GTEST_SKIP() << "xmllint is not installed (Debian: libxml2-utils)";
+  EXPECT_TRUE(WellFormedXml(Report(), "report"));
+  EXPECT_TRUE(WellFormedXml(Report("a&b <c> \"d\" 'e'.csv"), "escaped"));
+  // The check itself can fail.
+  EXPECT_FALSE(WellFormedXml("<!DOCTYPE html>\n<html><body><p>a & b</body></html>", "broken"));
+}
+
+TEST_F(HtmlReportTest, IsSelfContained) {
+  std::string html = Report();
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_NE(html.find("<meta charset=\"utf-8\"/>"), std::string::npos);
+  EXPECT_NE(html.find("<style>"), std::string::npos);
+  for (const char* external : {"<script", "<link", " src=", "url(", "@import"}) {
+    EXPECT_EQ(html.find(external), std::string::npos) << external;
+  }
+  // Namespace names are identifiers, not fetched; nothing else may point off the page.
+  for (const char* ns : {"http://www.w3.org/1999/xhtml", "http://www.w3.org/2000/svg"}) {
+    for (std::size_t at; (at = html.find(ns)) != std::string::npos;) html.erase(at, strlen(ns));
+  }
+  EXPECT_EQ(html.find("http"), std::string::npos);
+  EXPECT_EQ(html.find("//"), std::string::npos);
+}
+
+// The numbers are the text report's, formatted the same way.
+TEST_F(HtmlReportTest, ShowsTheTextReportsNumbers) {
+  const std::string html = Report();
+  const std::string text = FormatTextReport("samples.csv", chain_, results_);
+  const ImuCalibration& imu = results_[0];
+  const auto expect_both = [&](const std::string& number, const std::string& what) {
+    EXPECT_NE(text.find(number), std::string::npos) << what << " " << number << " (text)";
+    EXPECT_NE(html.find(">" + number + "</td>"), std::string::npos) << what << " " << number;
+  };
+  for (int i = 0; i < 3; ++i) {
+    expect_both(FormatFixed(imu.fit.calibration.offset_ut[i], 3), "fit offset");
+    expect_both(FormatFixed(imu.fit.offset_stddev_ut[i], 3), "offset σ");
+    expect_both(FormatFixed(imu.minmax.offset_ut[i], 3), "min/max offset");
+  }
+  expect_both(FormatFixed(imu.fit.calibration.soft_iron(0, 1), 5), "soft iron xy");
+  expect_both(FormatFixed(imu.fit.soft_iron_stddev(0, 1), 5), "soft iron xy σ");
+  expect_both(FormatFixed(imu.fit.calibration.radius_ut, 3), "radius");
+  expect_both(FormatFixed(imu.fit_residuals.rms_ut, 3), "fit rms");
+  expect_both(FormatFixed(imu.fit_residuals.p95_abs_ut, 3), "fit p95");
+  expect_both(FormatFixed(imu.minmax_residuals.rms_percent, 2), "min/max rms %");
+  expect_both(FormatFixed(imu.firmware->residuals.rms_ut, 3), "firmware rms");
+  EXPECT_NE(html.find(">" + FormatFixed(imu.minmax_vs_fit.max_deg, 2) + "</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find(">" + FormatFixed(imu.fit.direction_uncertainty.max_deg, 3) + "</td>"),
+            std::string::npos);
+  // The sample counts, and the fit's column under the model's name.
+  EXPECT_NE(html.find("<span class=\"n\">" + std::to_string(imu.samples.outliers) + "</span>"),
+            std::string::npos);
+  EXPECT_NE(html.find("fit (full)"), std::string::npos);
+  EXPECT_NE(html.find("2026-12-14 20:45 UTC"), std::string::npos);
+  EXPECT_NE(html.find(XmlEscape(chain_.Describe())), std::string::npos);
+}
+
+TEST_F(HtmlReportTest, EscapesTheFileName) {
+  const std::string html = Report("logs/a&b <c> \"d\".csv");
+  EXPECT_NE(html.find("logs/a&amp;b &lt;c&gt; &quot;d&quot;.csv"), std::string::npos);
+  EXPECT_EQ(html.find("a&b"), std::string::npos);
+  EXPECT_EQ(html.find("<c>"), std::string::npos);
+}
+
+TEST_F(HtmlReportTest, ShowsWarningsAndTheFailure) {
+  const std::string html = Report();
+  ASSERT_FALSE(results_[0].warnings.empty());
+  for (const std::string& w : results_[0].warnings) {
+    const std::string problem = w.substr(0, w.find(": "));
+    EXPECT_NE(html.find(XmlEscape(problem)), std::string::npos) << w;
+  }
+  EXPECT_EQ(Occurrences(html, "class=\"box error\""), 1u);
+  EXPECT_NE(html.find(XmlEscape(results_[1].status.message())), std::string::npos);
+  EXPECT_NE(html.find("exit status 3"), std::string::npos);
+  EXPECT_NE(html.find("badge fail"), std::string::npos);
+  EXPECT_NE(html.find("badge ok"), std::string::npos);
+}
+
+// Five plots of the calibrated IMU, four of the failed one (no fit), none without samples.
+TEST_F(HtmlReportTest, InlinesThePlots) {
+  const std::string html = Report();
+  EXPECT_EQ(Occurrences(html, "<svg "), 9u);
+  const std::string without =
+      FormatHtmlReport("samples.csv", chain_, results_, {&good_}, "2026-12-14 20:45 UTC");
+  EXPECT_EQ(Occurrences(without, "<svg "), 5u);
+  EXPECT_NE(without.find("No plots"), std::string::npos);
+  const std::string none = FormatHtmlReport("samples.csv", chain_, results_, {}, "");
+  EXPECT_EQ(Occurrences(none, "<svg "), 0u);
+  // Empty input: a valid page that says so.
+  EXPECT_NE(FormatHtmlReport("empty.csv", chain_, {}, {}, "").find("No IMU"), std::string::npos);
+}
+
+// An IMU whose samples were not even finite is reported, not crashed on.
+TEST_F(HtmlReportTest, SurvivesNonFiniteSamples) {
+  std::vector<Eigen::Vector3d> bad = plane_;
+  bad[3] = Eigen::Vector3d(std::nan(""), 1.0, 2.0);
+  std::vector<ImuCalibration> results = {Calibrate("nan", bad, CalibrateOptions())};
+  ASSERT_FALSE(results[0].status.ok());
+  const std::string html = FormatHtmlReport("bad.csv", chain_, results, {&bad}, "");
+  EXPECT_NE(html.find("exit status 2"), std::string::npos);
+  if (HaveCommand("xmllint")) {
+    EXPECT_TRUE(WellFormedXml(html, "nan"));
+  }
+}
+
+// Headless Chromium renders the page into a picture (not needed in CI; skipped without it).
+TEST_F(HtmlReportTest, RendersInChromium) {
+  std::string browser;
+  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+    if (HaveCommand(name)) browser = name;
+  }
+  if (browser.empty()) GTEST_SKIP() << "no chromium on PATH";
+  const std::string html = TempPath("render.html");
+  const std::string png = TempPath("render.png");
+  const std::string profile = TempPath("chromium_profile");
+  WriteFile(html, Report());
+  std::filesystem::remove(png);
+  const std::string command = "timeout 120 " + browser +
+                              " --headless --no-sandbox --disable-gpu --hide-scrollbars"
+                              " --user-data-dir='" +
+                              profile + "' --screenshot='" + png +
+                              "' --window-size=1200,2400 'file://" + html + "' > /dev/null 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  ASSERT_TRUE(std::filesystem::exists(png));
+  std::ifstream in(png, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(bytes.substr(0, 8), "\x89PNG\r\n\x1a\n");
+  // A blank 1200×2400 page compresses to a few kB; tables and plots do not.
+  EXPECT_GT(bytes.size(), 50000u);
+  std::filesystem::remove_all(profile);
+}
+
+}  // namespace
+}  // namespace ironfit

@@ -21,6 +21,7 @@
 #include "io/imu_samples.h"
 #include "io/json_format.h"
 #include "io/samples_csv.h"
+#include "io/svg_plots.h"
 #include "io/text_report.h"
 #include "io/truth_json.h"
 #include "solver/imu_calibration.h"
@@ -32,6 +33,7 @@ DEFINE_string(loss, "cauchy", "robust loss for samples far off the ellipsoid: ca
 DEFINE_string(json, "", "write the calibration file here ('-': stdout, the report goes to stderr)");
 DEFINE_string(header, "", "write a C header for firmware here (counts sensors)");
 DEFINE_string(report, "", "write a self-contained HTML report with plots here");
+DEFINE_string(plots, "", "write each IMU's SVG plots into this directory (made if missing)");
 
 namespace ironfit {
 namespace {
@@ -100,6 +102,7 @@ const char* FitUsage() {
          "  --json=PATH          write the calibration file ('-': stdout)\n"
          "  --header=PATH        write a C header for firmware (ak8963, lis2mdl)\n"
          "  --report=PATH        write a self-contained HTML report with plots\n"
+         "  --plots=DIR          write each IMU's SVG plots (imu0_raw.svg, ...) into DIR\n"
          "  several files, or a directory of .csv files: one summary line each; output\n"
          "  paths then name a directory or contain {name} (the input's name)\n";
 }
@@ -209,6 +212,32 @@ std::string ImuSummary(const ImuCalibration& imu) {
   return buffer;
 }
 
+// Each IMU's SVG plots as DIR/imu<k>_<plot>.svg: by index, not by the IMU's name, so that a
+// name from the file cannot make a path.
+Status WritePlots(const std::string& dir, const std::vector<ImuCalibration>& results,
+                  const std::vector<ImuSamples>& imus) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error)
+    return Status::BadInput("--plots=" + dir + ": cannot make the directory: " + error.message());
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    const ImuPlots plots = MakeImuPlots(results[k], imus[k].field_ut, "IMU " + results[k].imu);
+    const std::pair<const char*, const std::string*> files[] = {{"raw", &plots.raw},
+                                                                {"minmax", &plots.minmax},
+                                                                {"fit", &plots.fit},
+                                                                {"residuals", &plots.residuals},
+                                                                {"coverage", &plots.coverage}};
+    for (const auto& [name, svg] : files) {
+      if (svg->empty()) continue;
+      const std::string path =
+          (std::filesystem::path(dir) / ("imu" + std::to_string(k) + "_" + name + ".svg")).string();
+      Status status = WriteFileAtomically(path, *svg);
+      if (!status.ok()) return status;
+    }
+  }
+  return Status::Ok();
+}
+
 // Reads, calibrates and writes the outputs of one input file.
 FileOutcome FitFile(const std::string& file, const FitSettings& settings, ProgressLine* progress,
                     const std::string& what) {
@@ -227,6 +256,11 @@ FileOutcome FitFile(const std::string& file, const FitSettings& settings, Progre
   }
   if (status.ok()) {
     status = OutputPath("report", FLAGS_report, file, ".html", settings.batch, &report_path);
+  }
+  std::string plots_dir;
+  if (status.ok() && !FLAGS_plots.empty()) {
+    // A directory per input in a batch: DIR/NAME, or the {name} path.
+    status = OutputPath("plots", FLAGS_plots, file, "", settings.batch, &plots_dir);
   }
   if (!status.ok()) return fail(status);
 
@@ -282,6 +316,10 @@ FileOutcome FitFile(const std::string& file, const FitSettings& settings, Progre
         WriteFileAtomically(report_path, FormatHtmlReport(source, chain, results, samples, date));
     if (!status.ok()) return fail(status);
   }
+  if (!plots_dir.empty()) {
+    status = WritePlots(plots_dir, results, imus);
+    if (!status.ok()) return fail(status);
+  }
   for (const ImuCalibration& imu : results) {
     if (!imu.status.ok() && !settings.batch) {
       std::cerr << "ironfit: IMU " << imu.imu << ": " << imu.status.message() << "\n";
@@ -324,7 +362,8 @@ int RunFitCommand(const std::vector<std::string>& arguments) {
   for (const auto& [flag, value, extension] :
        {std::tuple<const char*, std::string, const char*>{"json", FLAGS_json, ".json"},
         {"header", FLAGS_header, ".h"},
-        {"report", FLAGS_report, ".html"}}) {
+        {"report", FLAGS_report, ".html"},
+        {"plots", FLAGS_plots, ""}}) {
     std::string path;
     status = OutputPath(flag, value, files[0], extension, settings.batch, &path);
     if (!status.ok()) return ReportFailure(status);
