@@ -39,7 +39,7 @@ Calibration AsCalibration(const FirmwareConstants& constants, const Eigen::Vecto
 // floor(x + 0.5), which is round() for the near-integers that whole counts through the chain
 // give, and vectorises.
 struct FormulaChunkInput {
-  double ut_per_count[3];
+  double count_per_ut[3];
   double registers[3];
   float offset[2][3];
   float scale[2][3];
@@ -53,7 +53,8 @@ IRONFIT_VECTOR_CLONES void FormulaChunk(const double* __restrict m_ut, int n,
   // Written out per axis and formula, without inner loops, which GCC does not vectorise
   // across samples.
   const auto counts = [&](const double* m, int axis) {
-    const double x = std::floor(m[axis] / in.ut_per_count[axis] - in.registers[axis] + 0.5);
+    // × the reciprocal: the quotient is a whole count ± rounding, which floor(· + 0.5) absorbs.
+    const double x = std::floor(m[axis] * in.count_per_ut[axis] - in.registers[axis] + 0.5);
     return static_cast<float>(std::min(32767.0, std::max(-32768.0, x)));
   };
   const auto out = [&](float raw, int f, int axis) {
@@ -86,7 +87,7 @@ void FormulaResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
   const std::size_t n = samples_ut.size();
   FormulaChunkInput in;
   for (int axis = 0; axis < 3; ++axis) {
-    in.ut_per_count[axis] = options.ut_per_count[axis];
+    in.count_per_ut[axis] = 1.0 / options.ut_per_count[axis];
     in.registers[axis] = offset_registers[axis];
     for (int f = 0; f < 2; ++f) {
       in.offset[f][axis] = constants[f].offset[axis];

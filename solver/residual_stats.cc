@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "solver/parallel_for.h"
+#include "solver/vector_clones.h"
 
 namespace ironfit {
 
@@ -53,14 +54,23 @@ PercentileWindow GuessP95Window(std::vector<double> abs_subsample) {
   return window;
 }
 
-void ResidualAccumulator::Add(const double* residuals_ut, std::size_t n) {
+namespace {
+
+struct Moments {
   double sum = 0.0, sum_squares = 0.0, max_abs = 0.0;
   std::size_t below = 0;
   int nan = 0;
-  const double low = window_.low;
+};
+
+// The sums of one call of Add, in a loop that vectorises (4 doubles wide with AVX2).
+IRONFIT_VECTOR_CLONES Moments SumMoments(const double* residuals_ut, std::size_t n, double shift,
+                                         double low) {
+  double sum = 0.0, sum_squares = 0.0, max_abs = 0.0;
+  std::size_t below = 0;
+  int nan = 0;
 #pragma omp simd reduction(+ : sum, sum_squares, nan, below) reduction(max : max_abs)
   for (std::size_t i = 0; i < n; ++i) {
-    const double d = residuals_ut[i] - shift_;
+    const double d = residuals_ut[i] - shift;
     sum += d;
     sum_squares += d * d;
     const double a = std::abs(residuals_ut[i]);
@@ -68,16 +78,32 @@ void ResidualAccumulator::Add(const double* residuals_ut, std::size_t n) {
     nan += a != a;
     below += a < low;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = std::abs(residuals_ut[i]);
-    if (a >= low && a <= window_.high) in_window_.push_back(a);
+  return {sum, sum_squares, max_abs, below, nan};
+}
+
+}  // namespace
+
+void ResidualAccumulator::Add(const double* residuals_ut, std::size_t n) {
+  const Moments m = SumMoments(residuals_ut, n, shift_, window_.low);
+  // The window's values, gathered without a branch per value: a few % of them are kept.
+  constexpr std::size_t kBlock = 256;
+  double kept[kBlock];
+  for (std::size_t start = 0; start < n; start += kBlock) {
+    const std::size_t end = std::min(n, start + kBlock);
+    std::size_t k = 0;
+    for (std::size_t i = start; i < end; ++i) {
+      const double a = std::abs(residuals_ut[i]);
+      kept[k] = a;
+      k += (a >= window_.low) & (a <= window_.high);
+    }
+    in_window_.insert(in_window_.end(), kept, kept + k);
   }
-  sum_ += sum;
-  sum_squares_ += sum_squares;
-  max_abs_ = nan > 0 || std::isnan(max_abs_) ? std::numeric_limits<double>::quiet_NaN()
-                                             : std::max(max_abs_, max_abs);
+  sum_ += m.sum;
+  sum_squares_ += m.sum_squares;
+  max_abs_ = m.nan > 0 || std::isnan(max_abs_) ? std::numeric_limits<double>::quiet_NaN()
+                                               : std::max(max_abs_, m.max_abs);
   count_ += n;
-  below_window_ += below;
+  below_window_ += m.below;
 }
 
 void ResidualAccumulator::Merge(const ResidualAccumulator& other) {
