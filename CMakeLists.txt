@@ -5,7 +5,7 @@
 #   common            <-  solver  (mathematics)   <-  io
 # tests/layering_test.sh also checks the #include lines, which linking alone cannot see.
 cmake_minimum_required(VERSION 3.18)
-project(ironfit VERSION 0.1.0 LANGUAGES CXX)
+project(ironfit VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
