@@ -110,8 +110,13 @@ const char* FitUsage() {
 // The calibration options the flags ask for; checked before any file is read, so that a typo
 // does not wait for a million rows.
 Status CalibrateOptionsFromFlags(CalibrateOptions* options) {
-  if (!(FLAGS_field_ut >= 0.0) || !std::isfinite(FLAGS_field_ut)) {
-    return Status::BadInput("--field_ut must be a positive field in µT");
+  // Given, it must be a field; left out (0), the radius is estimated.
+  const bool field_given = !gflags::GetCommandLineFlagInfoOrDie("field_ut").is_default;
+  if ((field_given && !(FLAGS_field_ut > 0.0)) || !(FLAGS_field_ut >= 0.0) ||
+      !std::isfinite(FLAGS_field_ut)) {
+    return Status::BadInput(
+        "--field_ut=" + gflags::GetCommandLineFlagInfoOrDie("field_ut").current_value +
+        " must be a positive field in µT (leave it out to estimate it)");
   }
   options->fit.field_ut = FLAGS_field_ut;
   if (FLAGS_model == "auto") {
