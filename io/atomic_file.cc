@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -17,7 +18,45 @@ Status Failure(const std::string& path, const char* what) {
   return Status::BadInput(path + ": cannot " + what + ": " + std::strerror(errno));
 }
 
+// The temporary file being written, for the signal handler: a fixed buffer and a flag, since
+// a handler may only touch what is async-signal-safe (no std::string, no locks). One output is
+// written at a time.
+constexpr std::size_t kMaxTempPath = 4096;
+char g_temp_path[kMaxTempPath];
+volatile std::sig_atomic_t g_temp_active = 0;
+
+void RegisterTemp(const std::string& path) {
+  if (path.size() >= kMaxTempPath) return;  // Too long to register: cleanup is best effort.
+  std::memcpy(g_temp_path, path.c_str(), path.size() + 1);
+  g_temp_active = 1;
+}
+
+void UnregisterTemp() { g_temp_active = 0; }
+
+extern "C" void RemoveTempAndDie(int signal_number) {
+  if (g_temp_active) unlink(g_temp_path);
+  // The default action, so that the parent sees the signal in the exit status.
+  std::signal(signal_number, SIG_DFL);
+  raise(signal_number);
+}
+
 }  // namespace
+
+void InstallOutputCleanup() {
+  for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction action {};
+    action.sa_handler = RemoveTempAndDie;
+    sigemptyset(&action.sa_mask);
+    sigaction(signal_number, &action, nullptr);
+  }
+  std::signal(SIGXFSZ, SIG_IGN);  // write() then fails with EFBIG, handled like ENOSPC.
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  return a != "-" && b != "-" && stat(a.c_str(), &sa) == 0 && stat(b.c_str(), &sb) == 0 &&
+         sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
 
 Status WriteFileAtomically(const std::string& path, const std::string& contents) {
   if (path == "-") {
@@ -32,6 +71,11 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
   const int fd = mkstemp(temp_name.data());
   if (fd < 0) return Failure(path, "create");
   const std::string temp(temp_name.data());
+  RegisterTemp(temp);
+  // Unregistered once the temporary file is gone: unlinked on failure or renamed into place.
+  struct Unregister {
+    ~Unregister() { UnregisterTemp(); }
+  } unregister;
   const char* data = contents.data();
   std::size_t left = contents.size();
   while (left > 0) {

@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_executable(ironfit_tests
   apply_cli_test.cc
+  atomic_output_test.cc
   calibration_json_test.cc
   counts_fit_test.cc
   coverage_test.cc

@@ -1,7 +1,6 @@
 #include "tools/apply_command.h"
 
 #include <gflags/gflags.h>
-#include <sys/stat.h>
 
 #include <cerrno>
 #include <cmath>
@@ -69,13 +68,6 @@ Status ReadText(const std::string& path, std::string* text) {
   return Status::Ok();
 }
 
-// Input files are never written: an output that names the input (by any path) is refused.
-bool SameFile(const std::string& a, const std::string& b) {
-  struct stat sa, sb;
-  return a != "-" && b != "-" && stat(a.c_str(), &sa) == 0 && stat(b.c_str(), &sb) == 0 &&
-         sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
-
 // The calibration entry for the samples of IMU `name`; a file of one IMU read without an IMU
 // column takes that IMU's calibration.
 Status FindCalibration(const CalibrationFile& file, const std::string& calibration_path,
@@ -114,6 +106,7 @@ int RunApplyCommand(const std::vector<std::string>& files) {
   }
   const std::string& source = files[0];
   const std::string output = FLAGS_output.empty() ? "-" : FLAGS_output;
+  // Input files are never written: an output that names an input (by any path) is refused.
   if (SameFile(source, output) || SameFile(FLAGS_calibration, output)) {
     return ReportFailure(
         Status::BadInput("--output=" + output + " names an input file; inputs are never written"));

@@ -268,6 +268,12 @@ FileOutcome FitFile(const std::string& file, const FitSettings& settings, Progre
     status = OutputPath("plots", FLAGS_plots, file, "", settings.batch, &plots_dir);
   }
   if (!status.ok()) return fail(status);
+  // Input files are never written: an output that names an input (by any path) is refused.
+  for (const std::string* output : {&json_path, &header_path, &report_path}) {
+    if (SameFile(*output, file) || (!FLAGS_truth.empty() && SameFile(*output, FLAGS_truth))) {
+      return fail(Status::BadInput(*output + " is an input file; inputs are never written"));
+    }
+  }
 
   const SensorChain& chain = settings.chain;
   const auto start = std::chrono::steady_clock::now();

@@ -6,6 +6,7 @@
 
 #include <iostream>
 
+#include "io/atomic_file.h"
 #include "tools/apply_command.h"
 #include "tools/command_line.h"
 #include "tools/fit_command.h"
@@ -39,6 +40,9 @@ int main(int argc, char** argv) {
   // and kept there, freed arrays are reused without faults (10 % of a 1M-sample run here).
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
+
+  // An interrupted run removes the output it was writing (io/atomic_file.h).
+  ironfit::InstallOutputCleanup();
 
   // Diagnostics go to stderr; the report owns stdout. INFO lines only when asked for.
   FLAGS_logtostderr = true;
