@@ -466,6 +466,22 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
     result.soft_iron_stddev.setZero();
   result.radius_stddev_ut =
       options.field_ut > 0.0 ? 0.0 : std::sqrt(output_covariance(n_parameters, n_parameters));
+  // Whatever happened inside Ceres and Eigen, a calibration with a NaN, an infinity or a soft
+  // iron that is not positive definite is never handed out as one.
+  const Calibration& out = result.calibration;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(out.soft_iron, Eigen::EigenvaluesOnly);
+  if (!out.offset_ut.allFinite() || !out.soft_iron.allFinite() || !std::isfinite(out.radius_ut) ||
+      !(out.radius_ut > 0.0) || !result.offset_stddev_ut.allFinite() ||
+      !result.soft_iron_stddev.allFinite() || !std::isfinite(result.radius_stddev_ut) ||
+      !std::isfinite(result.sigma_ut)) {
+    return Status::Undetermined(
+        "the " + model_name +
+        " fit produced a value that is not a finite number: " + Advice(model));
+  }
+  if (!(eigen.eigenvalues().minCoeff() > 0.0)) {
+    return Status::Undetermined(
+        "the " + model_name + " fit's soft-iron matrix is not positive definite: " + Advice(model));
+  }
   *fit = std::move(result);
   return Status::Ok();
 }

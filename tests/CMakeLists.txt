@@ -8,6 +8,7 @@ add_executable(ironfit_tests
   coverage_test.cc
   ellipsoid_cost_test.cc
   ellipsoid_fit_test.cc
+  extremes_test.cc
   firmware_formula_test.cc
   firmware_judgement_test.cc
   firmware_header_test.cc
