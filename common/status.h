@@ -41,6 +41,27 @@ class Status {
   std::string message_;
 };
 
+// Exit 4: a calibration was made but fails a quality gate (solver/quality_gates.h).
+inline constexpr int kGateFailedExitStatus = 4;
+
+// The worse of two exit statuses, for a run of several IMUs or files: bad input (2), then data
+// that cannot determine a calibration (3), then a calibration that fails a gate (4), then 0.
+inline int WorseExitStatus(int a, int b) {
+  const auto rank = [](int status) {
+    switch (status) {
+      case 0:
+        return 0;
+      case kGateFailedExitStatus:
+        return 1;
+      case 3:
+        return 2;
+      default:
+        return 3;
+    }
+  };
+  return rank(a) >= rank(b) ? a : b;
+}
+
 }  // namespace ironfit
 
 #endif  // IRONFIT_COMMON_STATUS_H_

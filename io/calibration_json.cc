@@ -145,6 +145,18 @@ Json ImuToJson(const ImuCalibration& imu) {
                        {"coverage", CoverageToJson(imu.minmax_coverage)}};
     entry["raw"] = {{"residuals", ResidualStatsToJson(imu.raw_residuals)}};
   }
+  if (imu.verdict) {
+    entry["verdict"] = imu.verdict->pass ? "pass" : "fail";
+    Json gates = Json::array();
+    Json failed = Json::array();
+    for (const GateResult& g : imu.verdict->gates) {
+      Json gate = {{"gate", g.gate}, {"value", g.value}, {"limit", g.limit}, {"passed", g.passed}};
+      if (!g.passed) failed.push_back(gate);
+      gates.push_back(gate);
+    }
+    entry["failed_gates"] = failed;
+    entry["gates"] = gates;
+  }
   if (imu.firmware) entry["firmware"] = FirmwareToJson(*imu.firmware);
   if (imu.fit_ok) {
     entry["fit"] = FitToJson(imu);

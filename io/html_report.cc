@@ -214,6 +214,20 @@ std::string DirectionRow(const std::string& label, const DirectionDifference& d,
          "</tr>\n";
 }
 
+// The quality gates with their values and limits (solver/quality_gates.h).
+std::string GatesTable(const Verdict& verdict) {
+  std::string out = std::string("<table class=\"directions\"><caption>Quality gates: ") +
+                    (verdict.pass ? "pass" : "FAIL (exit 4)") +
+                    "</caption><thead><tr><th>gate</th><th>value</th><th>limit</th><th></th>"
+                    "</tr></thead><tbody>\n";
+  for (const GateResult& g : verdict.gates) {
+    const int decimals = g.gate == "min_coverage" ? 2 : 3;
+    out += "<tr><th>" + Esc(g.gate) + "</th>" + Td(g.value, decimals) + Td(g.limit, decimals) +
+           "<td>" + (g.passed ? "ok" : "<strong>FAIL</strong>") + "</td></tr>\n";
+  }
+  return out + "</tbody></table>\n";
+}
+
 std::string DirectionTable(const ImuCalibration& imu) {
   std::string out =
       "<table class=\"directions\"><caption>Direction error</caption><thead><tr>"
@@ -366,6 +380,7 @@ std::string FormatImu(std::size_t index, const ImuCalibration& imu,
     if (imu.fit_ok) out += FitDetails(imu);
     out += "</div><div>" + ResidualTable(imu);
     if (imu.fit_ok) out += DirectionTable(imu);
+    if (imu.verdict) out += GatesTable(*imu.verdict);
     out += CoverageLine(imu) + "</div></div>\n";
     if (imu.firmware) out += FirmwareSection(imu);
     out += TruthTable(imu);

@@ -136,6 +136,19 @@ std::string FirmwareNotes(const ImuCalibration& imu) {
   return out;
 }
 
+// The quality gates, each with its value and limit.
+std::string GatesTable(const Verdict& verdict) {
+  TextTable table;
+  table.AddRow({std::string("quality gates: ") + (verdict.pass ? "pass" : "FAIL (exit 4)"), "value",
+                "limit", ""});
+  for (const GateResult& g : verdict.gates) {
+    const int decimals = g.gate == "min_coverage" ? 2 : 3;
+    table.AddRow({g.gate, FormatFixed(g.value, decimals), FormatFixed(g.limit, decimals),
+                  g.passed ? "ok" : "FAIL"});
+  }
+  return table.Render("  ");
+}
+
 std::string FormatImu(const ImuCalibration& imu) {
   std::string out = "IMU " + imu.imu + ": " + std::to_string(imu.samples.read) + " samples read, " +
                     std::to_string(imu.samples.used) + " used, " +
@@ -191,6 +204,7 @@ std::string FormatImu(const ImuCalibration& imu) {
       }
     }
   }
+  if (imu.verdict) out += "\n" + GatesTable(*imu.verdict);
   if (imu.firmware) out += "\n" + FirmwareNotes(imu);
   if (imu.minmax_truth_error || imu.fit_truth_error) {
     TextTable truth;

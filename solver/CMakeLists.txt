@@ -10,6 +10,7 @@ add_library(ironfit_solver
   imu_calibration.cc
   method_summaries.cc
   minmax.cc
+  quality_gates.cc
   model_selection.cc
   residual_stats.cc
   sphere_directions.cc

@@ -18,6 +18,7 @@
 #include "solver/minmax.h"
 #include "solver/model_selection.h"
 #include "solver/residual_stats.h"
+#include "solver/verdict.h"
 
 namespace ironfit {
 
@@ -61,6 +62,9 @@ struct ImuCalibration {
   ResidualStats fit_residuals;  // |S(m − b)| − R over the samples the fit used.
   Coverage100 coverage;         // Of the fit's calibrated directions.
   DirectionDifference minmax_vs_fit;
+
+  // The quality gates' verdict on the fit, when the caller applied them (ApplyQualityGates).
+  std::optional<Verdict> verdict;
 
   // The seed's firmware formula as a third method (with CalibrateOptions::firmware).
   std::optional<FirmwareJudgement> firmware;

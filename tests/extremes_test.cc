@@ -77,6 +77,7 @@ std::string Slurp(const std::string& path) {
 }
 
 // Counts at 4000 µT (26,667 of the AK8963's 32,760) through the sensor chain and the CLI.
+// (Not Earth's field: the field-range gate is turned off.)
 TEST(ExtremesCliTest, FourThousandMicroteslaInAk8963Counts) {
   const std::string samples = testing::TempDir() + "/extreme_4000.csv";
   const std::string json = testing::TempDir() + "/extreme_4000.json";
@@ -87,8 +88,11 @@ TEST(ExtremesCliTest, FourThousandMicroteslaInAk8963Counts) {
                          samples + " >/dev/null")
                             .c_str()),
             0);
-  const int status = std::system(
-      (binary + " fit --sensor=ak8963 --json=" + json + " " + samples + " >/dev/null").c_str());
+  // Not Earth's field: the field-range gate is off.
+  const int status =
+      std::system((binary + " fit --sensor=ak8963 --field_range_ut=0,0 --json=" + json + " " +
+                   samples + " >/dev/null")
+                      .c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   const nlohmann::json cal = nlohmann::json::parse(Slurp(json));
   const nlohmann::json& fit = cal["imus"][0]["fit"];

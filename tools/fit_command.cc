@@ -25,6 +25,7 @@
 #include "io/text_report.h"
 #include "io/truth_json.h"
 #include "solver/imu_calibration.h"
+#include "solver/quality_gates.h"
 #include "tools/command_line.h"
 #include "tools/sensor_flags.h"
 
@@ -33,6 +34,15 @@ DEFINE_string(loss, "cauchy", "robust loss for samples far off the ellipsoid: ca
 DEFINE_string(json, "", "write the calibration file here ('-': stdout, the report goes to stderr)");
 DEFINE_string(header, "", "write a C header for firmware here (counts sensors)");
 DEFINE_string(report, "", "write a self-contained HTML report with plots here");
+DEFINE_double(max_rms_percent, ironfit::QualityGates().max_rms_percent,
+              "quality gate: largest fit residual rms, % of the radius (0: off)");
+DEFINE_double(min_coverage, ironfit::QualityGates().min_coverage,
+              "quality gate: smallest fraction of the 100 direction cells hit (0: off)");
+DEFINE_double(max_direction_error_deg, ironfit::QualityGates().max_direction_error_deg,
+              "quality gate: largest 1σ direction uncertainty of the fit, degrees (0: off)");
+DEFINE_string(field_range_ut, "20,70", "quality gate: the measured field's range in µT (0,0: off)");
+DEFINE_double(max_offset_ut, ironfit::QualityGates().max_offset_ut,
+              "quality gate: largest |hard-iron offset| in µT (0: off)");
 DEFINE_string(plots, "", "write each IMU's SVG plots into this directory (made if missing)");
 
 namespace ironfit {
@@ -86,6 +96,19 @@ std::optional<FirmwareOptions> FirmwareOptionsFor(const SensorChain& chain) {
 
 }  // namespace
 
+Status GatesFromFlags(QualityGates* gates) {
+  gates->max_rms_percent = FLAGS_max_rms_percent;
+  gates->min_coverage = FLAGS_min_coverage;
+  gates->max_direction_error_deg = FLAGS_max_direction_error_deg;
+  gates->max_offset_ut = FLAGS_max_offset_ut;
+  std::vector<double> range;
+  Status status = ParseNumberList("field_range_ut", FLAGS_field_range_ut, 2, &range);
+  if (!status.ok()) return status;
+  gates->min_field_ut = range[0];
+  gates->max_field_ut = range[1];
+  return gates->Check();
+}
+
 const char* FitUsage() {
   return "  --sensor=generic|ak8963|lis2mdl   how to read the values (default generic)\n"
          "  --asa=X,Y,Z          AK8963 fuse-ROM sensitivity adjustment (0..255 each)\n"
@@ -103,6 +126,9 @@ const char* FitUsage() {
          "  --header=PATH        write a C header for firmware (ak8963, lis2mdl)\n"
          "  --report=PATH        write a self-contained HTML report with plots\n"
          "  --plots=DIR          write each IMU's SVG plots (imu0_raw.svg, ...) into DIR\n"
+         "  quality gates (exit 4 when one fails; 0 turns a gate off):\n"
+         "  --max_rms_percent=3  --min_coverage=0.5  --max_direction_error_deg=0.5\n"
+         "  --field_range_ut=20,70  --max_offset_ut=400\n"
          "  several files, or a directory of .csv files: one summary line each; output\n"
          "  paths then name a directory or contain {name} (the input's name)\n";
 }
@@ -193,6 +219,7 @@ Status ExpandInputs(const std::vector<std::string>& arguments, std::vector<std::
 struct FitSettings {
   SensorChain chain;
   CalibrateOptions calibrate;
+  QualityGates gates;
   bool batch = false;
 };
 
@@ -249,7 +276,7 @@ FileOutcome FitFile(const std::string& file, const FitSettings& settings, Progre
   FileOutcome outcome;
   const auto fail = [&](const Status& status) {
     if (!settings.batch) ReportFailure(status);
-    outcome.exit_status = std::max(outcome.exit_status, status.exit_status());
+    outcome.exit_status = WorseExitStatus(outcome.exit_status, status.exit_status());
     outcome.summary =
         file + ": error (exit " + std::to_string(status.exit_status()) + "): " + status.message();
     return outcome;
@@ -299,7 +326,14 @@ FileOutcome FitFile(const std::string& file, const FitSettings& settings, Progre
     counts.read = imu.read;
     counts.saturated = imu.saturated;
     results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, settings.calibrate));
-    outcome.exit_status = std::max(outcome.exit_status, results.back().status.exit_status());
+    ImuCalibration& result = results.back();
+    outcome.exit_status = WorseExitStatus(outcome.exit_status, result.status.exit_status());
+    if (result.fit_ok) {
+      result.verdict = ApplyQualityGates(result, settings.gates);
+      if (!result.verdict->pass) {
+        outcome.exit_status = WorseExitStatus(outcome.exit_status, kGateFailedExitStatus);
+      }
+    }
     VLOG(1) << "IMU " << imu.name << " calibrated at " << SecondsSince(start) << " s";
   }
   progress->Clear();
@@ -336,7 +370,11 @@ FileOutcome FitFile(const std::string& file, const FitSettings& settings, Progre
       std::cerr << "ironfit: IMU " << imu.imu << ": " << imu.status.message() << "\n";
     }
   }
-  outcome.summary = file + ": " + (outcome.exit_status == 0 ? "ok" : "failed") + " - ";
+  outcome.summary = file + ": " +
+                    (outcome.exit_status == 0                       ? "ok"
+                     : outcome.exit_status == kGateFailedExitStatus ? "fails a quality gate"
+                                                                    : "failed") +
+                    " - ";
   for (std::size_t k = 0; k < results.size(); ++k) {
     outcome.summary += (k > 0 ? "; " : "") + ImuSummary(results[k]);
   }
@@ -353,6 +391,8 @@ int RunFitCommand(const std::vector<std::string>& arguments) {
   Status status = SensorFromFlags(&settings.chain);
   if (!status.ok()) return ReportFailure(status);
   status = CalibrateOptionsFromFlags(&settings.calibrate);
+  if (!status.ok()) return ReportFailure(status);
+  status = GatesFromFlags(&settings.gates);
   if (!status.ok()) return ReportFailure(status);
   settings.calibrate.firmware = FirmwareOptionsFor(settings.chain);
   if (!FLAGS_header.empty()) {
@@ -391,7 +431,7 @@ int RunFitCommand(const std::vector<std::string>& arguments) {
     const std::string what =
         "file " + std::to_string(i + 1) + " of " + std::to_string(files.size()) + ": ";
     const FileOutcome outcome = FitFile(files[i], settings, &progress, what);
-    exit_status = std::max(exit_status, outcome.exit_status);
+    exit_status = WorseExitStatus(exit_status, outcome.exit_status);
     failed += outcome.exit_status != 0;
     std::cout << outcome.summary << "\n" << std::flush;
   }

@@ -5,11 +5,17 @@
 #include <string>
 #include <vector>
 
+#include "common/status.h"
+#include "solver/quality_gates.h"
+
 namespace ironfit {
 
 // arguments: samples files, or directories of .csv files. Returns the process exit status
 // (interface.md): with several files, the worst of them.
 int RunFitCommand(const std::vector<std::string>& arguments);
+
+// The quality gates the flags give (shared with the service).
+Status GatesFromFlags(QualityGates* gates);
 
 // The flags of `fit`, for `ironfit help`.
 const char* FitUsage();

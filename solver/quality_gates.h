@@ -1,0 +1,50 @@
+// Quality gates: whether a calibration is good enough to ship, with every failed gate's
+// measured value and limit. Shared by `ironfit fit` (exit 4 when one fails) and the service.
+//
+// Defaults for a device turned by hand, from the data of this project (README, "Quality
+// gates"): each is a value a careful engineer would refuse to ship beyond.
+#ifndef IRONFIT_SOLVER_QUALITY_GATES_H_
+#define IRONFIT_SOLVER_QUALITY_GATES_H_
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "solver/imu_calibration.h"
+#include "solver/verdict.h"
+
+namespace ironfit {
+
+// A limit of 0 turns its gate off (both bounds, for the field range).
+struct QualityGates {
+  // Residual rms after the fit, % of the radius: beyond 3 % (1.4 µT at 48 µT) the samples are
+  // not on one ellipsoid — a moving magnet, a motor, a loose mount, or the wrong sensor chain.
+  double max_rms_percent = 3.0;
+  // Fraction of the 100 equal-area cells of directions hit: below half, the soft iron along
+  // the unvisited directions rests on extrapolation.
+  double min_coverage = 0.5;
+  // The fit's own 1σ direction uncertainty, worst direction, degrees (what its covariance
+  // leaves, not an error against a truth).
+  double max_direction_error_deg = 0.5;
+  // The field the sensor measures, µT: Earth's is 22–67 µT; outside 20–70 the sensitivity
+  // or the sensor is wrong, or a magnet is near.
+  double min_field_ut = 20.0;
+  double max_field_ut = 70.0;
+  // |offset|, µT: beyond 400 µT (eight Earth fields) the sensor sits next to a magnet and loses
+  // a good part of its range (half of a QMC5883L's ±8 G); the largest of the bundled real
+  // recordings has 237 µT.
+  double max_offset_ut = 400.0;
+
+  Status Check() const;
+};
+
+// The field the calibration says the sensor measures: the radius once S is scaled to
+// det S = 1, whichever radius convention the fit used.
+double MeasuredFieldUt(const Calibration& calibration);
+
+// The verdict on a calibrated IMU (fit_ok); an IMU without a fit has no verdict (pass, no gates).
+Verdict ApplyQualityGates(const ImuCalibration& imu, const QualityGates& gates);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_SOLVER_QUALITY_GATES_H_
