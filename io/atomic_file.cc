@@ -40,6 +40,20 @@ extern "C" void RemoveTempAndDie(int signal_number) {
   raise(signal_number);
 }
 
+// All of contents to fd; false with errno set on a failed write (a full disk, EFBIG).
+bool WriteAll(int fd, const std::string& contents) {
+  const char* data = contents.data();
+  std::size_t left = contents.size();
+  while (left > 0) {
+    const ssize_t written = write(fd, data, left);
+    if (written < 0 && errno == EINTR) continue;
+    if (written < 0) return false;
+    data += written;
+    left -= static_cast<std::size_t>(written);
+  }
+  return true;
+}
+
 }  // namespace
 
 void InstallOutputCleanup() {
@@ -63,6 +77,23 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
     std::cout << contents << std::flush;
     return std::cout ? Status::Ok() : Status::BadInput("stdout: write failed");
   }
+  // A target that exists and is not a regular file (/dev/null, /dev/stdout, a FIFO) is written
+  // in place: renaming a file over a device node would replace the device for everyone.
+  struct stat target;
+  if (stat(path.c_str(), &target) == 0 && !S_ISREG(target.st_mode)) {
+    if (S_ISDIR(target.st_mode)) {
+      errno = EISDIR;
+      return Failure(path, "write");
+    }
+    const int fd = open(path.c_str(), O_WRONLY);
+    if (fd < 0) return Failure(path, "open");
+    if (!WriteAll(fd, contents)) {
+      Status status = Failure(path, "write");
+      close(fd);
+      return status;
+    }
+    return close(fd) == 0 ? Status::Ok() : Failure(path, "write");
+  }
   // mkstemp in the target's directory: rename() is atomic only within one file system.
   std::vector<char> temp_name(path.begin(), path.end());
   const std::string suffix = ".tmp.XXXXXX";
@@ -76,19 +107,11 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
   struct Unregister {
     ~Unregister() { UnregisterTemp(); }
   } unregister;
-  const char* data = contents.data();
-  std::size_t left = contents.size();
-  while (left > 0) {
-    const ssize_t written = write(fd, data, left);
-    if (written < 0) {
-      if (errno == EINTR) continue;
-      Status status = Failure(path, "write");
-      close(fd);
-      unlink(temp.c_str());
-      return status;
-    }
-    data += written;
-    left -= static_cast<std::size_t>(written);
+  if (!WriteAll(fd, contents)) {
+    Status status = Failure(path, "write");
+    close(fd);
+    unlink(temp.c_str());
+    return status;
   }
   // mkstemp creates 0600; an output file should be as readable as any other the user writes.
   const mode_t mask = umask(0);

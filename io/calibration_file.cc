@@ -73,14 +73,28 @@ class Members {
   Status* status_;
 };
 
+// No magnetometer reads 1e8 µT (solver/imu_calibration.cc's limit on samples): neither an
+// offset nor a radius can be larger.
+constexpr double kMaxFieldUt = 1e8;
+// A soft iron maps µT onto µT: near 1 for det S = 1, the field over the raw radius with
+// --field_ut. Beyond these bounds it is no calibration, and S·(m − offset) could overflow.
+constexpr double kMinSoftIronScale = 1e-6;
+constexpr double kMaxSoftIronScale = 1e6;
+
 // calibrated = soft_iron·(m − offset) needs a symmetric positive-definite soft_iron
-// (interface.md) and a positive radius.
+// (interface.md) and a positive radius, both of a size a magnetometer can give.
 Calibration ReadCalibration(Members* members) {
   Calibration c;
   c.offset_ut = members->Vector("offset_ut");
   c.soft_iron = members->Matrix("soft_iron");
   c.radius_ut = members->Number("radius_ut");
+  if (!(c.offset_ut.cwiseAbs().maxCoeff() <= kMaxFieldUt)) {
+    members->Fail("offset_ut", "is beyond any magnetometer (over 1e8 µT)");
+  }
   if (!(c.radius_ut > 0.0)) members->Fail("radius_ut", "must be positive");
+  if (!(c.radius_ut <= kMaxFieldUt)) {
+    members->Fail("radius_ut", "is beyond any magnetometer (over 1e8 µT)");
+  }
   const double size = c.soft_iron.cwiseAbs().maxCoeff();
   if (!((c.soft_iron - c.soft_iron.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * size)) {
     members->Fail("soft_iron", "is not symmetric");
@@ -88,6 +102,9 @@ Calibration ReadCalibration(Members* members) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(c.soft_iron, Eigen::EigenvaluesOnly);
     if (!(eigen.eigenvalues().minCoeff() > 1e-9 * size)) {
       members->Fail("soft_iron", "is singular or not positive definite");
+    } else if (!(eigen.eigenvalues().minCoeff() >= kMinSoftIronScale &&
+                 eigen.eigenvalues().maxCoeff() <= kMaxSoftIronScale)) {
+      members->Fail("soft_iron", "scales by less than 1e-6 or more than 1e6: no calibration");
     }
   }
   return c;
@@ -104,14 +121,22 @@ Status ReadSensor(const Json& document, const std::string& source, CalibrationFi
                             "' is not generic, ak8963 or lis2mdl");
   }
   if (file->sensor.model == SensorModel::kAk8963) {
+    // Checked before the casts: a double beyond int's range does not convert (undefined).
     const Eigen::Vector3d asa = sensor.Vector("asa");
     for (int i = 0; i < 3 && status.ok(); ++i) {
       if (asa[i] != std::floor(asa[i]) || asa[i] < 0 || asa[i] > 255) {
         sensor.Fail("asa", "must be whole numbers 0..255");
+      } else {
+        file->sensor.asa[i] = static_cast<int>(asa[i]);
       }
-      file->sensor.asa[i] = static_cast<int>(asa[i]);
     }
-    file->sensor.ak8963_bits = static_cast<int>(sensor.Number("bits"));
+    // Named as the file's member, not as the flag SensorOptions::Check would name.
+    const double bits = sensor.Number("bits");
+    if (status.ok() && bits != 16 && bits != 14) {
+      sensor.Fail("bits", "must be 16 or 14");
+    } else {
+      file->sensor.ak8963_bits = static_cast<int>(bits);
+    }
   }
   if (file->sensor.model == SensorModel::kGeneric) {
     file->sensor.input_scale = sensor.Number("input_scale_ut_per_unit");
@@ -138,7 +163,9 @@ Status ParseCalibrationFile(const std::string& text, const std::string& source,
   Json document;
   try {
     document = Json::parse(text);
-  } catch (const Json::parse_error& error) {
+  } catch (const Json::exception& error) {
+    // parse_error for what is not JSON; out_of_range for a number beyond a double (1e400),
+    // which is no more usable.
     return Status::BadInput(source + ": not a calibration file: not JSON (" + error.what() + ")");
   }
   if (!document.is_object() || !document.contains("format") || !document["format"].is_string()) {

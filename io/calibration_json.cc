@@ -1,11 +1,26 @@
 #include "io/calibration_json.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 namespace ironfit {
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+// The file holds symmetric positive-definite soft irons only (interface.md; `ironfit apply`
+// refuses anything else), but the robust stage's S can come out of Levenberg–Marquardt with a
+// negative eigenvalue. The positive-definite root of S² is S·P, P orthogonal and commuting
+// with S, so |S·P·d| = |S·d| for every d: both residuals, |S(m − b)| − R and its
+// measurement-space form divided by |S·u|, are the same, and so is the outlier rule, now in
+// the file's form. A positive-definite S is written as it is.
+Eigen::Matrix3d PositiveDefiniteForm(const Eigen::Matrix3d& soft_iron) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(soft_iron);
+  if (eigen.info() != Eigen::Success || eigen.eigenvalues().minCoeff() > 0.0) return soft_iron;
+  const Eigen::Matrix3d root = eigen.eigenvectors() * eigen.eigenvalues().cwiseAbs().asDiagonal() *
+                               eigen.eigenvectors().transpose();
+  return 0.5 * (root + root.transpose());  // Symmetric to the last bit, as the reader checks.
+}
 
 Json VectorToJson(const Eigen::Vector3d& v) { return Json::array({v[0], v[1], v[2]}); }
 
@@ -63,11 +78,12 @@ Json FitToJson(const ImuCalibration& imu) {
                 {"conditioning", fit.conditioning},
                 {"one_step", fit.one_step}};
   // The rule that made samples outliers, so that `ironfit apply` marks the same ones.
-  Json rule = {{"calibration",
-                {{"offset_ut", VectorToJson(fit.robust_calibration.offset_ut)},
-                 {"soft_iron", MatrixToJson(fit.robust_calibration.soft_iron)},
-                 {"radius_ut", fit.robust_calibration.radius_ut}}},
-               {"residual_space", entry["residual_space"]}};
+  Json rule = {
+      {"calibration",
+       {{"offset_ut", VectorToJson(fit.robust_calibration.offset_ut)},
+        {"soft_iron", MatrixToJson(PositiveDefiniteForm(fit.robust_calibration.soft_iron))},
+        {"radius_ut", fit.robust_calibration.radius_ut}}},
+      {"residual_space", entry["residual_space"]}};
   if (std::isfinite(fit.outlier_threshold_ut)) {
     rule["threshold_ut"] = fit.outlier_threshold_ut;
   } else {

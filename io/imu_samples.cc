@@ -1,5 +1,7 @@
 #include "io/imu_samples.h"
 
+#include <sstream>
+
 #include "solver/parallel_for.h"
 
 namespace ironfit {
@@ -7,12 +9,37 @@ namespace {
 
 // Threads for the per-row conversion: as many as the reader parses on (samples_csv.cc).
 constexpr int kThreads = 2;
+// The largest field a sample may read, µT: solver/imu_calibration.cc's kMaxFieldUt.
+constexpr double kMaxFieldUt = 1e8;
 
 }  // namespace
 
+std::optional<FirmwareOptions> FirmwareOptionsForSensor(const SensorChain& chain) {
+  if (!chain.reads_counts()) return std::nullopt;
+  FirmwareOptions options;
+  options.variant = chain.model() == SensorModel::kLis2mdl ? FirmwareVariant::kLis2mdl
+                                                           : FirmwareVariant::kMpu9250;
+  options.asa = chain.asa();
+  options.sensitivity = static_cast<float>(chain.sensitivity_ut_per_lsb());
+  options.ut_per_count = chain.adjustment() * chain.sensitivity_ut_per_lsb();
+  return options;
+}
+
 SamplesCsvOptions CsvOptionsForSensor(const SensorChain& chain, SamplesCsvOptions options) {
   options.find_overflow_column = chain.model() == SensorModel::kAk8963;
-  if (chain.reads_counts()) {
+  if (!chain.reads_counts()) {
+    // No magnetometer reads 1e8 µT (the limit CalibrateImu applies too): beyond it the unit is
+    // wrong. Refused here, the message names the line, and a run that writes files stops
+    // before it writes any.
+    const double limit = kMaxFieldUt / chain.sensitivity_ut_per_lsb();
+    options.min_value = -limit;
+    options.max_value = limit;
+    std::ostringstream description;
+    description << "beyond any magnetometer (" << kMaxFieldUt << " µT at "
+                << chain.sensitivity_ut_per_lsb()
+                << " µT per input unit): check --input_scale or --sensor";
+    options.range_description = description.str();
+  } else {
     options.integers_only = true;
     options.min_value = chain.min_raw();
     options.max_value = chain.max_raw();

@@ -5,11 +5,13 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "io/samples_csv.h"
 #include "sensors/sensor_chain.h"
+#include "solver/firmware_judgement.h"
 
 namespace ironfit {
 
@@ -30,6 +32,10 @@ struct ImuSamples {
 // counts sensor (with a message naming it), and the AK8963's overflow column if present.
 // Column choices are left as they are.
 SamplesCsvOptions CsvOptionsForSensor(const SensorChain& chain, SamplesCsvOptions options = {});
+
+// How the seed's firmware formula sees this sensor's counts, for CalibrateOptions::firmware:
+// the two counts sensors it names (AK8963 as MPU9250, LIS2MDL); none for generic input.
+std::optional<FirmwareOptions> FirmwareOptionsForSensor(const SensorChain& chain);
 
 // Saturated rows (at the output limit or with the overflow flag set) are counted, not kept.
 std::vector<ImuSamples> SplitByImu(const SampleTable& table, const SensorChain& chain);

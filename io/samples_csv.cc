@@ -72,6 +72,51 @@ std::string Quote(std::string_view s, std::size_t max_shown = 40) {
   return out + "'";
 }
 
+// The length of the well-formed UTF-8 sequence at text[i], or 0 if none starts there.
+std::size_t Utf8SequenceLength(std::string_view text, std::size_t i) {
+  const unsigned char c = static_cast<unsigned char>(text[i]);
+  if (c < 0x80) return 1;
+  const std::size_t length = c >= 0xc2 && c <= 0xdf   ? 2
+                             : c >= 0xe0 && c <= 0xef ? 3
+                             : c >= 0xf0 && c <= 0xf4 ? 4
+                                                      : 0;
+  if (length == 0 || i + length > text.size()) return 0;
+  for (std::size_t k = 1; k < length; ++k) {
+    if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80) return 0;
+  }
+  return length;
+}
+
+bool IsControl(unsigned char c) { return c < 0x20 || c == 0x7f; }
+
+bool IsUtf8(std::string_view text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t length = Utf8SequenceLength(text, i);
+    if (length == 0) return false;
+    i += length;
+  }
+  return true;
+}
+
+// A name from outside (a file name, a column name) as reports, messages and the JSON file may
+// hold it: a control character or a byte that is not UTF-8 becomes U+FFFD. JSON strings must
+// be UTF-8 (nlohmann::json throws on anything else), and a terminal must not get raw bytes.
+std::string ShowableName(std::string_view name) {
+  std::string out;
+  out.reserve(name.size());
+  for (std::size_t i = 0; i < name.size();) {
+    const std::size_t length = Utf8SequenceLength(name, i);
+    if (length == 0 || (length == 1 && IsControl(static_cast<unsigned char>(name[i])))) {
+      out += "\xEF\xBF\xBD";
+      ++i;
+    } else {
+      out.append(name.substr(i, length));
+      i += length;
+    }
+  }
+  return out;
+}
+
 bool IsSkipped(std::string_view line) {
   const std::string_view trimmed = Trim(line);
   return trimmed.empty() || trimmed.front() == '#';
@@ -82,6 +127,38 @@ char DetectSeparator(std::string_view header) {
   if (header.find(';') != std::string_view::npos) return ';';
   if (header.find('\t') != std::string_view::npos) return '\t';
   return kWhitespace;
+}
+
+std::string SeparatorName(char separator) {
+  switch (separator) {
+    case '\t':
+      return "a tab";
+    case kWhitespace:
+      return "spaces";
+    default:
+      return std::string("'") + separator + "'";
+  }
+}
+
+// Why a row has another number of fields than the header, as far as the row shows it: a
+// bare carriage return (lines that end in CR only, or a line pasted in from such a file), or
+// another separator than the header's, as in a file put together from two sources.
+std::string FieldCountHint(std::string_view row, char separator, std::size_t count,
+                           std::size_t expected) {
+  if (row.find('\r') != std::string_view::npos) {
+    return " (a bare carriage return in the line: lines that end in CR only?)";
+  }
+  // The separators the row may use instead. A comma is a decimal comma unless the header
+  // separates with commas; a tab is one of the spaces that a whitespace header separates with.
+  const std::string_view others = separator == ',' ? ";\t" : separator == ';' ? "\t" : ";";
+  for (char other : others) {
+    if (row.find(other) != std::string_view::npos) {
+      return " (the header separates fields with " + SeparatorName(separator) + ", this line has " +
+             SeparatorName(other) + ")";
+    }
+  }
+  return count < expected ? " (a missing field or a truncated line?)"
+                          : " (extra fields or a stray separator?)";
 }
 
 // Splits a line into fields; returns the number of fields, filling at most fields->size().
@@ -173,9 +250,15 @@ struct Part {
 class Reader {
  public:
   Reader(const std::string& source, const SamplesCsvOptions& options, SampleTable* table)
-      : source_(source), options_(options), table_(table) {}
+      : source_(ShowableName(source)), options_(options), table_(table) {}
 
   Status Read(std::string_view text);
+  // Finds the header, the first line that is neither blank nor a comment, in text (without a
+  // byte-order mark) from offset *begin on, *line lines having been read before it, and
+  // parses it: an error for a header, or a line before it, that is no good. Found, *line is
+  // its number and *begin the offset after it; not found, they are where the text ends, so
+  // that a longer text can be searched on from there.
+  Status ReadHeader(std::string_view text, int64_t* line, std::size_t* begin, bool* found);
 
  private:
   Status Error(int64_t line, const std::string& message) const {
@@ -192,7 +275,7 @@ class Reader {
   // moved) for anything else, which ParseRow then handles and explains.
   bool ParseSimpleRow(const char** cursor, const char* end, int64_t line, Part* part) const;
 
-  const std::string& source_;
+  const std::string source_;  // As shown: ShowableName.
   const SamplesCsvOptions& options_;
   SampleTable* table_;
 
@@ -254,7 +337,7 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
       return Error(line, "no column '" + chosen[k] + "' in the header " + shown);
     }
     field_index_[k] = static_cast<std::size_t>(index);
-    table_->columns[k] = names[index];
+    table_->columns[k] = ShowableName(names[index]);
   }
   if (!options_.imu_column.empty()) {
     imu_index_ = find(options_.imu_column);
@@ -282,7 +365,7 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
       overflow_index_ = index;
       // ST2 is the AK8963 status byte: HOFL is its bit 3.
       overflow_mask_ = Lower(candidate) == "st2" ? 0x08 : 0;
-      table_->overflow_column = names[index];
+      table_->overflow_column = ShowableName(names[index]);
       break;
     }
   }
@@ -302,15 +385,19 @@ Status Reader::ParseHeader(std::string_view header, int64_t line) {
   });
   if (binary > 0) {
     return Error(line, "the header holds " + std::to_string(binary) +
-                           " binary (control) bytes: this is not a CSV text file, or its first "
-                           "line is garbage (cut it off)");
+                           (binary == 1 ? " binary (control) byte" : " binary (control) bytes") +
+                           ": this is not a CSV text file, or its first line is garbage (cut it "
+                           "off)");
   }
   separator_ = DetectSeparator(header);
   table_->separator = separator_;
   table_->header_line = line;
   std::vector<std::string_view> fields(4096);
   field_count_ = Split(header, separator_, &fields);
-  if (field_count_ > fields.size()) return Error(line, "the header has too many columns");
+  if (field_count_ > fields.size()) {
+    return Error(line, "the header has " + std::to_string(field_count_) + " columns; at most " +
+                           std::to_string(fields.size()) + " are read: is this a samples file?");
+  }
   bool all_numeric = true;
   for (std::size_t i = 0; i < field_count_; ++i) {
     header_names_.emplace_back(Trim(fields[i]));
@@ -374,10 +461,9 @@ bool Reader::ParseRow(std::string_view row, int64_t line, Part* part) const {
   };
   const std::size_t count = Split(row, separator_, &part->fields);
   if (count != field_count_) {
-    return fail("has " + std::to_string(count) + " fields, the header has " +
-                std::to_string(field_count_) +
-                (count < field_count_ ? " (a missing field or a truncated line?)"
-                                      : " (extra fields or a stray separator?)"));
+    return fail("has " + std::to_string(count) + (count == 1 ? " field" : " fields") +
+                ", the header has " + std::to_string(field_count_) +
+                FieldCountHint(row, separator_, count, field_count_));
   }
   Eigen::Vector3d value;
   const bool decimal_comma = separator_ != ',';
@@ -394,6 +480,10 @@ bool Reader::ParseRow(std::string_view row, int64_t line, Part* part) const {
       case NumberError::kEmpty:
         return fail(where() + "empty field");
       case NumberError::kNotANumber:
+        // Files joined with `cat` repeat the header where the second one starts.
+        if (Trim(field) == header_names_[field_index_[k]]) {
+          return fail("the header again (files joined together?): remove this line");
+        }
         return fail(where() + Quote(field) + " is not a number");
       case NumberError::kNotFinite:
         return fail(where() + Quote(Trim(field)) + " is not a finite number");
@@ -418,6 +508,16 @@ bool Reader::ParseRow(std::string_view row, int64_t line, Part* part) const {
     if (id.empty()) return fail("empty IMU id in column '" + options_.imu_column + "'");
     auto [it, inserted] = part->imu_ids.emplace(id, static_cast<uint32_t>(part->imu_names.size()));
     if (inserted) {
+      // The id names the IMU in the report, the messages, the JSON and the C header.
+      if (std::any_of(id.begin(), id.end(),
+                      [](char c) { return IsControl(static_cast<unsigned char>(c)); })) {
+        return fail("IMU id " + Quote(id) + " in column '" + options_.imu_column +
+                    "' holds control characters: is the column text?");
+      }
+      if (!IsUtf8(id)) {
+        return fail("IMU id " + Quote(id) + " in column '" + options_.imu_column +
+                    "' is not UTF-8 text (Latin-1? save the file as UTF-8)");
+      }
       if (part->imu_names.size() >= kMaxImus) {
         return fail("column '" + options_.imu_column + "' has more than " +
                     std::to_string(kMaxImus) + " different values: is it a sensor id?");
@@ -469,32 +569,67 @@ void Reader::ParseRange(std::string_view text, Part* part) const {
   }
 }
 
-Status Reader::Read(std::string_view text) {
-  StageTimer timer("ReadSamplesCsv");
-  table_->source = source_;
+std::string_view WithoutByteOrderMark(std::string_view text) {
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // Spreadsheets' UTF-8 BOM.
-  // The header: the first line that is neither blank nor a comment.
-  int64_t line = 0;
-  std::size_t begin = 0;
-  bool have_header = false;
-  while (begin < text.size() && !have_header) {
-    std::size_t end = text.find('\n', begin);
-    if (end == std::string_view::npos) end = text.size();
+  return text;
+}
+
+Status Reader::ReadHeader(std::string_view text, int64_t* line_in_out, std::size_t* begin_in_out,
+                          bool* found) {
+  int64_t& line = *line_in_out;
+  std::size_t& begin = *begin_in_out;
+  *found = false;
+  // Windows' "Unicode" text: every other byte is a NUL, which would read as a binary file.
+  if (begin == 0 && (text.substr(0, 2) == "\xFF\xFE" || text.substr(0, 2) == "\xFE\xFF")) {
+    return Error(1, "UTF-16 text (byte-order mark " +
+                        std::string(text[0] == '\xFF' ? "FF FE" : "FE FF") +
+                        "): save the file as UTF-8");
+  }
+  while (begin < text.size()) {
+    // The line end is looked for no further than a line may be long: a file of no line ends
+    // (a disk image, /dev/zero) is not scanned to its end.
+    const std::string_view window = text.substr(begin, kMaxLineBytes + 1);
+    const std::size_t newline = window.find('\n');
+    const std::size_t end =
+        newline == std::string_view::npos ? begin + window.size() : begin + newline;
     ++line;
     std::string_view row = text.substr(begin, end - begin);
     begin = std::min(text.size(), end + 1);
+    // A carriage return before the line's end: the lines end in CR alone (classic Mac OS, some
+    // serial terminals), and the whole file reads as one line. Said before the line's length.
+    const std::size_t cr = row.substr(0, kMaxLineBytes).find('\r');
+    if (cr != std::string_view::npos && cr + 1 < row.size()) {
+      return Error(line,
+                   "lines end in a bare carriage return (CR without LF): convert the line ends "
+                   "to LF or CRLF");
+    }
     if (row.size() > kMaxLineBytes) {
       return Error(line, "line is longer than " + std::to_string(kMaxLineBytes) +
                              " bytes: not a samples CSV?");
     }
     if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
     if (IsSkipped(row)) continue;
-    Status status = ParseHeader(row, line);
-    if (!status.ok()) return status;
-    have_header = true;
+    *found = true;
+    return ParseHeader(row, line);
   }
-  if (!have_header)
-    return Status::BadInput(source_ + ": empty file: no header line and no samples");
+  return Status::Ok();
+}
+
+Status Reader::Read(std::string_view text) {
+  StageTimer timer("ReadSamplesCsv");
+  table_->source = source_;
+  text = WithoutByteOrderMark(text);
+  int64_t line = 0;
+  std::size_t begin = 0;
+  bool have_header = false;
+  Status status = ReadHeader(text, &line, &begin, &have_header);
+  if (!status.ok()) return status;
+  if (!have_header) {
+    // "empty file" either way (no data); a file of comments says so, for it is not 0 bytes.
+    return Status::BadInput(source_ + (text.empty() ? ": empty file: no header line and no samples"
+                                                    : ": empty file: only blank lines and # "
+                                                      "comments, no header line and no samples"));
+  }
 
   // The rows, in ranges cut at line ends, one per thread.
   const std::string_view rows = text.substr(begin);
@@ -613,20 +748,46 @@ Status SamplesCsvOptions::Check() const {
 }
 
 Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
-                      const SamplesCsvOptions& options, SampleTable* table) {
+                      const SamplesCsvOptions& options, std::string* text, SampleTable* table) {
   Status status = options.Check();
   if (!status.ok()) return status;
   // The whole input at once: the rows are then parsed on several threads, and the text costs
-  // about as much memory as the samples themselves.
-  std::string text;
+  // about as much memory as the samples themselves. A stream can be endless (/dev/zero,
+  // /dev/urandom, `yes |`): the header is checked as soon as it has arrived, and the read
+  // stops at a line longer than any row may be; what was read then fails to parse with the
+  // message for its first bad line, as the whole input would.
+  text->clear();
   char buffer[1 << 16];
+  std::size_t line_start = 0;  // Of the last line read so far.
+  // The header search over the whole lines read so far, continued as more arrive.
+  SampleTable scratch;
+  Reader probe(source_name, options, &scratch);
+  bool header_seen = false;
+  int64_t probe_line = 0;
+  std::size_t probe_begin = 0;
   while (in.read(buffer, sizeof(buffer)) || in.gcount() > 0) {
-    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    const std::size_t old_size = text->size();
+    text->append(buffer, static_cast<std::size_t>(in.gcount()));
+    const std::size_t newline = std::string_view(*text).substr(old_size).rfind('\n');
+    if (newline != std::string_view::npos) line_start = old_size + newline + 1;
+    if (!header_seen && line_start > 0) {
+      const Status header =
+          probe.ReadHeader(WithoutByteOrderMark(std::string_view(*text).substr(0, line_start)),
+                           &probe_line, &probe_begin, &header_seen);
+      if (!header.ok()) return header;
+    }
+    if (text->size() - line_start > kMaxLineBytes) break;
   }
-  if (in.bad()) return Status::BadInput(source_name + ": read error");
+  if (in.bad()) return Status::BadInput(ShowableName(source_name) + ": read error");
   *table = SampleTable();
   Reader reader(source_name, options, table);
-  return reader.Read(text);
+  return reader.Read(*text);
+}
+
+Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
+                      const SamplesCsvOptions& options, SampleTable* table) {
+  std::string text;
+  return ReadSamplesCsv(in, source_name, options, &text, table);
 }
 
 Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
@@ -635,15 +796,21 @@ Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& opti
   Status status = options.Check();
   if (!status.ok()) return status;
   const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
+  if (fd < 0) {
+    return Status::BadInput(ShowableName(path) + ": cannot open: " + std::strerror(errno));
+  }
   struct stat info = {};
   const bool stat_ok = fstat(fd, &info) == 0;
   if (!stat_ok || !S_ISREG(info.st_mode) || info.st_size == 0) {
     // A pipe, a device, or an empty file: read it as a stream.
     close(fd);
-    if (stat_ok && S_ISDIR(info.st_mode)) return Status::BadInput(path + ": is a directory");
+    if (stat_ok && S_ISDIR(info.st_mode)) {
+      return Status::BadInput(ShowableName(path) + ": is a directory");
+    }
     std::ifstream file(path, std::ios::binary);
-    if (!file) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
+    if (!file) {
+      return Status::BadInput(ShowableName(path) + ": cannot open: " + std::strerror(errno));
+    }
     return ReadSamplesCsv(file, path, options, table);
   }
   // A regular file is mapped read-only instead of copied: no second copy of the text, and
@@ -651,8 +818,9 @@ Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& opti
   const std::size_t size = static_cast<std::size_t>(info.st_size);
   void* mapping = mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   close(fd);
-  if (mapping == MAP_FAILED)
-    return Status::BadInput(path + ": cannot read: " + std::strerror(errno));
+  if (mapping == MAP_FAILED) {
+    return Status::BadInput(ShowableName(path) + ": cannot read: " + std::strerror(errno));
+  }
   *table = SampleTable();
   Reader reader(path, options, table);
   status = reader.Read(std::string_view(static_cast<const char*>(mapping), size));

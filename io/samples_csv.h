@@ -5,7 +5,9 @@
 // semicolon, tab or runs of spaces, detected from the header; with a separator other than the
 // comma, a decimal comma is accepted. `#` comments, blank lines, CRLF, a UTF-8 byte-order mark
 // and surrounding quotes are accepted; everything else that is not a number in a field column
-// stops the read with an error naming file, line and column.
+// stops the read with an error naming file, line and column, as does an IMU id that is not
+// text (control characters, bytes that are not UTF-8). Lines that end in a bare CR are refused
+// with a message that says so.
 #ifndef IRONFIT_IO_SAMPLES_CSV_H_
 #define IRONFIT_IO_SAMPLES_CSV_H_
 
@@ -41,8 +43,10 @@ struct SamplesCsvOptions {
 };
 
 struct SampleTable {
-  std::string source;                   // File name as given ("-" reads as "stdin").
-  std::array<std::string, 3> columns;   // Header names of the field columns used.
+  // File name as given ("-" reads as "stdin"), with control characters and bytes that are not
+  // UTF-8 shown as U+FFFD: it goes into reports and the JSON file, which must be UTF-8.
+  std::string source;
+  std::array<std::string, 3> columns;   // Header names of the field columns used (shown so too).
   std::vector<Eigen::Vector3d> values;  // Field values as written in the file.
   // 1-based line of each sample; empty when the samples are consecutive lines from
   // first_line on (no comment or blank line among them), the common case, which spares 8 bytes
@@ -64,6 +68,10 @@ struct SampleTable {
 // source_name is used in messages. On error the table is left unspecified.
 Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
                       const SamplesCsvOptions& options, SampleTable* table);
+// The same, keeping the text read (for a writer that repeats the rows); an endless stream is
+// read only up to its first line too long for a row.
+Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
+                      const SamplesCsvOptions& options, std::string* text, SampleTable* table);
 // "-" reads standard input.
 Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
                           SampleTable* table);

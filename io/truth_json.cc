@@ -33,7 +33,7 @@ Status ParseTruthJson(const std::string& text, const std::string& source, Calibr
   nlohmann::json document;
   try {
     document = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& error) {
+  } catch (const nlohmann::json::exception& error) {  // Also a number beyond a double.
     return Status::BadInput(source + ": not JSON: " + error.what());
   }
   if (!document.is_object()) return Status::BadInput(source + ": not a JSON object");

@@ -18,6 +18,14 @@ constexpr double kAk8963Limit14Bit = 8190;
 constexpr double kInt16Min = -32768;
 constexpr double kInt16Max = 32767;
 
+// What a unit of input (generic) or an LSB (counts) can be worth, µT: from 1 fT, beyond the
+// best SQUID's resolution, to 1 T (generic: values in tesla) or 1 mT per LSB (full scale
+// 33 T). Outside, the value is a typo or a wrong unit; beyond the upper end no reading would
+// stay below 1e8 µT, and below the lower end the squares the fit takes underflow.
+constexpr double kMinUtPerUnit = 1e-9;
+constexpr double kMaxInputScale = 1e6;
+constexpr double kMaxSensitivity = 1e3;
+
 }  // namespace
 
 bool ParseSensorModel(const std::string& name, SensorModel* model) {
@@ -60,8 +68,21 @@ Status SensorOptions::Check() const {
   if (!(sensitivity_ut_per_lsb >= 0.0) || !std::isfinite(sensitivity_ut_per_lsb)) {
     return Status::BadInput("--sensitivity_ut must be a positive number of µT per LSB");
   }
+  if (sensitivity_ut_per_lsb != 0.0 &&
+      !(sensitivity_ut_per_lsb >= kMinUtPerUnit && sensitivity_ut_per_lsb <= kMaxSensitivity)) {
+    std::ostringstream message;
+    message << "--sensitivity_ut=" << sensitivity_ut_per_lsb << " is no magnetometer's µT per LSB ("
+            << kMinUtPerUnit << ".." << kMaxSensitivity << "; the AK8963's is 0.15)";
+    return Status::BadInput(message.str());
+  }
   if (!(input_scale > 0.0) || !std::isfinite(input_scale)) {
     return Status::BadInput("--input_scale must be a positive number of µT per input unit");
+  }
+  if (!(input_scale >= kMinUtPerUnit && input_scale <= kMaxInputScale)) {
+    std::ostringstream message;
+    message << "--input_scale=" << input_scale << " µT per input unit is no unit of field ("
+            << kMinUtPerUnit << " for fT .. " << kMaxInputScale << " for T)";
+    return Status::BadInput(message.str());
   }
   if (model != SensorModel::kAk8963 && asa != std::array<int, 3>{128, 128, 128}) {
     return Status::BadInput("--asa applies only to --sensor=ak8963");

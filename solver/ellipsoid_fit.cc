@@ -248,6 +248,16 @@ Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
     for (const Eigen::Vector3d& m : subsample) scatter += (m - mean) * (m - mean).transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
     const double largest = eigen.eigenvalues()[2];
+    if (largest > 0.0 && !(eigen.eigenvalues()[1] >= options.min_scatter_ratio * largest)) {
+      // Across two directions only noise: the samples are strung along one line.
+      const Eigen::Vector3d along = eigen.eigenvectors().col(2);
+      char axis[96];
+      std::snprintf(axis, sizeof(axis), "(%.2f, %.2f, %.2f)", along.x(), along.y(), along.z());
+      return Status::Undetermined(
+          std::string("the samples lie near one line, along ") + axis +
+          ": the field hardly changed direction, and no model is determined; turn the device "
+          "about all three axes while recording");
+    }
     if (!(eigen.eigenvalues()[0] >= options.min_scatter_ratio * largest) || !(largest > 0.0)) {
       const Eigen::Vector3d normal = eigen.eigenvectors().col(0);
       char axis[96];

@@ -3,6 +3,7 @@ include(GoogleTest)
 add_executable(ironfit_tests
   apply_cli_test.cc
   atomic_output_test.cc
+  bad_input_test.cc
   calibration_json_test.cc
   counts_fit_test.cc
   coverage_test.cc
@@ -12,6 +13,7 @@ add_executable(ironfit_tests
   firmware_formula_test.cc
   firmware_judgement_test.cc
   firmware_header_test.cc
+  fuzz_regressions_test.cc
   html_report_test.cc
   imu_calibration_test.cc
   imu_samples_test.cc
@@ -19,6 +21,7 @@ add_executable(ironfit_tests
   method_summaries_test.cc
   ironfit_cli_test.cc
   minmax_test.cc
+  quality_gates_test.cc
   real_data_test.cc
   residual_stats_test.cc
   samples_csv_test.cc

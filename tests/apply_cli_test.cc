@@ -13,36 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "tests/cli_run.h"
+
 namespace ironfit {
 namespace {
 
-struct CliRun {
-  int exit_status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 std::string TempPath(const std::string& name) { return testing::TempDir() + "/apply_" + name; }
 
-CliRun Ironfit(const std::string& arguments) {
-  const std::string out = TempPath("stdout.txt");
-  const std::string err = TempPath("stderr.txt");
-  const std::string command =
-      std::string(IRONFIT_BINARY) + " " + arguments + " >" + out + " 2>" + err + " </dev/null";
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = Slurp(out);
-  run.err = Slurp(err);
-  return run;
-}
+CliRun Ironfit(const std::string& arguments) { return RunIronfit(arguments, "apply"); }
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> lines;

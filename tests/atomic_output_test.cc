@@ -20,15 +20,10 @@
 
 extern char** environ;
 
+#include "tests/cli_run.h"
+
 namespace ironfit {
 namespace {
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // A fresh directory per test, so that leftover temporary files are ours to count.
 std::string Directory(const std::string& name) {
@@ -81,9 +76,9 @@ BigApply MakeBigApply(const std::string& name) {
   b.calibration = b.dir + "/cal.json";
   b.output = b.dir + "/calibrated.csv";
   const std::string binary = IRONFIT_BINARY;
-  EXPECT_EQ(
-      Shell(binary + " synth --sensor=ak8963 --samples=250000 --output=" + b.samples + " >/dev/null"),
-      0);
+  EXPECT_EQ(Shell(binary + " synth --sensor=ak8963 --samples=250000 --output=" + b.samples +
+                  " >/dev/null"),
+            0);
   EXPECT_EQ(Shell(binary + " fit --sensor=ak8963 --json=" + b.calibration + " " + b.samples +
                   " >/dev/null"),
             0);

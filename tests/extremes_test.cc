@@ -13,6 +13,7 @@
 #include "solver/calibration_error.h"
 #include "solver/imu_calibration.h"
 #include "solver/synthetic.h"
+#include "tests/cli_run.h"
 
 namespace ironfit {
 namespace {
@@ -68,13 +69,6 @@ INSTANTIATE_TEST_SUITE_P(
                     Extreme{"twenty_samples", 48.0, Eigen::Vector3d(25, -40, 12), 0.3, 20},
                     Extreme{"a_million_samples", 48.0, Eigen::Vector3d(25, -40, 12), 0.3, 1000000}),
     [](const testing::TestParamInfo<Extreme>& info) { return info.param.name; });
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Counts at 4000 µT (26,667 of the AK8963's 32,760) through the sensor chain and the CLI.
 // (Not Earth's field: the field-range gate is turned off.)

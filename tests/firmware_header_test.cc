@@ -176,20 +176,9 @@ std::vector<Row> RowsOf(const SampleTable& table, const std::vector<ImuCalibrati
   return rows;
 }
 
-// What `ironfit fit` hands CalibrateImu for a counts sensor (tools/fit_command.cc).
-FirmwareOptions FirmwareOptionsFor(const SensorChain& chain) {
-  FirmwareOptions options;
-  options.variant = chain.model() == SensorModel::kLis2mdl ? FirmwareVariant::kLis2mdl
-                                                           : FirmwareVariant::kMpu9250;
-  options.asa = chain.asa();
-  options.sensitivity = static_cast<float>(chain.sensitivity_ut_per_lsb());
-  options.ut_per_count = chain.adjustment() * chain.sensitivity_ut_per_lsb();
-  return options;
-}
-
 std::vector<ImuCalibration> CalibrateAll(const SampleTable& table, const SensorChain& chain) {
   CalibrateOptions options;
-  options.firmware = FirmwareOptionsFor(chain);
+  options.firmware = FirmwareOptionsForSensor(chain);
   std::vector<ImuCalibration> results;
   for (const ImuSamples& imu : SplitByImu(table, chain)) {
     SampleCounts counts;

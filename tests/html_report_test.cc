@@ -15,6 +15,7 @@
 #include "io/text_table.h"
 #include "solver/synthetic.h"
 #include "tests/test_chain.h"
+#include "tests/xml_check.h"
 
 namespace ironfit {
 namespace {
@@ -30,20 +31,6 @@ std::string TempPath(const std::string& name) {
 void WriteFile(const std::string& path, const std::string& contents) {
   std::ofstream out(path);
   out << contents;
-}
-
-::testing::AssertionResult WellFormedXml(const std::string& text, const std::string& name) {
-  const std::string path = TempPath(name + ".xhtml");
-  WriteFile(path, text);
-  const std::string log = path + ".log";
-  const int status = std::system(("xmllint --noout '" + path + "' 2> '" + log + "'").c_str());
-  std::ifstream messages(log);
-  std::string first_line;
-  std::getline(messages, first_line);
-  std::filesystem::remove(log);
-  if (status != 0) return ::testing::AssertionFailure() << name << ": " << first_line;
-  std::filesystem::remove(path);
-  return ::testing::AssertionSuccess();
 }
 
 std::size_t Occurrences(const std::string& text, const std::string& what) {

@@ -11,6 +11,7 @@
 #include "io/imu_samples.h"
 #include "io/samples_csv.h"
 #include "solver/minmax.h"
+#include "tests/cli_run.h"
 
 namespace ironfit {
 namespace {
@@ -18,33 +19,9 @@ namespace {
 const std::string kSource = IRONFIT_SOURCE_DIR;
 const std::string kWwr = kSource + "/datasets/wwr-magcal/samples.csv";
 
-struct CliRun {
-  int exit_status = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 std::string TempPath(const std::string& name) { return testing::TempDir() + "/" + name; }
 
-CliRun Ironfit(const std::string& arguments) {
-  const std::string out = TempPath("cli_stdout.txt");
-  const std::string err = TempPath("cli_stderr.txt");
-  const std::string command =
-      std::string(IRONFIT_BINARY) + " " + arguments + " >" + out + " 2>" + err + " </dev/null";
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = Slurp(out);
-  run.err = Slurp(err);
-  return run;
-}
+CliRun Ironfit(const std::string& arguments) { return RunIronfit(arguments, "cli"); }
 
 void Write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 

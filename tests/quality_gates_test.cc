@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "tests/cli_run.h"
+
 namespace ironfit {
 namespace {
 
@@ -96,13 +98,6 @@ TEST(QualityGatesTest, WorseExitStatusOrdersBadInputThenUndeterminedThenGates) {
   EXPECT_EQ(WorseExitStatus(3, 2), 2);
   EXPECT_EQ(WorseExitStatus(2, 4), 2);
   EXPECT_EQ(WorseExitStatus(0, 0), 0);
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 // The bundled recording passes the defaults (rms 2.41 %) and fails a 2 % gate: exit 4, the

@@ -19,29 +19,10 @@
 #include "solver/sphere_directions.h"
 #include "solver/synthetic.h"
 #include "tests/test_sphere.h"
+#include "tests/xml_check.h"
 
 namespace ironfit {
 namespace {
-
-bool HaveXmllint() { return std::system("command -v xmllint > /dev/null 2>&1") == 0; }
-
-// xmllint's verdict on text as an XML document; its messages go to the test log.
-::testing::AssertionResult WellFormed(const std::string& text, const std::string& name) {
-  const std::string path = ::testing::TempDir() + "/svg_plots_test_" + name + ".svg";
-  {
-    std::ofstream out(path);
-    out << text;
-  }
-  const std::string log = path + ".log";
-  const int status = std::system(("xmllint --noout '" + path + "' 2> '" + log + "'").c_str());
-  std::ifstream messages(log);
-  std::string first_line;
-  std::getline(messages, first_line);
-  std::filesystem::remove(log);
-  if (status != 0) return ::testing::AssertionFailure() << name << ": " << first_line;
-  std::filesystem::remove(path);
-  return ::testing::AssertionSuccess();
-}
 
 #define REQUIRE_XMLLINT() \
   if (!HaveXmllint()) GTEST_SKIP() << "xmllint is not installed (Debian: libxml2-utils)"
@@ -118,8 +99,8 @@ TEST(SvgPlotsTest, XmlEscapeHandlesMarkupControlsAndBadUtf8) {
 // A checker that accepts anything would make every well-formedness test below pass.
 TEST(SvgPlotsTest, WellFormedCheckRejectsBrokenXml) {
   REQUIRE_XMLLINT();
-  EXPECT_FALSE(WellFormed("<svg xmlns=\"http://www.w3.org/2000/svg\"><g></svg>", "broken"));
-  EXPECT_FALSE(WellFormed("<svg xmlns=\"http://www.w3.org/2000/svg\">a & b</svg>", "amp"));
+  EXPECT_FALSE(WellFormedXml("<svg xmlns=\"http://www.w3.org/2000/svg\"><g></svg>", "broken"));
+  EXPECT_FALSE(WellFormedXml("<svg xmlns=\"http://www.w3.org/2000/svg\">a & b</svg>", "amp"));
 }
 
 TEST(SvgPlotsTest, SquareMappingHasEqualScalesAndYUp) {
@@ -221,15 +202,15 @@ TEST(SvgPlotsTest, EmptyAndNonFiniteInputGiveValidDocuments) {
   figure.title = "empty";
   figure.circle_radius_ut = std::numeric_limits<double>::quiet_NaN();
   const std::string empty = ProjectionsSvg(figure, {}, {});
-  EXPECT_TRUE(WellFormed(empty, "empty"));
+  EXPECT_TRUE(WellFormedXml(empty, "empty"));
   EXPECT_NE(empty.find("no finite samples"), std::string::npos);
   EXPECT_EQ(empty.find("class=\"reference\""), std::string::npos);  // No NaN circle.
   const std::vector<Eigen::Vector3d> nan(3, Eigen::Vector3d::Constant(std::nan("")));
-  EXPECT_TRUE(WellFormed(ProjectionsSvg(figure, nan, {1, 0}), "nan"));  // Wrong-sized flags too.
+  EXPECT_TRUE(WellFormedXml(ProjectionsSvg(figure, nan, {1, 0}), "nan"));  // Wrong-sized flags too.
   const ResidualHistogram histogram = MakeResidualHistogram(nan, {}, Calibration(), nullptr);
   EXPECT_EQ(histogram.samples, 0u);
-  EXPECT_TRUE(WellFormed(ResidualHistogramSvg(histogram, "none"), "histogram_empty"));
-  EXPECT_TRUE(WellFormed(CoverageMapSvg(Coverage100(), "none"), "coverage_empty"));
+  EXPECT_TRUE(WellFormedXml(ResidualHistogramSvg(histogram, "none"), "histogram_empty"));
+  EXPECT_TRUE(WellFormedXml(CoverageMapSvg(Coverage100(), "none"), "coverage_empty"));
 }
 
 ImuCalibration Calibrate(const std::vector<Eigen::Vector3d>& samples) {
@@ -325,7 +306,7 @@ TEST(SvgPlotsTest, ImuPlotsAreWellFormed) {
   for (const std::string* svg :
        {&plots.raw, &plots.minmax, &plots.fit, &plots.residuals, &plots.coverage}) {
     ASSERT_FALSE(svg->empty()) << k;
-    EXPECT_TRUE(WellFormed(*svg, "plot" + std::to_string(k++)));
+    EXPECT_TRUE(WellFormedXml(*svg, "plot" + std::to_string(k++)));
     EXPECT_NE(svg->find("IMU &lt;a&amp;b&gt; &quot;x&quot;"), std::string::npos);
     EXPECT_EQ(svg->find(label), std::string::npos);
     EXPECT_NE(svg->find("xmlns=\"http://www.w3.org/2000/svg\""), std::string::npos);
@@ -344,7 +325,7 @@ TEST(SvgPlotsTest, ImuPlotsAreWellFormed) {
   for (const std::string* svg :
        {&partial.raw, &partial.minmax, &partial.residuals, &partial.coverage}) {
     ASSERT_FALSE(svg->empty());
-    EXPECT_TRUE(WellFormed(*svg, "partial" + std::to_string(k++)));
+    EXPECT_TRUE(WellFormedXml(*svg, "partial" + std::to_string(k++)));
   }
 }
 

@@ -53,21 +53,6 @@ Status CheckSensorFlags(const CalibrationFile& file, const std::string& source) 
   return Status::Ok();
 }
 
-// The whole input, from a file or standard input ("-"): the output repeats its rows.
-Status ReadText(const std::string& path, std::string* text) {
-  std::ostringstream buffer;
-  if (path == "-") {
-    buffer << std::cin.rdbuf();
-  } else {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
-    buffer << in.rdbuf();
-    if (in.bad()) return Status::BadInput(path + ": cannot read: " + std::strerror(errno));
-  }
-  *text = buffer.str();
-  return Status::Ok();
-}
-
 // The calibration entry for the samples of IMU `name`; a file of one IMU read without an IMU
 // column takes that IMU's calibration.
 Status FindCalibration(const CalibrationFile& file, const std::string& calibration_path,
@@ -125,13 +110,15 @@ int RunApplyCommand(const std::vector<std::string>& files) {
   csv.imu_column = FlagGiven("imu_column") ? FLAGS_imu_column : file.input.imu_column;
   csv.overflow_column = FlagGiven("hofl_column") ? FLAGS_hofl_column : file.input.overflow_column;
   csv = CsvOptionsForSensor(file.chain, csv);
+  // The whole input (the output repeats its rows), from a file or standard input ("-").
   std::string text;
-  status = ReadText(source, &text);
-  if (!status.ok()) return ReportFailure(status);
   SampleTable table;
-  {
-    std::istringstream in(text);
-    status = ReadSamplesCsv(in, source == "-" ? "stdin" : source, csv, &table);
+  if (source == "-") {
+    status = ReadSamplesCsv(std::cin, "stdin", csv, &text, &table);
+  } else {
+    std::ifstream in(source, std::ios::binary);
+    status = in ? ReadSamplesCsv(in, source, csv, &text, &table)
+                : Status::BadInput(source + ": cannot open: " + std::strerror(errno));
   }
   if (!status.ok()) return ReportFailure(status);
 

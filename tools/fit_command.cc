@@ -82,18 +82,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The seed's firmware formula exists for the two counts sensors it names.
-std::optional<FirmwareOptions> FirmwareOptionsFor(const SensorChain& chain) {
-  if (!chain.reads_counts()) return std::nullopt;
-  FirmwareOptions options;
-  options.variant = chain.model() == SensorModel::kLis2mdl ? FirmwareVariant::kLis2mdl
-                                                           : FirmwareVariant::kMpu9250;
-  options.asa = chain.asa();
-  options.sensitivity = static_cast<float>(chain.sensitivity_ut_per_lsb());
-  options.ut_per_count = chain.adjustment() * chain.sensitivity_ut_per_lsb();
-  return options;
-}
-
 }  // namespace
 
 Status GatesFromFlags(QualityGates* gates) {
@@ -138,11 +126,16 @@ const char* FitUsage() {
 Status CalibrateOptionsFromFlags(CalibrateOptions* options) {
   // Given, it must be a field; left out (0), the radius is estimated.
   const bool field_given = !gflags::GetCommandLineFlagInfoOrDie("field_ut").is_default;
-  if ((field_given && !(FLAGS_field_ut > 0.0)) || !(FLAGS_field_ut >= 0.0) ||
-      !std::isfinite(FLAGS_field_ut)) {
-    return Status::BadInput(
-        "--field_ut=" + gflags::GetCommandLineFlagInfoOrDie("field_ut").current_value +
-        " must be a positive field in µT (leave it out to estimate it)");
+  char value[32];
+  std::snprintf(value, sizeof(value), "%g", FLAGS_field_ut);
+  if ((field_given && !(FLAGS_field_ut > 0.0)) || !(FLAGS_field_ut >= 0.0)) {
+    return Status::BadInput(std::string("--field_ut=") + value +
+                            " must be a positive field in µT (leave it out to estimate it)");
+  }
+  // 1e8 µT is the per-sample limit too (imu_calibration.cc): no magnetometer reads that.
+  if (!(FLAGS_field_ut <= 1e8)) {
+    return Status::BadInput(std::string("--field_ut=") + value +
+                            " µT is beyond any magnetometer (at most 1e8 µT)");
   }
   options->fit.field_ut = FLAGS_field_ut;
   if (FLAGS_model == "auto") {
@@ -394,7 +387,7 @@ int RunFitCommand(const std::vector<std::string>& arguments) {
   if (!status.ok()) return ReportFailure(status);
   status = GatesFromFlags(&settings.gates);
   if (!status.ok()) return ReportFailure(status);
-  settings.calibrate.firmware = FirmwareOptionsFor(settings.chain);
+  settings.calibrate.firmware = FirmwareOptionsForSensor(settings.chain);
   if (!FLAGS_header.empty()) {
     status = CheckFirmwareHeaderSensor(settings.chain);
     if (!status.ok()) return ReportFailure(status);

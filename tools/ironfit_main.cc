@@ -46,7 +46,10 @@ int main(int argc, char** argv) {
 
   // Diagnostics go to stderr; the report owns stdout. INFO lines only when asked for.
   FLAGS_logtostderr = true;
-  FLAGS_minloglevel = google::GLOG_WARNING;
+  // Ceres logs its internal findings (e.g. a near rank-deficient covariance, which ironfit
+  // reports in its own words) as errors; they are for developers, so by default nothing below
+  // FATAL reaches the user's stderr. --minloglevel=0 shows everything.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   google::InitGoogleLogging(argv[0]);
 
   ironfit::CommandLine command_line;

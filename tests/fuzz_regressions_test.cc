@@ -1,0 +1,84 @@
+// Bugs the fuzz targets in fuzz/ found, each pinned by a unit test of the fix. The inputs that
+// found them are in fuzz/regressions/<target>/, which tests/sanitize.sh runs through their
+// targets.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <vector>
+
+#include "io/calibration_file.h"
+#include "io/calibration_json.h"
+#include "io/json_format.h"
+#include "solver/ellipsoid_fit.h"
+#include "solver/sphere_directions.h"
+#include "tests/test_sphere.h"
+
+namespace ironfit {
+namespace {
+
+// fit_pipeline_fuzzer, regressions/fit_pipeline_fuzzer/robust_soft_iron_not_positive_definite.csv:
+// the robust stage ended with a soft iron of eigenvalues near 1, 1 and -1, `fit --json` wrote
+// it as the outlier rule, and `apply` refused the file ("outlier_rule.calibration.soft_iron is
+// singular or not positive definite"). The file now holds the positive-definite root of S²,
+// which marks the same outliers.
+TEST(FuzzRegressionsTest, AnIndefiniteRobustSoftIronIsWrittenAsTheSameRule) {
+  Calibration truth;
+  truth.offset_ut = Eigen::Vector3d(20, -10, 35);
+  truth.soft_iron = Eigen::Vector3d(1.1, 0.95, 1.0).asDiagonal();
+  truth.radius_ut = 48.0;
+  std::vector<Eigen::Vector3d> samples = Distort(FibonacciSphere(400), truth);
+  // Every fifth sample pushed outwards by 0..4 µT: some beyond the threshold, some not.
+  for (std::size_t i = 0; i < samples.size(); i += 5) {
+    const Eigen::Vector3d d = (samples[i] - truth.offset_ut).normalized();
+    samples[i] += (4.0 * i / samples.size()) * d;
+  }
+
+  // The truth's S times a reflection through the plane normal to n, which commutes with S:
+  // the same |S·d| everywhere, eigenvalues 1.1, 0.95 and -1.
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d reflection = Eigen::Matrix3d::Identity() - 2.0 * n * n.transpose();
+  ImuCalibration imu;
+  imu.imu = "0";
+  imu.minmax_ok = true;
+  imu.fit_ok = true;
+  imu.samples.read = imu.samples.used = samples.size();
+  imu.fit.calibration = truth;
+  imu.fit.robust_calibration = truth;
+  imu.fit.robust_calibration.soft_iron = truth.soft_iron * reflection;
+  imu.fit.outlier_threshold_ut = 1.5;
+  for (ResidualSpace space : {ResidualSpace::kMeasurement, ResidualSpace::kCalibrated}) {
+    imu.fit.residual_space = space;
+    std::vector<uint8_t> expected;
+    const std::size_t outliers = OutliersByRule(samples, imu.fit.robust_calibration, space,
+                                                imu.fit.outlier_threshold_ut, 1, &expected);
+    ASSERT_GT(outliers, 10u);
+    ASSERT_LT(outliers, 80u);
+
+    CalibrationFile file;
+    const Status status = ParseCalibrationFile(FormatJson(CalibrationToJson(SensorChain(), {imu})),
+                                               "cal.json", &file);
+    ASSERT_TRUE(status.ok()) << status.message();
+    ASSERT_EQ(file.imus.size(), 1u);
+    const Calibration& robust = file.imus[0].robust;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(robust.soft_iron);
+    EXPECT_GT(eigen.eigenvalues().minCoeff(), 0.9);
+    EXPECT_EQ(robust.soft_iron, robust.soft_iron.transpose());
+    std::vector<uint8_t> marked;
+    EXPECT_EQ(OutliersByRule(samples, robust, file.imus[0].residual_space,
+                             file.imus[0].outlier_threshold_ut, 1, &marked),
+              outliers);
+    EXPECT_EQ(marked, expected);
+  }
+
+  // A positive-definite S is written exactly as it is.
+  imu.fit.robust_calibration.soft_iron = truth.soft_iron;
+  CalibrationFile file;
+  ASSERT_TRUE(
+      ParseCalibrationFile(FormatJson(CalibrationToJson(SensorChain(), {imu})), "cal.json", &file)
+          .ok());
+  EXPECT_EQ(file.imus[0].robust.soft_iron, truth.soft_iron);
+}
+
+}  // namespace
+}  // namespace ironfit
