@@ -37,3 +37,9 @@ if(IRONFIT_BUILD_TESTS)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# libFuzzer targets, with clang in a sanitized build (tests/sanitize.sh).
+option(IRONFIT_FUZZ "Build the fuzz targets in fuzz/ (clang, sanitized build)" OFF)
+if(IRONFIT_FUZZ)
+  add_subdirectory(fuzz)
+endif()

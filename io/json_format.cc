@@ -3,6 +3,13 @@
 namespace ironfit {
 namespace {
 
+// dump() throws on a string that is not UTF-8, which a file's bytes (an IMU id, a column or
+// file name) could make, and a formatter must not abort the program: such bytes become U+FFFD,
+// as a terminal shows them. Valid text is written unchanged.
+std::string Dump(const nlohmann::ordered_json& value) {
+  return value.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
 bool IsFlat(const nlohmann::ordered_json& value) {
   if (!value.is_array()) return false;
   for (const auto& element : value) {
@@ -20,7 +27,7 @@ void Append(const nlohmann::ordered_json& value, int depth, std::string* out) {
     for (const auto& [key, member] : value.items()) {
       if (!first) *out += ",\n";
       first = false;
-      *out += indent + nlohmann::ordered_json(key).dump() + ": ";
+      *out += indent + Dump(nlohmann::ordered_json(key)) + ": ";
       Append(member, depth + 1, out);
     }
     *out += "\n" + closing_indent + "}";
@@ -34,10 +41,10 @@ void Append(const nlohmann::ordered_json& value, int depth, std::string* out) {
     *out += "\n" + closing_indent + "]";
   } else if (value.is_array()) {
     *out += "[";
-    for (std::size_t i = 0; i < value.size(); ++i) *out += (i ? ", " : "") + value[i].dump();
+    for (std::size_t i = 0; i < value.size(); ++i) *out += (i ? ", " : "") + Dump(value[i]);
     *out += "]";
   } else {
-    *out += value.dump();
+    *out += Dump(value);
   }
 }
 

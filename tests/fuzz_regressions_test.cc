@@ -80,5 +80,29 @@ TEST(FuzzRegressionsTest, AnIndefiniteRobustSoftIronIsWrittenAsTheSameRule) {
   EXPECT_EQ(file.imus[0].robust.soft_iron, truth.soft_iron);
 }
 
+// fit_pipeline_fuzzer, regressions/fit_pipeline_fuzzer/imu_id_not_utf8.csv: on the 0.2.0 reader
+// an IMU id of bytes that are not UTF-8 (a Latin-1 "é", 0x80) reached the JSON file, and
+// nlohmann::json's dump() threw type_error 316: `fit --json` aborted. The reader now refuses
+// such ids; FormatJson no longer throws whatever a string holds.
+TEST(FuzzRegressionsTest, JsonOfBytesThatAreNotUtf8IsWrittenNotThrown) {
+  ImuCalibration imu;
+  imu.imu = "caf\xE9";
+  imu.status = Status::Undetermined("only 0 usable samples");
+  CalibrationInput input;
+  input.source = "\x80.csv";
+  input.columns = {"x", "y", "z\xFF"};
+  nlohmann::ordered_json document = CalibrationToJson(SensorChain(), {imu}, input);
+  document["\xC3("] = "\xF0\x28\x8C\x28";  // A key too, and a truncated 4-byte sequence.
+  std::string text;
+  ASSERT_NO_THROW(text = FormatJson(document));
+  const nlohmann::json parsed = nlohmann::json::parse(text);
+  EXPECT_EQ(parsed["imus"][0]["imu"], "caf\uFFFD");
+  EXPECT_EQ(parsed["input"]["source"], "\uFFFD.csv");
+  EXPECT_EQ(parsed["input"]["columns"][2], "z\uFFFD");
+  EXPECT_TRUE(parsed.contains("\uFFFD("));
+  // Valid text, "µT" and all, is written as it is.
+  EXPECT_EQ(FormatJson(nlohmann::ordered_json{{"unit", "µT"}}), "{\n  \"unit\": \"µT\"\n}\n");
+}
+
 }  // namespace
 }  // namespace ironfit

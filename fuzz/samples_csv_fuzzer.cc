@@ -1,0 +1,207 @@
+// Fuzzes the samples CSV reader (io/samples_csv.h) on any bytes, with the reader's options
+// taken from the first byte: the value range of a counts sensor (none, AK8963 16-bit and 14-bit,
+// LIS2MDL, as `ironfit fit --sensor` asks for them), an IMU column, an overflow column, and the
+// field columns by name.
+//
+// Beyond "no crash, no leak, no undefined behaviour" it checks that
+//  - every outcome is a Status: ok, or kBadInput with a message naming the source (a bad file
+//    must never abort or throw);
+//  - a table read without error keeps the header's promises: at least one sample, every value
+//    finite, within the options' range and whole when counts are asked for; line numbers after
+//    the header and strictly increasing; one IMU index per row when there is an IMU column,
+//    each naming a distinct, non-empty IMU in order of first appearance, at most 256 of them;
+//    one 0/1 overflow flag per row when there is an overflow column; the field, IMU and
+//    overflow columns all different;
+//  - the stream reader (ReadSamplesCsv) and the file reader (ReadSamplesCsvFile, which maps the
+//    file and parses it in place, without the terminating NUL a std::string has) agree exactly,
+//    status and table: the mapped path reads past nothing and takes no other decision.
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <sstream>
+#include <string>
+
+#include "fuzz/fuzz_checks.h"
+#include "io/imu_samples.h"
+#include "io/samples_csv.h"
+#include "sensors/sensor_chain.h"
+
+namespace ironfit {
+namespace {
+
+// The reader's options, two bits at a time from the option byte.
+SamplesCsvOptions OptionsFromByte(uint8_t byte) {
+  SensorOptions sensor;
+  switch (byte & 3) {
+    case 0:
+      break;  // Generic: any finite value.
+    case 1:
+      sensor.model = SensorModel::kAk8963;
+      break;
+    case 2:
+      sensor.model = SensorModel::kAk8963;
+      sensor.ak8963_bits = 14;
+      break;
+    case 3:
+      sensor.model = SensorModel::kLis2mdl;
+      break;
+  }
+  SensorChain chain;
+  FUZZ_CHECK(SensorChain::Create(sensor, &chain).ok());
+  SamplesCsvOptions options = CsvOptionsForSensor(chain);
+  // "ID" tests that columns are matched without regard to case; "x" that the IMU column cannot
+  // also be a field column.
+  static const char* const kImuColumns[4] = {"", "imu", "ID", "x"};
+  options.imu_column = kImuColumns[(byte >> 2) & 3];
+  // Left to the sensor (the AK8963 looks for hofl or st2), or named; "imu" may collide with
+  // the IMU column.
+  static const char* const kOverflowColumns[4] = {"", "hofl", "st2", "imu"};
+  options.overflow_column = kOverflowColumns[(byte >> 4) & 3];
+  switch ((byte >> 6) & 3) {
+    case 0:
+      break;  // x,y,z or an alias set.
+    case 1:
+      options.columns = {"x", "y", "z"};
+      break;
+    case 2:
+      options.columns = {"mz", "mx", "my"};  // Out of header order.
+      break;
+    case 3:
+      options.columns = {"X", "Y", "Z"};
+      break;
+  }
+  return options;
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+void CheckTable(const SampleTable& table, const SamplesCsvOptions& options,
+                const std::string& source) {
+  const std::size_t n = table.values.size();
+  FUZZ_CHECK(n > 0);
+  FUZZ_CHECK(table.source == source);
+  FUZZ_CHECK(table.separator == ',' || table.separator == ';' || table.separator == '\t' ||
+             table.separator == ' ');
+  for (const Eigen::Vector3d& v : table.values) {
+    for (int k = 0; k < 3; ++k) {
+      FUZZ_CHECK(std::isfinite(v[k]));
+      FUZZ_CHECK(v[k] >= options.min_value && v[k] <= options.max_value);
+      if (options.integers_only) FUZZ_CHECK(v[k] == std::floor(v[k]));
+    }
+  }
+  // Lines: after the header, strictly increasing.
+  FUZZ_CHECK(table.header_line >= 1);
+  FUZZ_CHECK(table.lines.empty() || table.lines.size() == n);
+  int64_t previous = table.header_line;
+  for (std::size_t i = 0; i < n; ++i) {
+    FUZZ_CHECK(table.LineOf(i) > previous);
+    previous = table.LineOf(i);
+  }
+  // Three different columns, by the reader's case-insensitive names.
+  for (int k = 0; k < 3; ++k) FUZZ_CHECK(!table.columns[k].empty());
+  FUZZ_CHECK(Lower(table.columns[0]) != Lower(table.columns[1]));
+  FUZZ_CHECK(Lower(table.columns[0]) != Lower(table.columns[2]));
+  FUZZ_CHECK(Lower(table.columns[1]) != Lower(table.columns[2]));
+  // IMUs in order of first appearance: a row's index is at most one past the highest so far.
+  if (options.imu_column.empty()) {
+    FUZZ_CHECK(table.imu.empty());
+    FUZZ_CHECK(table.imu_names.empty());
+  } else {
+    FUZZ_CHECK(table.imu.size() == n);
+    FUZZ_CHECK(!table.imu_names.empty() && table.imu_names.size() <= 256);
+    uint32_t next_new = 0;
+    for (uint32_t k : table.imu) {
+      FUZZ_CHECK(k < table.imu_names.size());
+      FUZZ_CHECK(k <= next_new);
+      if (k == next_new) ++next_new;
+    }
+    FUZZ_CHECK(next_new == table.imu_names.size());
+    for (std::size_t a = 0; a < table.imu_names.size(); ++a) {
+      FUZZ_CHECK(!table.imu_names[a].empty());
+      for (std::size_t b = a + 1; b < table.imu_names.size(); ++b) {
+        FUZZ_CHECK(table.imu_names[a] != table.imu_names[b]);
+      }
+    }
+  }
+  if (table.overflow_column.empty()) {
+    FUZZ_CHECK(table.overflow.empty());
+    FUZZ_CHECK(options.overflow_column.empty());
+  } else {
+    FUZZ_CHECK(table.overflow.size() == n);
+    for (uint8_t flag : table.overflow) FUZZ_CHECK(flag == 0 || flag == 1);
+    // A column is one thing: the flag is neither a field nor the IMU id.
+    const std::string overflow = Lower(table.overflow_column);
+    for (int k = 0; k < 3; ++k) FUZZ_CHECK(overflow != Lower(table.columns[k]));
+    FUZZ_CHECK(overflow != Lower(options.imu_column));
+  }
+}
+
+bool SameTable(const SampleTable& a, const SampleTable& b) {
+  if (a.values.size() != b.values.size()) return false;
+  for (std::size_t i = 0; i < a.values.size(); ++i) {
+    // Bitwise: the same text must give the same doubles (and -0 stays -0).
+    if (std::memcmp(a.values[i].data(), b.values[i].data(), sizeof(double) * 3) != 0) return false;
+    if (a.LineOf(i) != b.LineOf(i)) return false;
+  }
+  return a.source == b.source && a.columns == b.columns && a.imu == b.imu &&
+         a.imu_names == b.imu_names && a.overflow == b.overflow &&
+         a.overflow_column == b.overflow_column && a.header_line == b.header_line &&
+         a.separator == b.separator;
+}
+
+// The text as a file of exactly its size, read by ReadSamplesCsvFile: a memfd, so that no
+// directory is touched, named by its /proc path, which open() accepts.
+Status ReadAsFile(const std::string& text, const SamplesCsvOptions& options, std::string* path,
+                  SampleTable* table) {
+  const int fd = memfd_create("samples.csv", MFD_CLOEXEC);
+  FUZZ_CHECK(fd >= 0);
+  std::size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t n = write(fd, text.data() + written, text.size() - written);
+    FUZZ_CHECK(n > 0);
+    written += static_cast<std::size_t>(n);
+  }
+  *path = "/proc/self/fd/" + std::to_string(fd);
+  const Status status = ReadSamplesCsvFile(*path, options, table);
+  close(fd);
+  return status;
+}
+
+}  // namespace
+}  // namespace ironfit
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+  using namespace ironfit;
+  if (size < 1) return 0;
+  const SamplesCsvOptions options = OptionsFromByte(data[0]);
+  const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
+
+  std::string path;
+  SampleTable from_file;
+  const Status file_status = ReadAsFile(text, options, &path, &from_file);
+
+  // The same bytes as a stream, under the same name so that messages compare.
+  std::istringstream stream(text);
+  SampleTable table;
+  const Status status = ReadSamplesCsv(stream, path, options, &table);
+  fuzz::CheckStatus(status);
+  FUZZ_CHECK(status.ok() || status.code() == Status::Code::kBadInput);
+  FUZZ_CHECK(status.code() == file_status.code());
+  FUZZ_CHECK(status.message() == file_status.message());
+  if (!status.ok()) {
+    FUZZ_CHECK(status.message().compare(0, path.size(), path) == 0);
+    return 0;
+  }
+  CheckTable(table, options, path);
+  FUZZ_CHECK(SameTable(table, from_file));
+  return 0;
+}

@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# The sanitizer job: builds everything (library, command line, test suite, fuzz targets) with
+# clang under AddressSanitizer and UndefinedBehaviorSanitizer into its own build directory,
+# runs the whole test suite there, runs every saved fuzz regression once, then each fuzz target
+# for a bounded time on a scratch copy of its seed corpus. Any sanitizer report, test failure,
+# regression or new fuzzer finding fails the job; known open findings (fuzz/open/) are listed.
+#
+#   tests/sanitize.sh [BUILD_DIR]       default build-asan (ignored by git: /build*/)
+#   FUZZ_SECONDS=300 tests/sanitize.sh  fuzz longer (default 60 s a target; 0 skips fuzzing)
+#
+# Needs clang and its sanitizer and libFuzzer runtimes (Debian 12: clang, libclang-rt-14-dev).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+build=${1:-build-asan}
+fuzz_seconds=${FUZZ_SECONDS:-60}
+fuzzers=(samples_csv_fuzzer calibration_file_fuzzer fit_pipeline_fuzzer)
+# Input size limits: samples files of a few hundred rows keep a fit at milliseconds; the
+# calibration files that `fit --json` writes are 4-8 KB.
+declare -A max_len=([samples_csv_fuzzer]=4096 [calibration_file_fuzzer]=16384
+                    [fit_pipeline_fuzzer]=4096)
+
+# -O1: fast enough to run the suite, and frames stay readable. No NDEBUG (RelWithDebInfo's
+# default flags are replaced), so Eigen's index assertions and glog's DCHECKs are on too, and
+# _GLIBCXX_ASSERTIONS bounds-checks std::vector and std::string indexing, which ASan misses
+# within a vector's spare capacity. -fno-sanitize-recover=all makes any UBSan report fatal;
+# float-cast-overflow (a double beyond the range of the integer it is cast to) is undefined
+# behaviour but not in clang's "undefined" group.
+# -Wno-pass-failed: at -O1 and with ASan's instrumentation clang does not vectorise the loops
+# marked `omp simd` and says so for each; that is this build's flags, not the code.
+sanitize="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all"
+sanitize+=" -fno-omit-frame-pointer"
+start=$SECONDS
+cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS="$sanitize -D_GLIBCXX_ASSERTIONS -Wno-pass-failed" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DIRONFIT_FUZZ=ON
+cmake --build "$build"
+echo "sanitize: build took $((SECONDS - start)) s"
+
+# Every report is fatal and shows its stack. Leaks are detected, with no suppressions: what
+# glog and Ceres keep until exit stays reachable from their globals, which LeakSanitizer does
+# not count as a leak (the suite and the fuzzers run clean), so any report is a real leak.
+asan="halt_on_error=1:abort_on_error=1:detect_leaks=1:detect_stack_use_after_return=1"
+asan+=":strict_string_checks=1:check_initialization_order=1:strict_init_order=1"
+export ASAN_OPTIONS=$asan
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+
+# Tests write fixed names under testing::TempDir(): a private TEST_TMPDIR keeps another run
+# of the suite on the same machine (another build, another user) from racing with this one.
+# One test at a time, as in CI: tests of one file share such names too (ironfit_cli_test.cc's
+# cli_stdout.txt), so `ctest -j` would race them against each other.
+test_tmp=$(mktemp -d "${TMPDIR:-/tmp}/ironfit-tests.XXXXXX")
+export TEST_TMPDIR=$test_tmp
+start=$SECONDS
+ctest --test-dir "$build" --output-on-failure
+echo "sanitize: test suite took $((SECONDS - start)) s"
+unset TEST_TMPDIR
+rm -rf "$test_tmp"
+
+# Saved reproducers of past findings, each once through its target: they stay fixed.
+for fuzzer in "${fuzzers[@]}"; do
+  regressions=("$root/fuzz/regressions/$fuzzer"/*)
+  [ -e "${regressions[0]}" ] || continue
+  echo "sanitize: $fuzzer on ${#regressions[@]} regression inputs"
+  log="$build/$fuzzer.regressions.log"
+  "$build/fuzz/$fuzzer" -runs=1 "${regressions[@]}" >"$log" 2>&1 || {
+    cat "$log"
+    echo "sanitize: $fuzzer fails on a saved regression (above)" >&2
+    exit 1
+  }
+done
+
+# Reproducers of findings not fixed yet (fuzz/open/README.md: what, and whose file): reported
+# on every run, not failed on, so that the job stays a gate for everything else. Once one
+# passes it moves to fuzz/regressions/, where it fails the job again if it comes back.
+for fuzzer in "${fuzzers[@]}"; do
+  for input in "$root/fuzz/open/$fuzzer"/*; do
+    [ -e "$input" ] || continue
+    if "$build/fuzz/$fuzzer" -runs=1 "$input" >/dev/null 2>&1; then
+      echo "sanitize: open finding now passes, move it to fuzz/regressions/$fuzzer/: $input"
+    else
+      echo "sanitize: still open: $fuzzer ${input#"$root/"}"
+    fi
+  done
+done
+
+if [ "$fuzz_seconds" -gt 0 ]; then
+  # The seed corpus is copied to a scratch directory: the fuzzer adds the inputs it finds
+  # interesting to its corpus directory, and the repository's must stay as committed. Crash
+  # inputs land there too (-artifact_prefix); the directory is kept when something is found.
+  scratch=$(mktemp -d "${TMPDIR:-/tmp}/ironfit-fuzz.XXXXXX")
+  for fuzzer in "${fuzzers[@]}"; do
+    mkdir -p "$scratch/$fuzzer/corpus"
+    cp "$root/fuzz/corpus/$fuzzer"/* "$scratch/$fuzzer/corpus/"
+    echo "sanitize: fuzzing $fuzzer for $fuzz_seconds s"
+    if ! "$build/fuzz/$fuzzer" -max_total_time="$fuzz_seconds" -max_len="${max_len[$fuzzer]}" \
+      -timeout=10 -rss_limit_mb=2048 -dict="$root/fuzz/dicts/$fuzzer.dict" -print_final_stats=1 \
+      -artifact_prefix="$scratch/$fuzzer/" "$scratch/$fuzzer/corpus" >"$scratch/$fuzzer/log" 2>&1
+    then
+      tail -n 60 "$scratch/$fuzzer/log"
+      echo "sanitize: $fuzzer found a problem; its input and log are in $scratch/$fuzzer/" >&2
+      exit 1
+    fi
+    grep -E "^stat::number_of_executed_units|^stat::average_exec_per_sec|^stat::new_units_added" \
+      "$scratch/$fuzzer/log" | sed "s/^/sanitize: $fuzzer /"
+  done
+  rm -rf "$scratch"
+fi
+echo "sanitize: ok"
