@@ -72,9 +72,8 @@ class SensorChain {
   // once per row.
   bool IsSaturated(const Eigen::Vector3d& raw) const {
     if (model_ == SensorModel::kGeneric) return false;
-    return (raw[0] >= saturation_high_) | (raw[1] >= saturation_high_) |
-           (raw[2] >= saturation_high_) | (raw[0] <= saturation_low_) |
-           (raw[1] <= saturation_low_) | (raw[2] <= saturation_low_);
+    return raw[0] >= saturation_high_ || raw[1] >= saturation_high_ || raw[2] >= saturation_high_ ||
+           raw[0] <= saturation_low_ || raw[1] <= saturation_low_ || raw[2] <= saturation_low_;
   }
   Eigen::Vector3d ToMicrotesla(const Eigen::Vector3d& raw) const {
     return raw.cwiseProduct(adjustment_) * sensitivity_ut_per_lsb_;
