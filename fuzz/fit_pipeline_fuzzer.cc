@@ -48,18 +48,6 @@ struct Settings {
   CalibrateOptions calibrate;
 };
 
-// As tools/fit_command.cc's FirmwareOptionsFor: the seed's formula for the counts sensors.
-std::optional<FirmwareOptions> FirmwareOptionsFor(const SensorChain& chain) {
-  if (!chain.reads_counts()) return std::nullopt;
-  FirmwareOptions options;
-  options.variant = chain.model() == SensorModel::kLis2mdl ? FirmwareVariant::kLis2mdl
-                                                           : FirmwareVariant::kMpu9250;
-  options.asa = chain.asa();
-  options.sensitivity = static_cast<float>(chain.sensitivity_ut_per_lsb());
-  options.ut_per_count = chain.adjustment() * chain.sensitivity_ut_per_lsb();
-  return options;
-}
-
 Settings SettingsFromByte(uint8_t byte) {
   Settings settings;
   SensorOptions sensor;
@@ -94,7 +82,7 @@ Settings SettingsFromByte(uint8_t byte) {
       break;
   }
   if (byte & 32) settings.calibrate.fit.field_ut = 48.0;
-  settings.calibrate.firmware = FirmwareOptionsFor(settings.chain);
+  settings.calibrate.firmware = FirmwareOptionsForSensor(settings.chain);
   return settings;
 }
 
