@@ -614,6 +614,26 @@ std::vector<BadInputCase> Cases() {
            [] { return "x,y,z\n" + Rows(Sphere(300, Coverage::kCap)); })
           .Expect(3, {"IMU 0: the samples do not determine the full model (conditioning",
                       "a small cap"}),
+      // Found by fit_pipeline_fuzzer (fuzz/regressions/): the robust stage ended with an
+      // indefinite soft iron, `fit --json` wrote it as the outlier rule and `apply` refused the
+      // file. The input without the fuzzer's option byte (3: lis2mdl); the gates are off, the
+      // case is about the file that apply must accept.
+      Case("FuzzIndefiniteRobustSoftIron",
+           "fit --sensor=lis2mdl --max_rms_percent=0 --min_coverage=0 --max_direction_error_deg=0 "
+           "--field_range_ut=0,0 --max_offset_ut=0 --json={out} {in}",
+           [] {
+             return Slurp(std::string(IRONFIT_SOURCE_DIR) +
+                          "/fuzz/regressions/fit_pipeline_fuzzer/"
+                          "robust_soft_iron_not_positive_definite.csv")
+                 .substr(1);
+           })
+          .Expect(0, {"IMU 0: 120 samples read, 118 used, 0 saturated, 2 outliers"})
+          .Check([](const Outcome& run) {
+            const std::string command = std::string(IRONFIT_BINARY) + " apply --calibration='" +
+                                        run.dir + "/out' --output=/dev/null '" + run.dir +
+                                        "/samples.csv' 2>/dev/null";
+            EXPECT_EQ(std::system(command.c_str()), 0) << "apply refused the fit's own file";
+          }),
       // One IMU's failure does not cost the others their calibration: IMU a is fitted and in
       // the JSON, IMU b has its error there, and the status is b's.
       Case("OneImuWithTooFewSamples", "fit --imu_column=sensor --json={out} {in}",
