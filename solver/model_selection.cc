@@ -98,6 +98,10 @@ Status FitAutoModel(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
       chosen_fit.outliers = reference.outliers;
       chosen_fit.loss_scale_ut = reference.loss_scale_ut;
       chosen_fit.loss = reference.loss;
+      // And the rule that made them outliers, so that `apply` marks the same samples.
+      chosen_fit.robust_calibration = reference.robust_calibration;
+      chosen_fit.outlier_threshold_ut = reference.outlier_threshold_ut;
+      chosen_fit.residual_space = reference.residual_space;
       break;
     }
   }

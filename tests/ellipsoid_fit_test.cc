@@ -208,6 +208,28 @@ TEST(EllipsoidFitTest, TheOutlierRuleMarksTheSameSamples) {
   }
 }
 
+// With --model=auto a simpler model than the reference may be chosen; it carries the
+// reference's outliers, and must carry the rule that made them too (found by the pipeline
+// fuzzer: apply refused such files).
+TEST(EllipsoidFitTest, AnAutoChosenModelKeepsTheOutlierRule) {
+  SyntheticOptions o = StandardCase(5);
+  o.distortion = Eigen::Matrix3d::Identity();  // A sphere: auto keeps the simplest model.
+  o.outlier_fraction = 0.03;
+  const SyntheticSamples data = MakeSyntheticSamples(o);
+  MinMaxCalibration minmax;
+  ASSERT_TRUE(ComputeMinMax(data.field_ut, &minmax).ok());
+  EllipsoidFit fit;
+  ModelSelection selection;
+  ASSERT_TRUE(FitAutoModel(data.field_ut, minmax, EllipsoidFitOptions(), &fit, &selection).ok());
+  EXPECT_NE(selection.chosen, EllipsoidModel::kFull);
+  std::vector<uint8_t> marked;
+  EXPECT_EQ(OutliersByRule(data.field_ut, fit.robust_calibration, fit.residual_space,
+                           fit.outlier_threshold_ut, 2, &marked),
+            fit.outliers);
+  EXPECT_EQ(marked, fit.outlier);
+  EXPECT_GT(fit.outliers, 0u);
+}
+
 // Without a robust loss the same spikes pull the fit far off: the loss is what protects it.
 TEST(EllipsoidFitTest, WithoutRobustLossOutliersDoMoveIt) {
   SyntheticOptions o = StandardCase(3);
