@@ -373,6 +373,17 @@ Status Reader::ChooseFieldColumns(const std::vector<std::string>& names, int64_t
     return Error(line,
                  "no overflow column '" + options_.overflow_column + "' in the header " + shown);
   }
+  // One column cannot be a field and the flag, or the IMU id and the flag.
+  if (overflow_index_ >= 0) {
+    const bool is_field =
+        std::find(field_index_.begin(), field_index_.end(),
+                  static_cast<std::size_t>(overflow_index_)) != field_index_.end();
+    if (is_field || overflow_index_ == imu_index_) {
+      return Error(line, "column '" + ShowableName(names[overflow_index_]) +
+                             "' cannot be the overflow flag: it is " +
+                             (is_field ? "a field column" : "the IMU column"));
+    }
+  }
   return Status::Ok();
 }
 

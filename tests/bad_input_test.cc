@@ -634,6 +634,13 @@ std::vector<BadInputCase> Cases() {
                                         "/samples.csv' 2>/dev/null";
             EXPECT_EQ(std::system(command.c_str()), 0) << "apply refused the fit's own file";
           }),
+      // Found while writing the CSV fuzzer's invariants (fuzz/regressions/samples_csv_fuzzer/).
+      Case("OverflowFlagIsAFieldColumn", "fit --sensor=ak8963 --hofl_column=z {in}",
+           [] { return std::string("x,y,z\n1,2,3\n"); })
+          .Expect(2, {"{in}:1: column 'z' cannot be the overflow flag: it is a field column"}),
+      Case("OverflowFlagIsTheImuColumn", "fit --imu_column=imu --hofl_column=imu {in}",
+           [] { return std::string("x,y,z,imu\n1,2,3,0\n"); })
+          .Expect(2, {"{in}:1: column 'imu' cannot be the overflow flag: it is the IMU column"}),
       // One IMU's failure does not cost the others their calibration: IMU a is fitted and in
       // the JSON, IMU b has its error there, and the status is b's.
       Case("OneImuWithTooFewSamples", "fit --imu_column=sensor --json={out} {in}",
