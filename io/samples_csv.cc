@@ -750,7 +750,9 @@ Status SamplesCsvOptions::Check() const {
     for (const std::string& name : columns) {
       if (name.empty()) return Status::BadInput("--columns: empty column name");
     }
-    if (columns[0] == columns[1] || columns[0] == columns[2] || columns[1] == columns[2]) {
+    // As the header lookup matches them: regardless of case.
+    const std::string a = Lower(columns[0]), b = Lower(columns[1]), c = Lower(columns[2]);
+    if (a == b || a == c || b == c) {
       return Status::BadInput("--columns names a column twice");
     }
   }

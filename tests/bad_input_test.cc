@@ -634,6 +634,10 @@ std::vector<BadInputCase> Cases() {
                                         "/samples.csv' 2>/dev/null";
             EXPECT_EQ(std::system(command.c_str()), 0) << "apply refused the fit's own file";
           }),
+      // The header lookup ignores case, so --columns must too (found reviewing the fuzzer).
+      Case("ColumnsFlagNamesAColumnTwiceInAnotherCase", "fit --columns=x,X,y {in}",
+           [] { return std::string("x,y,z\n1,2,3\n"); })
+          .Expect(2, {"--columns names a column twice"}),
       // Found while writing the CSV fuzzer's invariants (fuzz/regressions/samples_csv_fuzzer/).
       Case("OverflowFlagIsAFieldColumn", "fit --sensor=ak8963 --hofl_column=z {in}",
            [] { return std::string("x,y,z\n1,2,3\n"); })
