@@ -44,6 +44,14 @@ EllipsoidFitOptions WithField(EllipsoidModel model, double field_ut) {
   return options;
 }
 
+// FitAutoModel on the samples from their min/max start, with default options.
+Status FitAuto(const std::vector<Eigen::Vector3d>& samples, EllipsoidFit* fit,
+               ModelSelection* selection) {
+  MinMaxCalibration minmax;
+  EXPECT_TRUE(ComputeMinMax(samples, &minmax).ok());
+  return FitAutoModel(samples, minmax, EllipsoidFitOptions(), fit, selection);
+}
+
 // Offset, soft-iron entries and directions within 4 of their reported standard errors.
 void ExpectWithinFourSigma(const EllipsoidFit& fit, const Calibration& truth,
                            const std::string& label) {
@@ -216,11 +224,9 @@ TEST(EllipsoidFitTest, AnAutoChosenModelKeepsTheOutlierRule) {
   o.distortion = Eigen::Matrix3d::Identity();  // A sphere: auto keeps the simplest model.
   o.outlier_fraction = 0.03;
   const SyntheticSamples data = MakeSyntheticSamples(o);
-  MinMaxCalibration minmax;
-  ASSERT_TRUE(ComputeMinMax(data.field_ut, &minmax).ok());
   EllipsoidFit fit;
   ModelSelection selection;
-  ASSERT_TRUE(FitAutoModel(data.field_ut, minmax, EllipsoidFitOptions(), &fit, &selection).ok());
+  ASSERT_TRUE(FitAuto(data.field_ut, &fit, &selection).ok());
   EXPECT_NE(selection.chosen, EllipsoidModel::kFull);
   std::vector<uint8_t> marked;
   EXPECT_EQ(OutliersByRule(data.field_ut, fit.robust_calibration, fit.residual_space,
@@ -380,11 +386,9 @@ TEST(ModelSelectionTest, AutoChoosesTheModelOfTheData) {
     SyntheticOptions o = StandardCase(12);
     o.distortion = c.distortion;
     const SyntheticSamples data = MakeSyntheticSamples(o);
-    MinMaxCalibration minmax;
-    ASSERT_TRUE(ComputeMinMax(data.field_ut, &minmax).ok());
     EllipsoidFit fit;
     ModelSelection selection;
-    ASSERT_TRUE(FitAutoModel(data.field_ut, minmax, EllipsoidFitOptions(), &fit, &selection).ok());
+    ASSERT_TRUE(FitAuto(data.field_ut, &fit, &selection).ok());
     EXPECT_EQ(selection.chosen, c.expected) << EllipsoidModelName(c.expected);
     EXPECT_EQ(fit.model, c.expected);
     EXPECT_EQ(selection.reference, EllipsoidModel::kFull);
