@@ -3,7 +3,9 @@ add_library(ironfit_io
   atomic_file.cc
   calibration_file.cc
   calibration_json.cc
+  calibration_run.cc
   firmware_header.cc
+  fit_parameters.cc
   html_report.cc
   imu_samples.cc
   json_format.cc

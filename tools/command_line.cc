@@ -11,19 +11,6 @@ int ReportFailure(const Status& status) {
   return status.exit_status();
 }
 
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> items;
-  if (text.empty()) return items;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = text.find(',', start);
-    items.push_back(text.substr(start, comma == std::string::npos ? comma : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return items;
-}
-
 Status ParseCommandLine(int argc, char** argv, CommandLine* command_line) {
   *command_line = CommandLine();
   bool only_positional = false;

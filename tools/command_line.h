@@ -26,9 +26,6 @@ Status ParseCommandLine(int argc, char** argv, CommandLine* command_line);
 // Prints "ironfit: <message>" on stderr and returns the exit status the failure calls for.
 int ReportFailure(const Status& status);
 
-// "a,b,c" -> {"a", "b", "c"}; empty input -> {}.
-std::vector<std::string> SplitList(const std::string& text);
-
 }  // namespace ironfit
 
 #endif  // IRONFIT_TOOLS_COMMAND_LINE_H_

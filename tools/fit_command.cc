@@ -16,6 +16,7 @@
 
 #include "io/atomic_file.h"
 #include "io/calibration_json.h"
+#include "io/calibration_run.h"
 #include "io/firmware_header.h"
 #include "io/html_report.h"
 #include "io/imu_samples.h"
@@ -47,14 +48,6 @@ DEFINE_string(plots, "", "write each IMU's SVG plots into this directory (made i
 
 namespace ironfit {
 namespace {
-
-SamplesCsvOptions CsvOptionsFor(const SensorChain& chain) {
-  SamplesCsvOptions options;
-  options.columns = SplitList(FLAGS_columns);
-  options.imu_column = FLAGS_imu_column;
-  options.overflow_column = FLAGS_hofl_column;
-  return CsvOptionsForSensor(chain, options);
-}
 
 // A line on a terminal's stderr that says what a long run is doing, overwritten in place and
 // erased when done; nothing when stderr is a file or a pipe, so logs and tests stay clean.
@@ -121,40 +114,6 @@ const char* FitUsage() {
          "  paths then name a directory or contain {name} (the input's name)\n";
 }
 
-// The calibration options the flags ask for; checked before any file is read, so that a typo
-// does not wait for a million rows.
-Status CalibrateOptionsFromFlags(CalibrateOptions* options) {
-  // Given, it must be a field; left out (0), the radius is estimated.
-  const bool field_given = !gflags::GetCommandLineFlagInfoOrDie("field_ut").is_default;
-  char value[32];
-  std::snprintf(value, sizeof(value), "%g", FLAGS_field_ut);
-  if ((field_given && !(FLAGS_field_ut > 0.0)) || !(FLAGS_field_ut >= 0.0)) {
-    return Status::BadInput(std::string("--field_ut=") + value +
-                            " must be a positive field in µT (leave it out to estimate it)");
-  }
-  // 1e8 µT is the per-sample limit too (imu_calibration.cc): no magnetometer reads that.
-  if (!(FLAGS_field_ut <= 1e8)) {
-    return Status::BadInput(std::string("--field_ut=") + value +
-                            " µT is beyond any magnetometer (at most 1e8 µT)");
-  }
-  options->fit.field_ut = FLAGS_field_ut;
-  if (FLAGS_model == "auto") {
-    options->auto_model = true;
-  } else if (!ParseEllipsoidModel(FLAGS_model, &options->fit.model)) {
-    return Status::BadInput("--model: '" + FLAGS_model + "' is not full, diagonal, sphere or auto");
-  }
-  if (!ParseRobustLoss(FLAGS_loss, &options->fit.loss)) {
-    return Status::BadInput("--loss: '" + FLAGS_loss + "' is not cauchy, huber or none");
-  }
-  if (!FLAGS_truth.empty()) {
-    Calibration truth;
-    Status status = ReadTruthFile(FLAGS_truth, &truth);
-    if (!status.ok()) return status;
-    options->truth = truth;
-  }
-  return Status::Ok();
-}
-
 namespace {
 
 // Where one output of one input goes. A value naming an existing directory, or any value with
@@ -209,10 +168,8 @@ Status ExpandInputs(const std::vector<std::string>& arguments, std::vector<std::
   return Status::Ok();
 }
 
-struct FitSettings {
-  SensorChain chain;
-  CalibrateOptions calibrate;
-  QualityGates gates;
+struct FitCommandSettings {
+  FitSettings fit;
   bool batch = false;
 };
 
@@ -264,8 +221,8 @@ Status WritePlots(const std::string& dir, const std::vector<ImuCalibration>& res
 }
 
 // Reads, calibrates and writes the outputs of one input file.
-FileOutcome FitFile(const std::string& file, const FitSettings& settings, ProgressLine* progress,
-                    const std::string& what) {
+FileOutcome FitFile(const std::string& file, const FitCommandSettings& settings,
+                    ProgressLine* progress, const std::string& what) {
   FileOutcome outcome;
   const auto fail = [&](const Status& status) {
     if (!settings.batch) ReportFailure(status);
@@ -295,42 +252,30 @@ FileOutcome FitFile(const std::string& file, const FitSettings& settings, Progre
     }
   }
 
-  const SensorChain& chain = settings.chain;
+  const SensorChain& chain = settings.fit.chain;
   const auto start = std::chrono::steady_clock::now();
   progress->Show(what + "reading " + file);
   SampleTable table;
-  status = ReadSamplesCsvFile(file, CsvOptionsFor(chain), &table);
+  status = ReadSamplesCsvFile(file, settings.fit.csv, &table);
   progress->Clear();
   if (!status.ok()) return fail(status);
   LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "
             << SecondsSince(start) << " s";
 
-  std::vector<ImuCalibration> results;
-  const std::string source = table.source;
-  const CalibrationInput input = {table.source, table.columns, FLAGS_imu_column,
-                                  table.overflow_column};
-  const std::vector<ImuSamples> imus = SplitByImu(std::move(table), chain);
-  VLOG(1) << "split into " << imus.size() << " IMU(s) at " << SecondsSince(start) << " s";
-  for (const ImuSamples& imu : imus) {
-    progress->Show(what + "fitting IMU " + imu.name + " (" + std::to_string(results.size() + 1) +
-                   " of " + std::to_string(imus.size()) + ", " +
-                   std::to_string(imu.field_ut.size()) + " samples)");
-    SampleCounts counts;
-    counts.read = imu.read;
-    counts.saturated = imu.saturated;
-    results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, settings.calibrate));
-    ImuCalibration& result = results.back();
-    outcome.exit_status = WorseExitStatus(outcome.exit_status, result.status.exit_status());
-    if (result.fit_ok) {
-      result.verdict = ApplyQualityGates(result, settings.gates);
-      if (!result.verdict->pass) {
-        outcome.exit_status = WorseExitStatus(outcome.exit_status, kGateFailedExitStatus);
-      }
-    }
-    VLOG(1) << "IMU " << imu.name << " calibrated at " << SecondsSince(start) << " s";
-  }
+  CalibrationRun run;
+  CalibrateTable(std::move(table), settings.fit, &run,
+                 [&](const ImuSamples& imu, std::size_t index, std::size_t count) {
+                   progress->Show(what + "fitting IMU " + imu.name + " (" +
+                                  std::to_string(index + 1) + " of " + std::to_string(count) +
+                                  ", " + std::to_string(imu.field_ut.size()) + " samples)");
+                 });
   progress->Clear();
-  LOG(INFO) << "calibrated " << results.size() << " IMU(s) in " << SecondsSince(start) << " s";
+  outcome.exit_status = WorseExitStatus(outcome.exit_status, run.exit_status);
+  LOG(INFO) << "calibrated " << run.results.size() << " IMU(s) in " << SecondsSince(start) << " s";
+  const std::string& source = run.source;
+  const std::vector<ImuCalibration>& results = run.results;
+  const std::vector<ImuSamples>& imus = run.imus;
+  const CalibrationInput& input = run.input;
 
   if (!settings.batch) {
     std::ostream& report_stream = json_path == "-" ? std::cerr : std::cout;
@@ -380,16 +325,13 @@ int RunFitCommand(const std::vector<std::string>& arguments) {
   if (arguments.empty()) {
     return ReportFailure(Status::BadInput("fit needs a samples file (or - for stdin)"));
   }
-  FitSettings settings;
-  Status status = SensorFromFlags(&settings.chain);
+  FitCommandSettings settings;
+  QualityGates gates;
+  Status status = GatesFromFlags(&gates);
+  if (status.ok()) status = MakeFitSettings(FitParametersFromFlags(), gates, &settings.fit);
   if (!status.ok()) return ReportFailure(status);
-  status = CalibrateOptionsFromFlags(&settings.calibrate);
-  if (!status.ok()) return ReportFailure(status);
-  status = GatesFromFlags(&settings.gates);
-  if (!status.ok()) return ReportFailure(status);
-  settings.calibrate.firmware = FirmwareOptionsForSensor(settings.chain);
   if (!FLAGS_header.empty()) {
-    status = CheckFirmwareHeaderSensor(settings.chain);
+    status = CheckFirmwareHeaderSensor(settings.fit.chain);
     if (!status.ok()) return ReportFailure(status);
   }
   std::vector<std::string> files;

@@ -1,10 +1,5 @@
 #include "tools/sensor_flags.h"
 
-#include <charconv>
-#include <cmath>
-
-#include "tools/command_line.h"
-
 DEFINE_string(sensor, "generic",
               "generic: values already in a unit of field (see --input_scale); ak8963, lis2mdl: "
               "raw int16 counts");
@@ -23,50 +18,31 @@ DEFINE_string(hofl_column, "",
               "column named hofl or st2)");
 DEFINE_string(truth, "", "fit: report errors against this synthetic truth file; synth: write it");
 
+DECLARE_string(model);
+DECLARE_string(loss);
+
 namespace ironfit {
 
-Status ParseNumberList(const std::string& flag, const std::string& text, int count,
-                       std::vector<double>* values) {
-  const std::vector<std::string> items = SplitList(text);
-  if (static_cast<int>(items.size()) != count) {
-    return Status::BadInput("--" + flag + " needs " + std::to_string(count) +
-                            " comma-separated numbers, not '" + text + "'");
-  }
-  values->clear();
-  for (const std::string& item : items) {
-    double value = 0.0;
-    const char* end = item.data() + item.size();
-    const auto [ptr, ec] = std::from_chars(item.data(), end, value);
-    if (ec != std::errc() || ptr != end || !std::isfinite(value)) {
-      return Status::BadInput("--" + flag + ": '" + item + "' is not a finite number");
-    }
-    values->push_back(value);
-  }
-  return Status::Ok();
+FitParameters FitParametersFromFlags() {
+  FitParameters parameters;
+  parameters.sensor = FLAGS_sensor;
+  parameters.asa = FLAGS_asa;
+  parameters.ak8963_bits = FLAGS_ak8963_bits;
+  parameters.sensitivity_ut = FLAGS_sensitivity_ut;
+  parameters.input_scale = FLAGS_input_scale;
+  parameters.field_ut = FLAGS_field_ut;
+  parameters.field_ut_given = !gflags::GetCommandLineFlagInfoOrDie("field_ut").is_default;
+  parameters.columns = FLAGS_columns;
+  parameters.imu_column = FLAGS_imu_column;
+  parameters.hofl_column = FLAGS_hofl_column;
+  parameters.model = FLAGS_model;
+  parameters.loss = FLAGS_loss;
+  parameters.truth = FLAGS_truth;
+  return parameters;
 }
 
 Status SensorFromFlags(SensorChain* chain) {
-  SensorOptions options;
-  if (!ParseSensorModel(FLAGS_sensor, &options.model)) {
-    return Status::BadInput("--sensor: '" + FLAGS_sensor + "' is not generic, ak8963 or lis2mdl");
-  }
-  std::vector<double> asa;
-  Status status = ParseNumberList("asa", FLAGS_asa, 3, &asa);
-  if (!status.ok()) return status;
-  for (int i = 0; i < 3; ++i) {
-    if (asa[i] != std::floor(asa[i]) || asa[i] < 0 || asa[i] > 255) {
-      return Status::BadInput("--asa: fuse-ROM value " + SplitList(FLAGS_asa)[i] +
-                              " is not a whole number 0..255");
-    }
-    options.asa[i] = static_cast<int>(asa[i]);
-  }
-  options.ak8963_bits = FLAGS_ak8963_bits;
-  if (FLAGS_sensitivity_ut < 0.0) {
-    return Status::BadInput("--sensitivity_ut must be a positive number of µT per LSB");
-  }
-  options.sensitivity_ut_per_lsb = FLAGS_sensitivity_ut;
-  options.input_scale = FLAGS_input_scale;
-  return SensorChain::Create(options, chain);
+  return SensorChainFor(FitParametersFromFlags(), chain);
 }
 
 }  // namespace ironfit

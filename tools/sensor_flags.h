@@ -6,6 +6,7 @@
 #include <gflags/gflags.h>
 
 #include "common/status.h"
+#include "io/fit_parameters.h"
 #include "sensors/sensor_chain.h"
 
 DECLARE_string(sensor);
@@ -21,12 +22,11 @@ DECLARE_string(hofl_column);
 
 namespace ironfit {
 
+// The parameters of a calibration as these flags (and fit's --model, --loss) give them.
+FitParameters FitParametersFromFlags();
+
 // The sensor chain the flags describe.
 Status SensorFromFlags(SensorChain* chain);
-
-// A list of numbers "a,b,c" of exactly `count` entries, for the flag named in messages.
-Status ParseNumberList(const std::string& flag, const std::string& text, int count,
-                       std::vector<double>* values);
 
 }  // namespace ironfit
 

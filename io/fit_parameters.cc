@@ -1,0 +1,199 @@
+#include "io/fit_parameters.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "io/imu_samples.h"
+#include "io/truth_json.h"
+
+namespace ironfit {
+namespace {
+
+// The command line hands flag values to gflags; the service has only text. These parse as
+// gflags does (the whole text, strtod/strtol, out of range refused) so both refuse the same
+// values with the same words.
+bool ParseDouble(const std::string& text, double* value) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  const double parsed = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end != text.c_str() + text.size()) return false;
+  *value = parsed;
+  return true;
+}
+
+bool ParseInt32(const std::string& text, int32_t* value) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  const long long parsed = std::strtoll(text.c_str(), &end, 10);
+  if (errno != 0 || end != text.c_str() + text.size() || parsed < INT32_MIN || parsed > INT32_MAX) {
+    return false;
+  }
+  *value = static_cast<int32_t>(parsed);
+  return true;
+}
+
+Status NotValid(const std::string& name, const std::string& value, const char* type) {
+  return Status::BadInput("--" + name + ": '" + value + "' is not a valid " + type);
+}
+
+}  // namespace
+
+const std::vector<std::string>& FitParameterNames() {
+  static const std::vector<std::string> names = {
+      "sensor",  "asa",        "ak8963_bits", "sensitivity_ut", "input_scale", "field_ut",
+      "columns", "imu_column", "hofl_column", "model",          "loss"};
+  return names;
+}
+
+Status SetFitParameter(const std::string& name, const std::string& value,
+                       FitParameters* parameters) {
+  std::string* text = name == "sensor"        ? &parameters->sensor
+                      : name == "asa"         ? &parameters->asa
+                      : name == "columns"     ? &parameters->columns
+                      : name == "imu_column"  ? &parameters->imu_column
+                      : name == "hofl_column" ? &parameters->hofl_column
+                      : name == "model"       ? &parameters->model
+                      : name == "loss"        ? &parameters->loss
+                                              : nullptr;
+  if (text != nullptr) {
+    *text = value;
+    return Status::Ok();
+  }
+  if (name == "ak8963_bits") {
+    return ParseInt32(value, &parameters->ak8963_bits) ? Status::Ok()
+                                                       : NotValid(name, value, "int32");
+  }
+  double* number = name == "sensitivity_ut" ? &parameters->sensitivity_ut
+                   : name == "input_scale"  ? &parameters->input_scale
+                   : name == "field_ut"     ? &parameters->field_ut
+                                            : nullptr;
+  if (number == nullptr) {
+    std::string known;
+    for (const std::string& known_name : FitParameterNames()) {
+      known += (known.empty() ? "" : ", ") + known_name;
+    }
+    return Status::BadInput("unknown parameter '" + name + "' (known: " + known + ")");
+  }
+  if (!ParseDouble(value, number)) return NotValid(name, value, "double");
+  if (name == "field_ut") parameters->field_ut_given = true;
+  return Status::Ok();
+}
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
+  if (text.empty()) return items;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', start);
+    items.push_back(text.substr(start, comma == std::string::npos ? comma : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return items;
+}
+
+Status ParseNumberList(const std::string& flag, const std::string& text, int count,
+                       std::vector<double>* values) {
+  const std::vector<std::string> items = SplitList(text);
+  if (static_cast<int>(items.size()) != count) {
+    return Status::BadInput("--" + flag + " needs " + std::to_string(count) +
+                            " comma-separated numbers, not '" + text + "'");
+  }
+  values->clear();
+  for (const std::string& item : items) {
+    double value = 0.0;
+    const char* end = item.data() + item.size();
+    const auto [ptr, ec] = std::from_chars(item.data(), end, value);
+    if (ec != std::errc() || ptr != end || !std::isfinite(value)) {
+      return Status::BadInput("--" + flag + ": '" + item + "' is not a finite number");
+    }
+    values->push_back(value);
+  }
+  return Status::Ok();
+}
+
+Status SensorChainFor(const FitParameters& parameters, SensorChain* chain) {
+  SensorOptions options;
+  if (!ParseSensorModel(parameters.sensor, &options.model)) {
+    return Status::BadInput("--sensor: '" + parameters.sensor +
+                            "' is not generic, ak8963 or lis2mdl");
+  }
+  std::vector<double> asa;
+  Status status = ParseNumberList("asa", parameters.asa, 3, &asa);
+  if (!status.ok()) return status;
+  for (int i = 0; i < 3; ++i) {
+    if (asa[i] != std::floor(asa[i]) || asa[i] < 0 || asa[i] > 255) {
+      return Status::BadInput("--asa: fuse-ROM value " + SplitList(parameters.asa)[i] +
+                              " is not a whole number 0..255");
+    }
+    options.asa[i] = static_cast<int>(asa[i]);
+  }
+  options.ak8963_bits = parameters.ak8963_bits;
+  if (parameters.sensitivity_ut < 0.0) {
+    return Status::BadInput("--sensitivity_ut must be a positive number of µT per LSB");
+  }
+  options.sensitivity_ut_per_lsb = parameters.sensitivity_ut;
+  options.input_scale = parameters.input_scale;
+  return SensorChain::Create(options, chain);
+}
+
+namespace {
+
+Status CalibrateOptionsFor(const FitParameters& parameters, CalibrateOptions* options) {
+  const double field_ut = parameters.field_ut;
+  char value[32];
+  std::snprintf(value, sizeof(value), "%g", field_ut);
+  if ((parameters.field_ut_given && !(field_ut > 0.0)) || !(field_ut >= 0.0)) {
+    return Status::BadInput(std::string("--field_ut=") + value +
+                            " must be a positive field in µT (leave it out to estimate it)");
+  }
+  // 1e8 µT is the per-sample limit too (imu_calibration.cc): no magnetometer reads that.
+  if (!(field_ut <= 1e8)) {
+    return Status::BadInput(std::string("--field_ut=") + value +
+                            " µT is beyond any magnetometer (at most 1e8 µT)");
+  }
+  options->fit.field_ut = field_ut;
+  if (parameters.model == "auto") {
+    options->auto_model = true;
+  } else if (!ParseEllipsoidModel(parameters.model, &options->fit.model)) {
+    return Status::BadInput("--model: '" + parameters.model +
+                            "' is not full, diagonal, sphere or auto");
+  }
+  if (!ParseRobustLoss(parameters.loss, &options->fit.loss)) {
+    return Status::BadInput("--loss: '" + parameters.loss + "' is not cauchy, huber or none");
+  }
+  if (!parameters.truth.empty()) {
+    Calibration truth;
+    Status status = ReadTruthFile(parameters.truth, &truth);
+    if (!status.ok()) return status;
+    options->truth = truth;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gates,
+                       FitSettings* settings) {
+  Status status = SensorChainFor(parameters, &settings->chain);
+  if (!status.ok()) return status;
+  status = CalibrateOptionsFor(parameters, &settings->calibrate);
+  if (!status.ok()) return status;
+  status = gates.Check();
+  if (!status.ok()) return status;
+  settings->gates = gates;
+  settings->calibrate.firmware = FirmwareOptionsForSensor(settings->chain);
+  SamplesCsvOptions csv;
+  csv.columns = SplitList(parameters.columns);
+  csv.imu_column = parameters.imu_column;
+  csv.overflow_column = parameters.hofl_column;
+  settings->csv = CsvOptionsForSensor(settings->chain, csv);
+  return Status::Ok();
+}
+
+}  // namespace ironfit

@@ -1,0 +1,67 @@
+// The settings of one calibration as a user gives them: the flags of `ironfit fit`, or the
+// query parameters of `POST /v1/calibrations` (`ironfit serve`). Both go through the functions
+// here, so the same mistake gets the same message from the command line and from the service.
+#ifndef IRONFIT_IO_FIT_PARAMETERS_H_
+#define IRONFIT_IO_FIT_PARAMETERS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "io/samples_csv.h"
+#include "sensors/sensor_chain.h"
+#include "solver/imu_calibration.h"
+#include "solver/quality_gates.h"
+
+namespace ironfit {
+
+// Each member is named and typed as the flag of the same name (interface.md).
+struct FitParameters {
+  std::string sensor = "generic";
+  std::string asa = "128,128,128";
+  int32_t ak8963_bits = 16;
+  double sensitivity_ut = 0.0;  // 0: the datasheet's.
+  double input_scale = 1.0;
+  double field_ut = 0.0;
+  bool field_ut_given = false;  // Given, it must be a field; left out, the radius is estimated.
+  std::string columns;          // "x,y,z"; empty: the defaults and aliases.
+  std::string imu_column;
+  std::string hofl_column;
+  std::string model = "full";
+  std::string loss = "cauchy";
+  std::string truth;  // A truth file (command line only).
+};
+
+// Sets the parameter `name` from its text as a flag would be set, with the command line's
+// message for a value of the wrong type ("--field_ut: '48uT' is not a valid double").
+// BadInput naming the parameter when there is none of that name (truth is not settable).
+Status SetFitParameter(const std::string& name, const std::string& value,
+                       FitParameters* parameters);
+// The names SetFitParameter accepts, for messages and usage.
+const std::vector<std::string>& FitParameterNames();
+
+// Everything a calibration run needs, checked: the sensor chain, the calibration options (with
+// the firmware formula for a counts sensor), how to read the CSV, and the quality gates.
+struct FitSettings {
+  SensorChain chain;
+  CalibrateOptions calibrate;
+  SamplesCsvOptions csv;
+  QualityGates gates;
+};
+
+// The checks behind each message live here, before any sample is read: a typo does not wait
+// for a million rows.
+Status SensorChainFor(const FitParameters& parameters, SensorChain* chain);
+Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gates,
+                       FitSettings* settings);
+
+// "a,b,c" -> {"a", "b", "c"}; empty input -> {}.
+std::vector<std::string> SplitList(const std::string& text);
+// A list of numbers "a,b,c" of exactly `count` entries, for the flag named in messages.
+Status ParseNumberList(const std::string& flag, const std::string& text, int count,
+                       std::vector<double>* values);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_IO_FIT_PARAMETERS_H_
