@@ -3,6 +3,7 @@
 # One library per layer, linked bottom-up so that a lower layer cannot use a higher one:
 #   common  (Status)  <-  sensors (counts -> uT)  <-  io (files, formats)  <-  tools (CLI)
 #   common            <-  solver  (mathematics)   <-  io
+#   io                <-  service (HTTP service, storage)  <-  tools
 # tests/layering_test.sh also checks the #include lines, which linking alone cannot see.
 cmake_minimum_required(VERSION 3.18)
 project(ironfit VERSION 0.2.0 LANGUAGES CXX)
@@ -21,6 +22,8 @@ find_package(gflags REQUIRED)
 find_package(glog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_compile_definitions(IRONFIT_VERSION="${PROJECT_VERSION}")
 
@@ -28,6 +31,7 @@ add_subdirectory(common)
 add_subdirectory(sensors)
 add_subdirectory(solver)
 add_subdirectory(io)
+add_subdirectory(service)
 add_subdirectory(tools)
 
 option(IRONFIT_BUILD_TESTS "Build the test suite and benchmarks" ON)

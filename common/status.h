@@ -17,6 +17,9 @@ class Status {
     kOk = 0,
     kBadInput = 2,      // Malformed file or flag: exit 2.
     kUndetermined = 3,  // The data cannot determine the calibration asked for: exit 3.
+    // The service could not do its part (storage failed, shutting down): not the user's
+    // input, and worth retrying. The command line never returns it.
+    kUnavailable = 1,
   };
 
   Status() = default;
@@ -26,6 +29,10 @@ class Status {
   }
   static Status Undetermined(std::string message) {
     return Status(Code::kUndetermined, std::move(message));
+  }
+
+  static Status Unavailable(std::string message) {
+    return Status(Code::kUnavailable, std::move(message));
   }
 
   bool ok() const { return code_ == Code::kOk; }

@@ -108,6 +108,8 @@ std::string ExitMeaning(const Status& status) {
       return "exit status 2: bad input (check the sensor, its flags and the file)";
     case Status::Code::kUndetermined:
       return "exit status 3: the data cannot determine the calibration";
+    case Status::Code::kUnavailable:
+      return "exit status 1: the service could not finish";
     case Status::Code::kOk:
       break;
   }

@@ -3,8 +3,10 @@ include(GoogleTest)
 add_executable(ironfit_tests
   apply_cli_test.cc
   atomic_output_test.cc
+  bad_input_cases.cc
   bad_input_test.cc
   calibration_json_test.cc
+  calibration_store_test.cc
   counts_fit_test.cc
   coverage_test.cc
   ellipsoid_cost_test.cc
@@ -25,11 +27,15 @@ add_executable(ironfit_tests
   real_data_test.cc
   residual_stats_test.cc
   samples_csv_test.cc
+  server_process.cc
+  service_load.cc
+  service_test.cc
   sensor_chain_test.cc
   svg_plots_test.cc
   text_table_test.cc
 )
-target_link_libraries(ironfit_tests PRIVATE ironfit_io GTest::gtest_main)
+target_link_libraries(ironfit_tests PRIVATE ironfit_io ironfit_service ironfit_store SQLite::SQLite3 ZLIB::ZLIB
+  GTest::gtest_main)
 target_compile_definitions(ironfit_tests PRIVATE
   IRONFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   IRONFIT_BINARY="$<TARGET_FILE:ironfit>")
@@ -41,6 +47,10 @@ add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PR
 # Benchmarks are built but not run by ctest: speed is measured, not asserted.
 add_executable(csv_read_benchmark csv_read_benchmark.cc)
 target_link_libraries(csv_read_benchmark PRIVATE ironfit_io benchmark::benchmark)
+
+# Requests per second and latency of `ironfit serve` (tests/service_benchmark.sh runs it).
+add_executable(service_benchmark service_benchmark.cc service_load.cc)
+target_link_libraries(service_benchmark PRIVATE ironfit_solver PkgConfig::HTTPLIB Threads::Threads)
 
 # The floor that tests/fit_benchmark.sh compares the whole `ironfit fit` run with.
 add_executable(csv_floor csv_floor.cc)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fails when a lower layer includes a header of a higher one. Linking catches a use of a
 # higher layer's symbols; this catches the include that would start it.
-#   common <- sensors, solver <- io <- tools
+#   common <- sensors, solver <- io <- service <- tools
 set -u
 top=${1:-$(dirname "$0")/..}
 status=0
@@ -14,9 +14,10 @@ check() {  # check LAYER FORBIDDEN...
     fi
   done
 }
-check common sensors solver io tools
-check sensors solver io tools
-check solver sensors io tools
-check io tools
+check common sensors solver io service tools
+check sensors solver io service tools
+check solver sensors io service tools
+check io service tools
+check service tools
 [ $status -eq 0 ] && echo "layering: ok"
 exit $status

@@ -5,8 +5,9 @@ add_executable(ironfit
   command_line.cc
   fit_command.cc
   sensor_flags.cc
+  serve_command.cc
   synth_command.cc
   ironfit_main.cc
 )
-target_link_libraries(ironfit PRIVATE ironfit_io gflags glog::glog)
+target_link_libraries(ironfit PRIVATE ironfit_io ironfit_service gflags glog::glog)
 set_target_properties(ironfit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

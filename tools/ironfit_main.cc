@@ -5,11 +5,13 @@
 #include <malloc.h>
 
 #include <iostream>
+#include <string>
 
 #include "io/atomic_file.h"
 #include "tools/apply_command.h"
 #include "tools/command_line.h"
 #include "tools/fit_command.h"
+#include "tools/serve_command.h"
 #include "tools/synth_command.h"
 
 namespace {
@@ -22,13 +24,17 @@ void PrintUsage(std::ostream& out) {
          "  ironfit apply --calibration=CAL.json [--output=OUT.csv] SAMPLES.csv\n"
          "                                    add calibrated µT, |B| and a flag to every row\n"
          "  ironfit synth [flags] --output=SAMPLES.csv [--truth=TRUTH.json]\n"
+         "  ironfit serve [--bind=127.0.0.1] [--port=8080] [--db=ironfit.db]\n"
+         "                                    the calibration service (HTTP, SQLite)\n"
          "  ironfit help | ironfit --version\n\n"
          "fit flags:\n"
       << ironfit::FitUsage() << "\napply flags:\n"
       << ironfit::ApplyUsage() << "\nsynth flags:\n"
-      << ironfit::SynthUsage()
+      << ironfit::SynthUsage() << "\nserve flags:\n"
+      << ironfit::ServeUsage()
       << "\nexit status: 0 calibrated; 2 bad input or usage; 3 the data cannot determine the\n"
-         "calibration (the message says why and what to do).\n"
+         "calibration (the message says why and what to do); 4 a calibration fails a\n"
+         "quality gate.\n"
          "Diagnostics: --minloglevel=0 shows glog's INFO lines on stderr.\n";
 }
 
@@ -49,7 +55,9 @@ int main(int argc, char** argv) {
   // Ceres logs its internal findings (e.g. a near rank-deficient covariance, which ironfit
   // reports in its own words) as errors; they are for developers, so by default nothing below
   // FATAL reaches the user's stderr. --minloglevel=0 shows everything.
-  FLAGS_minloglevel = google::GLOG_FATAL;
+  // Set as the default, not as a value, so that a command can tell whether the user gave one.
+  gflags::SetCommandLineOptionWithMode("minloglevel", std::to_string(google::GLOG_FATAL).c_str(),
+                                       gflags::SET_FLAGS_DEFAULT);
   google::InitGoogleLogging(argv[0]);
 
   ironfit::CommandLine command_line;
@@ -66,6 +74,7 @@ int main(int argc, char** argv) {
   if (command_line.command == "fit") return ironfit::RunFitCommand(command_line.positional);
   if (command_line.command == "apply") return ironfit::RunApplyCommand(command_line.positional);
   if (command_line.command == "synth") return ironfit::RunSynthCommand(command_line.positional);
+  if (command_line.command == "serve") return ironfit::RunServeCommand(command_line.positional);
   if (command_line.command.empty()) {
     std::cerr << "ironfit: no command given (see 'ironfit help')\n";
   } else {

@@ -1,0 +1,15 @@
+# The calibration service's storage. SQLite and zlib stay private: the header names neither.
+add_library(ironfit_store calibration_store.cc)
+target_link_libraries(ironfit_store PUBLIC ironfit_common PRIVATE SQLite::SQLite3 ZLIB::ZLIB glog::glog)
+
+# The HTTP service: Debian's cpp-httplib, a compiled library whose header must see the same
+# CPPHTTPLIB_* options as the library was built with; pkg-config gives them.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+add_library(ironfit_service
+  calibration_service.cc
+  serve.cc
+  service_metrics.cc
+)
+target_link_libraries(ironfit_service PUBLIC ironfit_io ironfit_store PkgConfig::HTTPLIB
+  Threads::Threads PRIVATE glog::glog)

@@ -1,0 +1,80 @@
+// The routes of `ironfit serve` (interface.md, README "Calibration service"):
+//   POST /v1/calibrations?device=SERIAL&sensor=...   body: samples CSV  -> 201 calibration
+//   GET  /v1/devices/SERIAL/calibration    the latest     GET /v1/devices/SERIAL/calibrations
+//   GET  /v1/calibrations/ID[?format=json|header|csv]     GET /healthz    GET /metrics
+// A request goes through the same parameters, reader, calibration and quality gates as
+// `ironfit fit` (io/fit_parameters.h, io/calibration_run.h), so a mistake gets the command
+// line's message, with the status the command line's exit status maps to: 2 -> 400,
+// 3 -> 422 (not stored), 4 -> 201 with verdict "fail".
+#ifndef IRONFIT_SERVICE_CALIBRATION_SERVICE_H_
+#define IRONFIT_SERVICE_CALIBRATION_SERVICE_H_
+
+#include <condition_variable>
+#include <cstddef>
+#include <mutex>
+
+#include "common/status.h"
+#include "service/calibration_store.h"
+#include "service/service_metrics.h"
+#include "solver/quality_gates.h"
+
+// httplib.h is not included here: it brings in <resolv.h>, whose `_res` macro breaks Eigen's
+// headers in any file that includes Eigen after it. Files that need it include it last.
+namespace httplib {
+class Server;
+struct Request;
+struct Response;
+}  // namespace httplib
+
+namespace ironfit {
+
+struct ServiceOptions {
+  // 16 MiB holds ~600,000 samples of CSV; a handheld turn is a few thousand.
+  std::size_t max_body_bytes = 16u << 20;
+  std::size_t max_samples = 500000;
+  // Calibrations computed at once: CPU-bound, so one per core. Connections beyond this wait for
+  // a slot (at most request_timeout_s) instead of slowing every fit down.
+  int fit_threads = 2;
+  // Connections served at once; each holds a thread while it is open, mostly waiting.
+  int max_connections = 64;
+  // Socket reads and writes, and the wait for a fit slot, give up after this long.
+  double request_timeout_s = 30.0;
+  QualityGates gates;  // The line's policy: set by the server, not by a station.
+
+  Status Check() const;
+};
+
+class CalibrationService {
+ public:
+  CalibrationService(CalibrationStore* store, const ServiceOptions& options);
+
+  // Routes, limits, error and exception handlers and the access log, on `server`.
+  void Install(httplib::Server* server);
+
+  const ServiceMetrics& metrics() const { return metrics_; }
+
+ private:
+  void PostCalibration(const httplib::Request& request, const std::string& body,
+                       httplib::Response& response);
+  void GetLatest(const httplib::Request& request, httplib::Response& response);
+  void GetHistory(const httplib::Request& request, httplib::Response& response);
+  void GetCalibration(const httplib::Request& request, httplib::Response& response);
+  void GetHealth(const httplib::Request& request, httplib::Response& response);
+  void GetMetrics(const httplib::Request& request, httplib::Response& response);
+  void LogAccess(const httplib::Request& request, const httplib::Response& response);
+
+  // At most options_.fit_threads calibrations at once; false after request_timeout_s.
+  bool AcquireFitSlot();
+  void ReleaseFitSlot();
+
+  CalibrationStore* store_;
+  ServiceOptions options_;
+  ServiceMetrics metrics_;
+  std::mutex slots_mutex_;
+  std::condition_variable slots_free_;
+  int slots_in_use_ = 0;
+};
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_SERVICE_CALIBRATION_SERVICE_H_

@@ -1,0 +1,562 @@
+#include "service/calibration_store.h"
+
+#include <glog/logging.h>
+#include <sqlite3.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <limits>
+
+#ifndef IRONFIT_VERSION
+#define IRONFIT_VERSION "unknown"
+#endif
+
+namespace ironfit {
+namespace {
+
+// Long enough to ride out another process's checkpoint or a burst of writers, short enough that
+// a station gets an answer (Unavailable) rather than a hung request when the file stays locked.
+constexpr int kBusyTimeoutMs = 5000;
+
+constexpr int kCurrentSchemaVersion = 2;
+
+// Level 6 is zlib's default: nearly the ratio of 9 for CSV text, at a fraction of the time.
+constexpr int kCompressionLevel = 6;
+
+// Deflate cannot expand more than this (zlib's FAQ: 1032:1); a stored size beyond it means a
+// corrupt row, which must not make us allocate gigabytes before uncompress finds out.
+constexpr int64_t kMaxDeflateRatio = 1032;
+
+class Statement {
+ public:
+  Statement() = default;
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  sqlite3_stmt* get() const { return stmt_; }
+  sqlite3_stmt** out() { return &stmt_; }
+  void Finalize() {
+    sqlite3_finalize(stmt_);
+    stmt_ = nullptr;
+  }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+// SQLite's words for the last error and, when it comes from the system (a missing directory,
+// a full disk), the system's too, which say more.
+std::string Describe(sqlite3* db, int rc) {
+  std::string text = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  const int primary = rc & 0xff;
+  const int system_errno = db != nullptr ? sqlite3_system_errno(db) : 0;
+  if ((primary == SQLITE_CANTOPEN || primary == SQLITE_IOERR || primary == SQLITE_FULL) &&
+      system_errno != 0) {
+    text += std::string(" (") + std::strerror(system_errno) + ")";
+  }
+  return text;
+}
+
+// Every failure once the database is open is the storage's, not the request's.
+Status Failure(sqlite3* db, const std::string& path, const std::string& what, int rc) {
+  return Status::Unavailable(path + ": cannot " + what + ": " + Describe(db, rc));
+}
+
+Status Prepare(sqlite3* db, const std::string& path, const std::string& sql, Statement* stmt) {
+  const int rc = sqlite3_prepare_v2(db, sql.c_str(), -1, stmt->out(), nullptr);
+  if (rc != SQLITE_OK) return Failure(db, path, "prepare a query", rc);
+  return Status::Ok();
+}
+
+// For constant SQL only (schema steps, pragmas, transaction control): nothing from a request.
+Status Exec(sqlite3* db, const std::string& path, const std::string& what, const char* sql) {
+  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK) return Failure(db, path, what, rc);
+  return Status::Ok();
+}
+
+int BindText(sqlite3_stmt* stmt, int index, const std::string& text) {
+  // SQLITE_STATIC: the strings outlive the step that reads them.
+  return sqlite3_bind_text64(stmt, index, text.data(), text.size(), SQLITE_STATIC, SQLITE_UTF8);
+}
+
+std::string ColumnText(sqlite3_stmt* stmt, int column) {
+  const unsigned char* text = sqlite3_column_text(stmt, column);
+  if (text == nullptr) return std::string();
+  return std::string(reinterpret_cast<const char*>(text),
+                     static_cast<std::size_t>(sqlite3_column_bytes(stmt, column)));
+}
+
+// Prepares a constant query (a pragma, a count) and steps to its first row.
+Status StepToRow(sqlite3* db, const std::string& path, const std::string& what, const char* sql,
+                 Statement* stmt, int* rc_out = nullptr) {
+  int rc = sqlite3_prepare_v2(db, sql, -1, stmt->out(), nullptr);
+  if (rc == SQLITE_OK) rc = sqlite3_step(stmt->get());
+  if (rc_out != nullptr) *rc_out = rc;
+  if (rc != SQLITE_ROW) return Failure(db, path, what, rc);
+  return Status::Ok();
+}
+
+Status ReadUserVersion(sqlite3* db, const std::string& path, int* rc, int* version) {
+  Statement stmt;
+  Status status = StepToRow(db, path, "read the schema version", "PRAGMA user_version", &stmt, rc);
+  if (status.ok()) *version = sqlite3_column_int(stmt.get(), 0);
+  return status;
+}
+
+std::string NowUtc() {
+  const int64_t ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                         std::chrono::system_clock::now().time_since_epoch())
+                         .count();
+  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char date[32];
+  std::strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%S", &tm);
+  char text[48];
+  std::snprintf(text, sizeof(text), "%s.%03dZ", date, static_cast<int>(ms % 1000));
+  return text;
+}
+
+// --- Schema. Each step takes the schema from the previous version to its own; Migrate runs it in
+// a transaction together with the user_version update. Steps are never edited once released:
+// a change is a new step.
+
+Status CreateVersion1(sqlite3* db, const std::string& path) {
+  return Exec(db, path, "create the table", R"sql(
+      CREATE TABLE calibrations(
+        id INTEGER PRIMARY KEY AUTOINCREMENT,
+        device TEXT NOT NULL,
+        created_at TEXT NOT NULL,
+        verdict TEXT NOT NULL CHECK(verdict IN ('pass', 'fail')),
+        parameters TEXT NOT NULL,
+        calibration TEXT NOT NULL,
+        header TEXT NOT NULL DEFAULT '',
+        samples BLOB NOT NULL,
+        samples_bytes INTEGER NOT NULL);
+  )sql");
+}
+
+Status MigrateToVersion2(sqlite3* db, const std::string& path) {
+  // Latest and History look a device up; without the index each request scans the table.
+  // samples_encoding lets a later version change the compression without rewriting old rows.
+  Status status = Exec(db, path, "add the index, the encoding column and the meta table", R"sql(
+      CREATE INDEX calibrations_by_device ON calibrations(device, id);
+      ALTER TABLE calibrations ADD COLUMN samples_encoding TEXT NOT NULL DEFAULT 'zlib';
+      CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+  )sql");
+  if (!status.ok()) return status;
+  Statement stmt;
+  status = Prepare(db, path, "INSERT INTO meta(key, value) VALUES('created_by', ?1)", &stmt);
+  if (!status.ok()) return status;
+  static const std::string kCreatedBy = "ironfit " IRONFIT_VERSION;
+  int rc = BindText(stmt.get(), 1, kCreatedBy);
+  if (rc == SQLITE_OK) rc = sqlite3_step(stmt.get());
+  if (rc != SQLITE_DONE) return Failure(db, path, "record the creator", rc);
+  return Status::Ok();
+}
+
+struct Migration {
+  int version;
+  Status (*step)(sqlite3* db, const std::string& path);
+};
+
+constexpr Migration kMigrations[] = {
+    {1, &CreateVersion1},
+    {2, &MigrateToVersion2},
+};
+static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kCurrentSchemaVersion,
+              "one migration step per schema version");
+
+void RollbackIfOpen(sqlite3* db) {
+  if (sqlite3_get_autocommit(db) == 0) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+Status Migrate(sqlite3* db, const std::string& path, int* version) {
+  for (const Migration& migration : kMigrations) {
+    CHECK_EQ(migration.version, (&migration - kMigrations) + 1) << "migration steps out of order";
+    if (migration.version <= *version) continue;
+    // IMMEDIATE takes the write lock at once: another ironfit opening the same file waits here
+    // instead of both running the step.
+    Status status = Exec(db, path, "start the schema migration", "BEGIN IMMEDIATE");
+    if (!status.ok()) return status;
+    int now = 0;
+    // Read again under the lock: another process may have migrated since Open's first read.
+    status = ReadUserVersion(db, path, nullptr, &now);
+    if (status.ok() && now < migration.version) {
+      status = migration.step(db, path);
+      if (status.ok()) {
+        // An integer of ours, not user text: a pragma's value cannot be bound.
+        const std::string sql = "PRAGMA user_version = " + std::to_string(migration.version);
+        status = Exec(db, path, "record the schema version", sql.c_str());
+      }
+      now = migration.version;
+    }
+    if (status.ok()) status = Exec(db, path, "commit the schema migration", "COMMIT");
+    if (!status.ok()) {
+      RollbackIfOpen(db);
+      return Status::Unavailable(
+          status.message() + " (migrating the schema from version " + std::to_string(*version) +
+          " to " + std::to_string(migration.version) + "; the database stays at version " +
+          std::to_string(*version) + ")");
+    }
+    *version = now;
+  }
+  return Status::Ok();
+}
+
+// --- Rows.
+
+// The columns ReadRow expects, in its order; the blob only when it is wanted, since it is by far
+// the largest part of a row and length() does not read it.
+std::string SelectSql(bool with_samples, const char* rest) {
+  return std::string(
+             "SELECT id, device, created_at, verdict, parameters, calibration, header, "
+             "samples_bytes, length(samples), samples_encoding") +
+         (with_samples ? ", samples" : "") + " FROM calibrations " + rest;
+}
+
+Status Inflate(const std::string& path, int64_t id, const void* data, int64_t size,
+               int64_t expected, std::string* out) {
+  const auto corrupt = [&](const std::string& why) {
+    return Status::Unavailable(path + ": calibration " + std::to_string(id) +
+                               ": the stored samples are corrupt (" + why + ")");
+  };
+  if (expected < 0 || expected / kMaxDeflateRatio > size) {
+    return corrupt(std::to_string(size) + " compressed bytes cannot make " +
+                   std::to_string(expected));
+  }
+  out->assign(static_cast<std::size_t>(expected), '\0');
+  uLongf length = static_cast<uLongf>(expected);
+  // A zero-length destination still needs a valid pointer for zlib.
+  Bytef dummy = 0;
+  Bytef* destination = expected > 0 ? reinterpret_cast<Bytef*>(&(*out)[0]) : &dummy;
+  const int rc =
+      uncompress(destination, &length, static_cast<const Bytef*>(data), static_cast<uLong>(size));
+  if (rc != Z_OK) {
+    out->clear();
+    return corrupt(std::string("zlib: ") +
+                   (rc == Z_BUF_ERROR ? "longer than recorded" : zError(rc)));
+  }
+  if (static_cast<int64_t>(length) != expected) {
+    out->clear();
+    return corrupt(std::to_string(length) + " bytes instead of " + std::to_string(expected));
+  }
+  return Status::Ok();
+}
+
+Status ReadRow(sqlite3_stmt* stmt, const std::string& path, bool with_samples,
+               StoredCalibration* row) {
+  row->id = sqlite3_column_int64(stmt, 0);
+  row->device = ColumnText(stmt, 1);
+  row->created_at = ColumnText(stmt, 2);
+  row->verdict = ColumnText(stmt, 3);
+  row->parameters_json = ColumnText(stmt, 4);
+  row->calibration_json = ColumnText(stmt, 5);
+  row->header = ColumnText(stmt, 6);
+  row->samples_bytes = sqlite3_column_int64(stmt, 7);
+  row->samples_stored_bytes = sqlite3_column_int64(stmt, 8);
+  row->samples_csv.clear();
+  if (!with_samples) return Status::Ok();
+  const std::string encoding = ColumnText(stmt, 9);
+  if (encoding != "zlib") {
+    return Status::Unavailable(path + ": calibration " + std::to_string(row->id) +
+                               ": samples in an unknown encoding \"" + encoding +
+                               "\" (written by a newer ironfit?)");
+  }
+  const void* blob = sqlite3_column_blob(stmt, 10);
+  const int64_t size = sqlite3_column_bytes(stmt, 10);
+  return Inflate(path, row->id, blob, size, row->samples_bytes, &row->samples_csv);
+}
+
+// Steps a bound SELECT built by SelectSql to its end.
+Status ReadRows(sqlite3* db, const std::string& path, sqlite3_stmt* stmt, bool with_samples,
+                std::vector<StoredCalibration>* rows) {
+  rows->clear();
+  for (;;) {
+    const int rc = sqlite3_step(stmt);
+    if (rc == SQLITE_DONE) return Status::Ok();
+    if (rc != SQLITE_ROW) return Failure(db, path, "read calibrations", rc);
+    rows->emplace_back();
+    Status status = ReadRow(stmt, path, with_samples, &rows->back());
+    if (!status.ok()) return status;
+  }
+}
+
+// The one row a Get or a Latest asks for.
+Status ReadOne(sqlite3* db, const std::string& path, sqlite3_stmt* stmt, bool with_samples,
+               StoredCalibration* out, bool* found) {
+  std::vector<StoredCalibration> rows;
+  Status status = ReadRows(db, path, stmt, with_samples, &rows);
+  if (!status.ok()) return status;
+  *found = !rows.empty();
+  if (*found) *out = std::move(rows.front());
+  return Status::Ok();
+}
+
+}  // namespace
+
+int CalibrationStore::CurrentSchemaVersion() { return kCurrentSchemaVersion; }
+
+Status CalibrationStore::Open(const std::string& path, std::unique_ptr<CalibrationStore>* store) {
+  CHECK(store != nullptr);
+  store->reset();
+  if (path.empty()) return Status::BadInput("no path given for the calibration database");
+  sqlite3* db = nullptr;
+  const int open_rc = sqlite3_open_v2(
+      path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+  // The store owns the handle from here, even a failed one, which must be closed too.
+  std::unique_ptr<CalibrationStore> opened(new CalibrationStore(path, db));
+  if (db == nullptr) {
+    return Status::BadInput(path +
+                            ": cannot open or create the database: " + sqlite3_errstr(open_rc));
+  }
+  if (open_rc != SQLITE_OK) {
+    return Status::BadInput(path +
+                            ": cannot open or create the database: " + Describe(db, open_rc));
+  }
+  sqlite3_extended_result_codes(db, 1);
+  sqlite3_busy_timeout(db, kBusyTimeoutMs);
+
+  // The first read, before anything that writes: a file that is not SQLite fails here, untouched,
+  // and so does one from a newer ironfit (switching it to WAL would already change its header).
+  int rc = SQLITE_OK;
+  int version = 0;
+  Status status = ReadUserVersion(db, path, &rc, &version);
+  if ((rc & 0xff) == SQLITE_NOTADB) {
+    return Status::BadInput(path + ": not an SQLite database (" + sqlite3_errmsg(db) +
+                            "); it is left as it is");
+  }
+  if (!status.ok()) return Status::BadInput(status.message());
+  if (version > kCurrentSchemaVersion) {
+    return Status::BadInput(path + ": schema version " + std::to_string(version) +
+                            " is newer than this ironfit knows (" +
+                            std::to_string(kCurrentSchemaVersion) +
+                            "): a newer ironfit wrote it; use that version or a new file");
+  }
+  if (sqlite3_db_readonly(db, "main") == 1) {
+    return Status::BadInput(path + ": the database is read-only (no write permission)");
+  }
+  if (version == 0) {
+    // Version 0 is an empty file or someone else's database: only the first is ours to fill.
+    Statement stmt;
+    status = StepToRow(db, path, "read the schema", "SELECT count(*) FROM sqlite_master", &stmt);
+    if (!status.ok()) return Status::BadInput(status.message());
+    if (sqlite3_column_int64(stmt.get(), 0) != 0) {
+      return Status::BadInput(path + ": an SQLite database without an ironfit schema version " +
+                              "(another program's?); it is left as it is");
+    }
+  }
+
+  std::string mode;
+  {
+    Statement stmt;
+    status =
+        StepToRow(db, path, "switch to write-ahead logging", "PRAGMA journal_mode = WAL", &stmt);
+    if (!status.ok()) return Status::BadInput(status.message());
+    mode = ColumnText(stmt.get(), 0);
+  }
+  if (mode != "wal") {
+    return Status::BadInput(path + ": cannot use write-ahead logging (the journal mode stays \"" +
+                            mode + "\"); put the database on a local filesystem");
+  }
+  // FULL, not WAL's usual NORMAL: NORMAL can lose the last commits on a power loss, and a
+  // station has already been told its calibration is stored.
+  status = Exec(db, path, "set synchronous=FULL", "PRAGMA synchronous = FULL");
+  if (status.ok()) status = Exec(db, path, "enable foreign keys", "PRAGMA foreign_keys = ON");
+  if (status.ok()) status = Migrate(db, path, &version);
+  if (!status.ok()) return Status::BadInput(status.message());
+  opened->schema_version_ = version;
+  *store = std::move(opened);
+  return Status::Ok();
+}
+
+CalibrationStore::~CalibrationStore() {
+  // Every statement is finalized by its owner, so close cannot be refused for open ones.
+  const int rc = sqlite3_close(db_);
+  if (rc != SQLITE_OK) LOG(WARNING) << path_ << ": closing the database: " << sqlite3_errstr(rc);
+}
+
+Status CalibrationStore::Insert(StoredCalibration* calibration) {
+  CHECK(calibration != nullptr);
+  if (calibration->verdict != "pass" && calibration->verdict != "fail") {
+    return Status::BadInput(path_ + ": cannot store a calibration with verdict \"" +
+                            calibration->verdict + "\" (only \"pass\" or \"fail\")");
+  }
+  PendingInsert pending;
+  pending.calibration = calibration;
+  const std::string& samples = calibration->samples_csv;
+  pending.compressed.resize(compressBound(static_cast<uLong>(samples.size())));
+  uLongf compressed_size = static_cast<uLongf>(pending.compressed.size());
+  const int zrc = compress2(reinterpret_cast<Bytef*>(&pending.compressed[0]), &compressed_size,
+                            reinterpret_cast<const Bytef*>(samples.data()),
+                            static_cast<uLong>(samples.size()), kCompressionLevel);
+  if (zrc != Z_OK) {
+    return Status::Unavailable(path_ + ": cannot compress the samples: " + zError(zrc));
+  }
+  pending.compressed.resize(compressed_size);
+  pending.created_at = calibration->created_at.empty() ? NowUtc() : calibration->created_at;
+
+  // Group commit: the fsync of a commit costs milliseconds, the insert microseconds. Whoever
+  // finds no commit running takes every insert waiting and commits them in one transaction;
+  // the others wait for it. Each caller still returns only once its row is durable.
+  std::unique_lock<std::mutex> queue_lock(queue_mutex_);
+  queue_.push_back(&pending);
+  while (!pending.done) {
+    if (committing_) {
+      queue_done_.wait(queue_lock);
+      continue;
+    }
+    committing_ = true;
+    std::vector<PendingInsert*> batch;
+    batch.swap(queue_);
+    queue_lock.unlock();
+    CommitBatch(batch);
+    queue_lock.lock();
+    committing_ = false;
+    for (PendingInsert* inserted : batch) inserted->done = true;
+    queue_done_.notify_all();
+  }
+  if (!pending.status.ok()) return pending.status;
+  calibration->created_at = pending.created_at;
+  calibration->samples_bytes = static_cast<int64_t>(samples.size());
+  calibration->samples_stored_bytes = static_cast<int64_t>(pending.compressed.size());
+  return Status::Ok();
+}
+
+void CalibrationStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto fail_all = [&](const Status& status) {
+    for (PendingInsert* pending : batch) pending->status = status;
+  };
+  Status status = Exec(db_, path_, "start storing calibrations", "BEGIN IMMEDIATE");
+  if (!status.ok()) return fail_all(status);
+  Statement stmt;
+  status = Prepare(db_, path_,
+                   "INSERT INTO calibrations(device, created_at, verdict, parameters, "
+                   "calibration, header, samples, samples_bytes, samples_encoding) "
+                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'zlib')",
+                   &stmt);
+  for (PendingInsert* pending : batch) {
+    if (!status.ok()) break;
+    const StoredCalibration& calibration = *pending->calibration;
+    sqlite3_stmt* s = stmt.get();
+    int rc = sqlite3_reset(s);
+    if (rc == SQLITE_OK) rc = BindText(s, 1, calibration.device);
+    if (rc == SQLITE_OK) rc = BindText(s, 2, pending->created_at);
+    if (rc == SQLITE_OK) rc = BindText(s, 3, calibration.verdict);
+    if (rc == SQLITE_OK) rc = BindText(s, 4, calibration.parameters_json);
+    if (rc == SQLITE_OK) rc = BindText(s, 5, calibration.calibration_json);
+    if (rc == SQLITE_OK) rc = BindText(s, 6, calibration.header);
+    if (rc == SQLITE_OK) {
+      rc = sqlite3_bind_blob64(s, 7, pending->compressed.data(), pending->compressed.size(),
+                               SQLITE_STATIC);
+    }
+    if (rc == SQLITE_OK) {
+      rc = sqlite3_bind_int64(s, 8, static_cast<sqlite3_int64>(calibration.samples_csv.size()));
+    }
+    if (rc == SQLITE_OK) rc = sqlite3_step(s);
+    if (rc != SQLITE_DONE) {
+      status = Failure(db_, path_, "store the calibration", rc);
+      break;
+    }
+    pending->calibration->id = sqlite3_last_insert_rowid(db_);
+  }
+  stmt.Finalize();
+  // With synchronous=FULL the commit returns once the log is on disk: then every row of the
+  // batch is durable. A failure anywhere rolls the whole batch back; each caller is told.
+  if (status.ok()) status = Exec(db_, path_, "commit the calibrations", "COMMIT");
+  if (!status.ok()) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    for (PendingInsert* pending : batch) pending->calibration->id = 0;
+    return fail_all(status);
+  }
+  VLOG(1) << "committed " << batch.size() << " calibration(s) in one transaction";
+}
+
+Status CalibrationStore::Latest(const std::string& device, bool with_samples,
+                                StoredCalibration* out, bool* found) {
+  CHECK(out != nullptr && found != nullptr);
+  *found = false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  Statement stmt;
+  Status status = Prepare(
+      db_, path_, SelectSql(with_samples, "WHERE device = ?1 ORDER BY id DESC LIMIT 1"), &stmt);
+  if (!status.ok()) return status;
+  const int rc = BindText(stmt.get(), 1, device);
+  if (rc != SQLITE_OK) return Failure(db_, path_, "look the device up", rc);
+  return ReadOne(db_, path_, stmt.get(), with_samples, out, found);
+}
+
+Status CalibrationStore::History(const std::string& device, std::size_t limit,
+                                 std::vector<StoredCalibration>* out) {
+  CHECK(out != nullptr);
+  out->clear();
+  // Negative is SQLite's "no limit"; a limit beyond int64 is no limit either.
+  const int64_t sql_limit =
+      limit == 0 || limit > static_cast<std::size_t>(std::numeric_limits<int64_t>::max())
+          ? -1
+          : static_cast<int64_t>(limit);
+  std::lock_guard<std::mutex> lock(mutex_);
+  Statement stmt;
+  // Newest first so that LIMIT keeps the newest; reversed below.
+  Status status =
+      Prepare(db_, path_, SelectSql(false, "WHERE device = ?1 ORDER BY id DESC LIMIT ?2"), &stmt);
+  if (!status.ok()) return status;
+  int rc = BindText(stmt.get(), 1, device);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_int64(stmt.get(), 2, sql_limit);
+  if (rc != SQLITE_OK) return Failure(db_, path_, "look the device up", rc);
+  status = ReadRows(db_, path_, stmt.get(), false, out);
+  if (!status.ok()) {
+    out->clear();
+    return status;
+  }
+  std::reverse(out->begin(), out->end());
+  return Status::Ok();
+}
+
+Status CalibrationStore::Get(int64_t id, bool with_samples, StoredCalibration* out, bool* found) {
+  CHECK(out != nullptr && found != nullptr);
+  *found = false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  Statement stmt;
+  Status status = Prepare(db_, path_, SelectSql(with_samples, "WHERE id = ?1"), &stmt);
+  if (!status.ok()) return status;
+  const int rc = sqlite3_bind_int64(stmt.get(), 1, id);
+  if (rc != SQLITE_OK) return Failure(db_, path_, "look the calibration up", rc);
+  return ReadOne(db_, path_, stmt.get(), with_samples, out, found);
+}
+
+Status CalibrationStore::Count(int64_t* count) {
+  CHECK(count != nullptr);
+  std::lock_guard<std::mutex> lock(mutex_);
+  Statement stmt;
+  Status status =
+      StepToRow(db_, path_, "count the calibrations", "SELECT count(*) FROM calibrations", &stmt);
+  if (!status.ok()) return status;
+  *count = sqlite3_column_int64(stmt.get(), 0);
+  return Status::Ok();
+}
+
+Status CalibrationStore::IntegrityCheck(std::string* result) {
+  CHECK(result != nullptr);
+  result->clear();
+  std::lock_guard<std::mutex> lock(mutex_);
+  Statement stmt;
+  Status status = Prepare(db_, path_, "PRAGMA integrity_check", &stmt);
+  if (!status.ok()) return status;
+  for (;;) {
+    const int rc = sqlite3_step(stmt.get());
+    if (rc == SQLITE_DONE) return Status::Ok();
+    if (rc != SQLITE_ROW) return Failure(db_, path_, "check the database's integrity", rc);
+    if (!result->empty()) result->push_back('\n');
+    result->append(ColumnText(stmt.get(), 0));
+  }
+}
+
+}  // namespace ironfit

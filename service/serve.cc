@@ -1,0 +1,97 @@
+#include "service/serve.h"
+
+#include <glog/logging.h>
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <ctime>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "service/calibration_store.h"
+
+// Last: see calibration_service.h.
+#include <httplib.h>
+
+namespace ironfit {
+
+Status ServeOptions::Check() const {
+  if (port < 0 || port > 65535) return Status::BadInput("--port must be 0 to 65535");
+  if (bind.empty()) return Status::BadInput("--bind needs an address (127.0.0.1, 0.0.0.0, ...)");
+  if (db.empty()) return Status::BadInput("--db needs a database file");
+  return service.Check();
+}
+
+Status Serve(const ServeOptions& options) {
+  Status status = options.Check();
+  if (!status.ok()) return status;
+
+  // SIGTERM and SIGINT are taken by one thread with sigwait, not by a handler: stopping the
+  // server takes locks and a handler may take none. Blocked here, before any thread starts, so
+  // every thread inherits the mask and no other thread is interrupted.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  sigset_t previous_mask;
+  pthread_sigmask(SIG_BLOCK, &stop_signals, &previous_mask);
+  // A client that hangs up mid-answer must not end the process.
+  signal(SIGPIPE, SIG_IGN);
+
+  std::unique_ptr<CalibrationStore> store;
+  status = CalibrationStore::Open(options.db, &store);
+  if (!status.ok()) {
+    pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
+    return status;
+  }
+  httplib::Server server;
+  CalibrationService service(store.get(), options.service);
+  service.Install(&server);
+
+  int port = options.port;
+  if (port == 0) {
+    port = server.bind_to_any_port(options.bind);
+  } else if (!server.bind_to_port(options.bind, port)) {
+    port = -1;
+  }
+  if (port < 0) {
+    pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
+    return Status::BadInput("cannot listen on " + options.bind + ":" +
+                            std::to_string(options.port) +
+                            " (address in use, or not an address of this host)");
+  }
+  std::cout << "ironfit serve: listening on http://" << options.bind << ":" << port << " (db "
+            << store->path() << ", schema " << store->schema_version() << ", "
+            << options.service.fit_threads << " fit threads)" << std::endl;
+  LOG(INFO) << "listening on " << options.bind << ":" << port << ", db " << store->path();
+
+  std::atomic<bool> listening_done{false};
+  std::thread signal_waiter([&] {
+    const timespec tick = {0, 200 * 1000 * 1000};
+    while (!listening_done.load()) {
+      const int signal_number = sigtimedwait(&stop_signals, nullptr, &tick);
+      if (signal_number == SIGTERM || signal_number == SIGINT) {
+        LOG(INFO) << "signal " << signal_number << ": finishing the requests in flight";
+        std::cout << "ironfit serve: stopping (signal " << signal_number << ")" << std::endl;
+        server.stop();
+        return;
+      }
+    }
+  });
+  const bool clean = server.listen_after_bind();
+  listening_done = true;
+  signal_waiter.join();
+  // listen_after_bind returns once the worker threads have joined: nothing is in flight now.
+  int64_t count = 0;
+  store->Count(&count).ok();
+  store.reset();
+  pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
+  std::cout << "ironfit serve: stopped; " << count << " calibrations in " << options.db
+            << std::endl;
+  if (!clean) return Status::Unavailable("the server stopped listening unexpectedly");
+  return Status::Ok();
+}
+
+}  // namespace ironfit

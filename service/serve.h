@@ -1,0 +1,30 @@
+// Runs the calibration service until SIGTERM or SIGINT: opens the database, binds, serves, and
+// on the signal stops accepting, lets every request in flight finish (each stored calibration
+// is committed before its 201), and closes the database.
+#ifndef IRONFIT_SERVICE_SERVE_H_
+#define IRONFIT_SERVICE_SERVE_H_
+
+#include <string>
+
+#include "common/status.h"
+#include "service/calibration_service.h"
+
+namespace ironfit {
+
+struct ServeOptions {
+  std::string bind = "127.0.0.1";  // Loopback: a station on another host needs --bind.
+  int port = 8080;                 // 0: any free port (printed on stdout).
+  std::string db = "ironfit.db";
+  ServiceOptions service;
+
+  Status Check() const;
+};
+
+// Returns when the service has stopped: Ok after a signal, BadInput when it cannot start (the
+// database cannot be opened, the address cannot be bound). Prints one line on stdout once it
+// listens: "ironfit serve: listening on http://HOST:PORT ...".
+Status Serve(const ServeOptions& options);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_SERVICE_SERVE_H_

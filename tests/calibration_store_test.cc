@@ -1,0 +1,609 @@
+// The service's storage keeps every field as given, survives a reopen and a process that dies
+// without closing, migrates a version-1 file in place, and refuses what it must not touch (a
+// text file, another program's database, a newer schema) without changing a byte of it.
+// service/calibration_store.h says how.
+#include "service/calibration_store.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace ironfit {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+}
+
+std::string Compress(const std::string& text) {
+  uLongf size = compressBound(text.size());
+  std::string out(size, '\0');
+  EXPECT_EQ(compress2(reinterpret_cast<Bytef*>(&out[0]), &size,
+                      reinterpret_cast<const Bytef*>(text.data()), text.size(), 6),
+            Z_OK);
+  out.resize(size);
+  return out;
+}
+
+// A connection of the test's own, to build or inspect a file behind the store's back.
+class RawDb {
+ public:
+  explicit RawDb(const std::string& path) {
+    EXPECT_EQ(sqlite3_open(path.c_str(), &db_), SQLITE_OK) << path;
+  }
+  ~RawDb() { sqlite3_close(db_); }
+
+  void Exec(const std::string& sql) {
+    char* error = nullptr;
+    EXPECT_EQ(sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK)
+        << sql << ": " << (error != nullptr ? error : "");
+    sqlite3_free(error);
+  }
+  // The first column of the first row, as text ("" when there is no row).
+  std::string Query(const std::string& sql) {
+    sqlite3_stmt* stmt = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK) << sql;
+    std::string value;
+    if (sqlite3_step(stmt) == SQLITE_ROW && sqlite3_column_text(stmt, 0) != nullptr) {
+      value = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0));
+    }
+    sqlite3_finalize(stmt);
+    return value;
+  }
+  // Runs sql with ?1 bound to a blob.
+  void ExecWithBlob(const std::string& sql, const std::string& blob) {
+    sqlite3_stmt* stmt = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK) << sql;
+    sqlite3_bind_blob(stmt, 1, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+    EXPECT_EQ(sqlite3_step(stmt), SQLITE_DONE) << sqlite3_errmsg(db_);
+    sqlite3_finalize(stmt);
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+// Samples as a station sends them: a slow rotation through the field, two decimals.
+std::string RealisticCsv(int lines) {
+  std::ostringstream csv;
+  csv << "x,y,z\n";
+  for (int i = 0; i < lines; ++i) {
+    const double azimuth = 0.013 * i;
+    const double elevation = 1.4 * std::sin(0.0021 * i);
+    // A deterministic wobble stands in for the sensor's noise.
+    const double noise = 0.37 * std::sin(12.9898 * i) * std::cos(78.233 * i);
+    char line[80];
+    std::snprintf(line, sizeof(line), "%.2f,%.2f,%.2f\n",
+                  12.5 + 48.0 * std::cos(elevation) * std::cos(azimuth) + noise,
+                  -7.25 + 45.5 * std::cos(elevation) * std::sin(azimuth) - noise,
+                  3.0 + 41.0 * std::sin(elevation) + 0.5 * noise);
+    csv << line;
+  }
+  return csv.str();
+}
+
+StoredCalibration Calibration(const std::string& device, const std::string& verdict = "pass") {
+  StoredCalibration c;
+  c.device = device;
+  c.verdict = verdict;
+  c.parameters_json = R"({"sensor":"ak8963","method":"ellipsoid"})";
+  c.calibration_json = R"({"offset_uT":[12.5,-7.25,3.0],"device":")" + device + "\"}";
+  c.header = "#define MAG_OFFSET_X 12.5f\n";
+  c.samples_csv = "x,y,z\n1.00,2.00,3.00\n";
+  return c;
+}
+
+void ExpectSameFields(const StoredCalibration& actual, const StoredCalibration& expected,
+                      bool with_samples) {
+  EXPECT_EQ(actual.id, expected.id);
+  EXPECT_EQ(actual.device, expected.device);
+  EXPECT_EQ(actual.created_at, expected.created_at);
+  EXPECT_EQ(actual.verdict, expected.verdict);
+  EXPECT_EQ(actual.parameters_json, expected.parameters_json);
+  EXPECT_EQ(actual.calibration_json, expected.calibration_json);
+  EXPECT_EQ(actual.header, expected.header);
+  EXPECT_EQ(actual.samples_bytes, expected.samples_bytes);
+  EXPECT_EQ(actual.samples_stored_bytes, expected.samples_stored_bytes);
+  if (with_samples) {
+    EXPECT_TRUE(actual.samples_csv == expected.samples_csv) << "samples differ";
+  } else {
+    EXPECT_TRUE(actual.samples_csv.empty());
+  }
+}
+
+class CalibrationStoreTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    const testing::TestInfo* info = testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = (fs::temp_directory_path() /
+            ("calibration_store_" + std::string(info->name()) + "_" + std::to_string(getpid())))
+               .string();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string PathOf(const std::string& name) const { return dir_ + "/" + name; }
+
+  std::unique_ptr<CalibrationStore> OpenOrDie(const std::string& path) {
+    std::unique_ptr<CalibrationStore> store;
+    const Status status = CalibrationStore::Open(path, &store);
+    EXPECT_TRUE(status.ok()) << status.message();
+    return store;
+  }
+
+  std::string dir_;
+};
+
+TEST_F(CalibrationStoreTest, CreatesDatabaseAtCurrentVersion) {
+  const std::string path = PathOf("new.db");
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(CalibrationStore::CurrentSchemaVersion(), 2);
+  EXPECT_EQ(store->schema_version(), 2);
+  EXPECT_EQ(store->path(), path);
+  int64_t count = -1;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, 0);
+
+  RawDb raw(path);
+  EXPECT_EQ(raw.Query("PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(raw.Query("PRAGMA user_version"), "2");
+  EXPECT_EQ(raw.Query("SELECT value FROM meta WHERE key = 'created_by'"),
+            "ironfit " IRONFIT_VERSION);
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM sqlite_master WHERE type = 'index' AND "
+                      "name = 'calibrations_by_device'"),
+            "1");
+}
+
+TEST_F(CalibrationStoreTest, UnknownDeviceHasNothing) {
+  auto store = OpenOrDie(PathOf("empty.db"));
+  ASSERT_NE(store, nullptr);
+  StoredCalibration out;
+  bool found = true;
+  ASSERT_TRUE(store->Latest("NOPE", true, &out, &found).ok());
+  EXPECT_FALSE(found);
+  found = true;
+  ASSERT_TRUE(store->Get(1, true, &out, &found).ok());
+  EXPECT_FALSE(found);
+  std::vector<StoredCalibration> history(3);
+  ASSERT_TRUE(store->History("NOPE", 0, &history).ok());
+  EXPECT_TRUE(history.empty());
+}
+
+TEST_F(CalibrationStoreTest, RoundTripsEveryField) {
+  auto store = OpenOrDie(PathOf("roundtrip.db"));
+  ASSERT_NE(store, nullptr);
+  StoredCalibration big = Calibration("SN-0001 'quoted'; DROP TABLE calibrations; --");
+  big.created_at = "2026-12-14T23:17:00.123Z";
+  big.verdict = "fail";
+  big.header = "// µT\n#define MAG_SOFT_IRON {{1.0f, 0.0f}}\n";
+  static const char kBinary[] = "x,y,z\n\0\0binary\xff\x01\n";
+  big.samples_csv = std::string(kBinary, sizeof(kBinary) - 1) + RealisticCsv(12000);
+  ASSERT_EQ(big.samples_csv.find('\0'), 6u);
+  ASSERT_GT(big.samples_csv.size(), 200u * 1000u);
+  ASSERT_TRUE(store->Insert(&big).ok());
+  EXPECT_GT(big.id, 0);
+  EXPECT_EQ(big.created_at, "2026-12-14T23:17:00.123Z");
+  EXPECT_EQ(big.samples_bytes, static_cast<int64_t>(big.samples_csv.size()));
+  EXPECT_GT(big.samples_stored_bytes, 0);
+
+  StoredCalibration empty = Calibration("SN-0002");
+  empty.header.clear();
+  empty.samples_csv.clear();
+  ASSERT_TRUE(store->Insert(&empty).ok());
+  EXPECT_GT(empty.id, big.id);
+  EXPECT_EQ(empty.samples_bytes, 0);
+
+  for (const StoredCalibration* expected : {&big, &empty}) {
+    for (bool with_samples : {true, false}) {
+      StoredCalibration out;
+      bool found = false;
+      ASSERT_TRUE(store->Get(expected->id, with_samples, &out, &found).ok());
+      ASSERT_TRUE(found);
+      ExpectSameFields(out, *expected, with_samples);
+      found = false;
+      ASSERT_TRUE(store->Latest(expected->device, with_samples, &out, &found).ok());
+      ASSERT_TRUE(found);
+      ExpectSameFields(out, *expected, with_samples);
+    }
+    std::vector<StoredCalibration> history;
+    ASSERT_TRUE(store->History(expected->device, 0, &history).ok());
+    ASSERT_EQ(history.size(), 1u);
+    ExpectSameFields(history[0], *expected, false);
+  }
+}
+
+TEST_F(CalibrationStoreTest, FillsCreatedAtAndIdsIncrease) {
+  auto store = OpenOrDie(PathOf("ids.db"));
+  ASSERT_NE(store, nullptr);
+  const std::regex iso8601(R"(^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z$)");
+  int64_t previous = 0;
+  for (int i = 0; i < 5; ++i) {
+    StoredCalibration c = Calibration("SN-7");
+    ASSERT_TRUE(store->Insert(&c).ok());
+    EXPECT_GT(c.id, previous);
+    previous = c.id;
+    EXPECT_TRUE(std::regex_match(c.created_at, iso8601)) << c.created_at;
+  }
+}
+
+TEST_F(CalibrationStoreTest, RejectsUnknownVerdict) {
+  auto store = OpenOrDie(PathOf("verdict.db"));
+  ASSERT_NE(store, nullptr);
+  StoredCalibration c = Calibration("SN-1", "maybe");
+  const Status status = store->Insert(&c);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_NE(status.message().find("maybe"), std::string::npos) << status.message();
+  int64_t count = -1;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, 0);
+}
+
+TEST_F(CalibrationStoreTest, HistoryIsOldestFirstAndKeepsTheNewest) {
+  auto store = OpenOrDie(PathOf("history.db"));
+  ASSERT_NE(store, nullptr);
+  std::vector<int64_t> a_ids;
+  for (int i = 0; i < 5; ++i) {
+    StoredCalibration a = Calibration("A");
+    ASSERT_TRUE(store->Insert(&a).ok());
+    a_ids.push_back(a.id);
+    StoredCalibration b = Calibration("B");
+    ASSERT_TRUE(store->Insert(&b).ok());
+  }
+  const auto ids = [&](std::size_t limit) {
+    std::vector<StoredCalibration> history;
+    EXPECT_TRUE(store->History("A", limit, &history).ok());
+    std::vector<int64_t> out;
+    for (const StoredCalibration& c : history) {
+      EXPECT_EQ(c.device, "A");
+      EXPECT_TRUE(c.samples_csv.empty());
+      EXPECT_GT(c.samples_bytes, 0);
+      EXPECT_GT(c.samples_stored_bytes, 0);
+      out.push_back(c.id);
+    }
+    return out;
+  };
+  EXPECT_EQ(ids(0), a_ids);
+  EXPECT_EQ(ids(2), std::vector<int64_t>(a_ids.end() - 2, a_ids.end()));
+  EXPECT_EQ(ids(1), std::vector<int64_t>{a_ids.back()});
+  EXPECT_EQ(ids(100), a_ids);
+
+  StoredCalibration latest;
+  bool found = false;
+  ASSERT_TRUE(store->Latest("A", false, &latest, &found).ok());
+  ASSERT_TRUE(found);
+  EXPECT_EQ(latest.id, a_ids.back());
+}
+
+TEST_F(CalibrationStoreTest, CompressionShrinksRealisticCsv) {
+  auto store = OpenOrDie(PathOf("compression.db"));
+  ASSERT_NE(store, nullptr);
+  StoredCalibration c = Calibration("SN-Z");
+  c.samples_csv = RealisticCsv(2000);
+  ASSERT_TRUE(store->Insert(&c).ok());
+  EXPECT_LT(c.samples_stored_bytes, c.samples_bytes / 2);
+  RecordProperty("samples_bytes", std::to_string(c.samples_bytes));
+  RecordProperty("samples_stored_bytes", std::to_string(c.samples_stored_bytes));
+  std::printf(
+      "2000-sample CSV: %lld bytes, stored as %lld (%.1f%%)\n",
+      static_cast<long long>(c.samples_bytes), static_cast<long long>(c.samples_stored_bytes),
+      100.0 * static_cast<double>(c.samples_stored_bytes) / static_cast<double>(c.samples_bytes));
+}
+
+TEST_F(CalibrationStoreTest, SurvivesReopen) {
+  const std::string path = PathOf("durable.db");
+  std::vector<StoredCalibration> inserted;
+  {
+    auto store = OpenOrDie(path);
+    ASSERT_NE(store, nullptr);
+    for (int i = 0; i < 3; ++i) {
+      inserted.push_back(Calibration("SN-" + std::to_string(i)));
+      ASSERT_TRUE(store->Insert(&inserted.back()).ok());
+    }
+  }
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->schema_version(), 2);
+  int64_t count = 0;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, 3);
+  std::string integrity;
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+  for (const StoredCalibration& expected : inserted) {
+    StoredCalibration out;
+    bool found = false;
+    ASSERT_TRUE(store->Latest(expected.device, true, &out, &found).ok());
+    ASSERT_TRUE(found);
+    ExpectSameFields(out, expected, true);
+  }
+}
+
+// A committed calibration is in the write-ahead log, not waiting for a close or a checkpoint: a
+// process that dies right after Insert loses nothing.
+TEST_F(CalibrationStoreTest, SurvivesProcessDeathWithoutClose) {
+  const std::string path = PathOf("killed.db");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::unique_ptr<CalibrationStore> store;
+    if (!CalibrationStore::Open(path, &store).ok()) _exit(1);
+    StoredCalibration c = Calibration("SN-K");
+    if (!store->Insert(&c).ok()) _exit(2);
+    _exit(0);  // No destructor, no close, no checkpoint.
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  int64_t count = 0;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, 1);
+  std::string integrity;
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+}
+
+TEST_F(CalibrationStoreTest, ConcurrentInsertsAndReads) {
+  auto store = OpenOrDie(PathOf("concurrent.db"));
+  ASSERT_NE(store, nullptr);
+  constexpr int kThreads = 8;
+  constexpr int kPerThread = 50;
+  std::mutex mutex;
+  std::vector<int64_t> ids;
+  std::vector<std::string> failures;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      const std::string device = "SN-T" + std::to_string(t);
+      for (int i = 0; i < kPerThread; ++i) {
+        StoredCalibration c = Calibration(device);
+        c.samples_csv = RealisticCsv(50 + i);
+        Status status = store->Insert(&c);
+        StoredCalibration out;
+        bool found = false;
+        if (status.ok()) status = store->Get(c.id, true, &out, &found);
+        if (status.ok() && (!found || out.samples_csv != c.samples_csv)) {
+          status = Status::Unavailable("Get does not return what was inserted");
+        }
+        if (status.ok()) status = store->Latest(device, false, &out, &found);
+        if (status.ok() && (!found || out.id != c.id)) {
+          status = Status::Unavailable("Latest is not the last insert");
+        }
+        std::vector<StoredCalibration> history;
+        if (status.ok()) status = store->History(device, 0, &history);
+        if (status.ok() && history.size() != static_cast<std::size_t>(i + 1)) {
+          status = Status::Unavailable("History has " + std::to_string(history.size()));
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!status.ok()) failures.push_back(status.message());
+        ids.push_back(c.id);
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  EXPECT_TRUE(failures.empty()) << failures.size() << " failures, first: " << failures[0];
+  int64_t count = 0;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, kThreads * kPerThread);
+  EXPECT_EQ(std::set<int64_t>(ids.begin(), ids.end()).size(),
+            static_cast<std::size_t>(kThreads * kPerThread));
+  std::string integrity;
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+}
+
+// Version 1 as the first release wrote it.
+void CreateVersion1(const std::string& path, const std::string& samples) {
+  RawDb raw(path);
+  raw.Exec(
+      "CREATE TABLE calibrations(id INTEGER PRIMARY KEY AUTOINCREMENT, device TEXT NOT NULL, "
+      "created_at TEXT NOT NULL, verdict TEXT NOT NULL CHECK(verdict IN ('pass','fail')), "
+      "parameters TEXT NOT NULL, calibration TEXT NOT NULL, header TEXT NOT NULL DEFAULT '', "
+      "samples BLOB NOT NULL, samples_bytes INTEGER NOT NULL)");
+  raw.ExecWithBlob(
+      "INSERT INTO calibrations(device, created_at, verdict, parameters, calibration, header, "
+      "samples, samples_bytes) VALUES('OLD-1', '2025-01-02T03:04:05.678Z', 'pass', '{}', "
+      "'{\"offset\":[1,2,3]}', '', ?1, " +
+          std::to_string(samples.size()) + ")",
+      Compress(samples));
+  raw.Exec("PRAGMA user_version = 1");
+}
+
+TEST_F(CalibrationStoreTest, MigratesVersion1Database) {
+  const std::string path = PathOf("v1.db");
+  const std::string samples = RealisticCsv(300);
+  CreateVersion1(path, samples);
+  {
+    RawDb raw(path);
+    ASSERT_EQ(raw.Query("PRAGMA user_version"), "1");
+  }
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->schema_version(), 2);
+
+  StoredCalibration out;
+  bool found = false;
+  ASSERT_TRUE(store->Get(1, true, &out, &found).ok());
+  ASSERT_TRUE(found);
+  EXPECT_EQ(out.device, "OLD-1");
+  EXPECT_EQ(out.created_at, "2025-01-02T03:04:05.678Z");
+  EXPECT_EQ(out.calibration_json, "{\"offset\":[1,2,3]}");
+  EXPECT_TRUE(out.samples_csv == samples);
+  EXPECT_EQ(out.samples_bytes, static_cast<int64_t>(samples.size()));
+  found = false;
+  ASSERT_TRUE(store->Latest("OLD-1", true, &out, &found).ok());
+  ASSERT_TRUE(found);
+  EXPECT_EQ(out.id, 1);
+  EXPECT_TRUE(out.samples_csv == samples);
+
+  // New rows go on after the old one.
+  StoredCalibration c = Calibration("OLD-1");
+  ASSERT_TRUE(store->Insert(&c).ok());
+  EXPECT_EQ(c.id, 2);
+
+  RawDb raw(path);
+  EXPECT_EQ(raw.Query("PRAGMA user_version"), "2");
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM sqlite_master WHERE type = 'index' AND "
+                      "name = 'calibrations_by_device'"),
+            "1");
+  EXPECT_EQ(raw.Query("SELECT samples_encoding FROM calibrations WHERE id = 1"), "zlib");
+  EXPECT_EQ(raw.Query("SELECT value FROM meta WHERE key = 'created_by'"),
+            "ironfit " IRONFIT_VERSION);
+}
+
+// A step that fails halfway (here: a table in the way of step 2's meta table, created after the
+// index) is rolled back whole, index included, and the file stays a valid version 1.
+TEST_F(CalibrationStoreTest, FailedMigrationLeavesPreviousVersion) {
+  const std::string path = PathOf("blocked.db");
+  CreateVersion1(path, "x,y,z\n");
+  {
+    RawDb raw(path);
+    raw.Exec("CREATE TABLE meta(something_else INTEGER)");
+  }
+  std::unique_ptr<CalibrationStore> store;
+  const Status status = CalibrationStore::Open(path, &store);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_EQ(store, nullptr);
+  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+  std::printf("%s\n", status.message().c_str());
+  EXPECT_NE(status.message().find("stays at version 1"), std::string::npos) << status.message();
+  RawDb raw(path);
+  EXPECT_EQ(raw.Query("PRAGMA user_version"), "1");
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM sqlite_master WHERE type = 'index' AND "
+                      "name = 'calibrations_by_device'"),
+            "0");
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM pragma_table_info('calibrations') WHERE "
+                      "name = 'samples_encoding'"),
+            "0");
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM calibrations"), "1");
+}
+
+TEST_F(CalibrationStoreTest, RefusesNewerSchemaUnchanged) {
+  const std::string path = PathOf("future.db");
+  {
+    RawDb raw(path);
+    raw.Exec("CREATE TABLE calibrations(id INTEGER PRIMARY KEY, hologram BLOB)");
+    raw.Exec("PRAGMA user_version = 99");
+  }
+  const std::string before = ReadBytes(path);
+  ASSERT_FALSE(before.empty());
+  std::unique_ptr<CalibrationStore> store;
+  const Status status = CalibrationStore::Open(path, &store);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_EQ(store, nullptr);
+  EXPECT_NE(status.message().find("99"), std::string::npos) << status.message();
+  std::printf("%s\n", status.message().c_str());
+  EXPECT_NE(status.message().find("newer ironfit"), std::string::npos) << status.message();
+  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+  EXPECT_TRUE(ReadBytes(path) == before);
+  EXPECT_FALSE(fs::exists(path + "-wal"));
+}
+
+TEST_F(CalibrationStoreTest, RefusesTextFileUnchanged) {
+  for (const std::string& text : {std::string("x,y,z\n1.00,2.00,3.00\n"), RealisticCsv(1000)}) {
+    const std::string path = PathOf("x.db");
+    WriteBytes(path, text);
+    std::unique_ptr<CalibrationStore> store;
+    const Status status = CalibrationStore::Open(path, &store);
+    EXPECT_EQ(status.code(), Status::Code::kBadInput);
+    EXPECT_EQ(store, nullptr);
+    EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+    std::printf("%s\n", status.message().c_str());
+    EXPECT_NE(status.message().find("not an SQLite database"), std::string::npos)
+        << status.message();
+    EXPECT_TRUE(ReadBytes(path) == text);
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1)
+        << "no -wal, -shm or -journal beside it";
+  }
+}
+
+TEST_F(CalibrationStoreTest, RefusesAnotherProgramsDatabase) {
+  const std::string path = PathOf("other.db");
+  {
+    RawDb raw(path);
+    raw.Exec("CREATE TABLE contacts(name TEXT)");
+  }
+  const std::string before = ReadBytes(path);
+  std::unique_ptr<CalibrationStore> store;
+  const Status status = CalibrationStore::Open(path, &store);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+  std::printf("%s\n", status.message().c_str());
+  EXPECT_TRUE(ReadBytes(path) == before);
+}
+
+TEST_F(CalibrationStoreTest, MissingDirectoryIsBadInput) {
+  const std::string path = PathOf("no/such/dir/calibrations.db");
+  std::unique_ptr<CalibrationStore> store;
+  const Status status = CalibrationStore::Open(path, &store);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_EQ(store, nullptr);
+  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+  std::printf("%s\n", status.message().c_str());
+  EXPECT_FALSE(fs::exists(PathOf("no")));
+}
+
+TEST_F(CalibrationStoreTest, CorruptSamplesAreUnavailable) {
+  const std::string path = PathOf("corrupt.db");
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  StoredCalibration garbled = Calibration("SN-C");
+  ASSERT_TRUE(store->Insert(&garbled).ok());
+  StoredCalibration oversized = Calibration("SN-D");
+  ASSERT_TRUE(store->Insert(&oversized).ok());
+  {
+    RawDb raw(path);
+    raw.ExecWithBlob(
+        "UPDATE calibrations SET samples = ?1 WHERE id = " + std::to_string(garbled.id),
+        "this is not zlib");
+    // A size no stored stream can inflate to: must be refused before it is allocated.
+    raw.Exec("UPDATE calibrations SET samples_bytes = 1000000000000000 WHERE id = " +
+             std::to_string(oversized.id));
+  }
+  for (const StoredCalibration* c : {&garbled, &oversized}) {
+    StoredCalibration out;
+    bool found = false;
+    Status status = store->Get(c->id, true, &out, &found);
+    EXPECT_EQ(status.code(), Status::Code::kUnavailable);
+    const std::string id = "calibration " + std::to_string(c->id);
+    EXPECT_NE(status.message().find(id), std::string::npos) << status.message();
+    EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+    std::printf("%s\n", status.message().c_str());
+    status = store->Latest(c->device, true, &out, &found);
+    EXPECT_EQ(status.code(), Status::Code::kUnavailable);
+    // Without the samples, the rest of the row is still readable.
+    ASSERT_TRUE(store->Get(c->id, false, &out, &found).ok());
+    EXPECT_TRUE(found);
+    EXPECT_EQ(out.device, c->device);
+  }
+}
+
+}  // namespace
+}  // namespace ironfit

@@ -1,0 +1,592 @@
+// `ironfit serve` end to end (issue 6): the real binary on a free loopback port, spoken to over
+// HTTP. Each route's happy path; the answer is the calibration file `ironfit fit --json` writes
+// for the same samples; every row of the command line's bad-input table that a request can
+// express, with the command line's message; the limits; a bounded load from 8 clients with
+// zero errors and everything stored; SIGTERM during load (nothing in flight lost) and kill -9
+// during load (nothing stored lost or corrupted, SQLite integrity check).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io/fit_parameters.h"
+#include "service/calibration_store.h"
+#include "solver/synthetic.h"
+#include "tests/bad_input_cases.h"
+#include "tests/cli_run.h"
+#include "tests/server_process.h"
+#include "tests/service_load.h"
+
+// Last: it brings in <resolv.h>, whose `_res` macro breaks Eigen's headers.
+#include <httplib.h>
+
+namespace ironfit {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+// A directory of its own per test and process.
+std::string ScratchDir(const std::string& name) {
+  const std::string dir = testing::TempDir() + "/service_" + name + "." + std::to_string(getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// RFC 3986 percent-encoding of a query value: everything but unreserved characters.
+std::string QueryValue(const std::string& text) {
+  std::string out;
+  char hex[4];
+  for (unsigned char c : text) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      std::snprintf(hex, sizeof(hex), "%%%02X", c);
+      out += hex;
+    }
+  }
+  return out;
+}
+
+Json ParseJson(const std::string& text) {
+  Json json = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  EXPECT_FALSE(json.is_discarded()) << "not JSON: " << text.substr(0, 400);
+  return json;
+}
+
+// Two JSON values equal up to `relative` in every number (the service fits on one thread, the
+// command line on two; sums may round differently in the last bits).
+void ExpectJsonNear(const Json& a, const Json& b, const std::string& where,
+                    double relative = 1e-9) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    EXPECT_LE(std::abs(x - y), relative * std::max(1.0, std::max(std::abs(x), std::abs(y))))
+        << where << ": " << x << " vs " << y;
+    return;
+  }
+  ASSERT_EQ(a.type(), b.type()) << where << ": " << a.dump() << " vs " << b.dump();
+  if (a.is_object()) {
+    ASSERT_EQ(a.size(), b.size()) << where << ": " << a.dump() << " vs " << b.dump();
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      ASSERT_TRUE(b.contains(it.key())) << where << "." << it.key();
+      ExpectJsonNear(it.value(), b[it.key()], where + "." + it.key(), relative);
+    }
+  } else if (a.is_array()) {
+    ASSERT_EQ(a.size(), b.size()) << where;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ExpectJsonNear(a[i], b[i], where + "[" + std::to_string(i) + "]", relative);
+    }
+  } else {
+    EXPECT_EQ(a, b) << where;
+  }
+}
+
+// A server on a fresh database for one test.
+class ServiceTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = ScratchDir(testing::UnitTest::GetInstance()->current_test_info()->name());
+    StartServer({});
+  }
+  void TearDown() override {
+    if (server_.running()) {
+      EXPECT_EQ(server_.Stop(), 0) << "the server did not stop cleanly";
+    }
+    fs::remove_all(dir_);
+  }
+  void StartServer(const std::vector<std::string>& flags) {
+    std::string error;
+    ASSERT_TRUE(server_.Start(db(), flags, dir_ + "/server.log", &error)) << error;
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", server_.port());
+    client_->set_read_timeout(60);
+  }
+  std::string db() const { return dir_ + "/calibrations.db"; }
+
+  httplib::Result Post(const std::string& query, const std::string& body) {
+    return client_->Post(("/v1/calibrations?" + query).c_str(), body, "text/csv");
+  }
+  httplib::Result Get(const std::string& path) { return client_->Get(path.c_str()); }
+
+  std::string dir_;
+  ServerProcess server_;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+// The samples of a good AK8963 recording, and the query that reads them.
+const std::string& GoodBody() {
+  static const std::string body = LoadBodies(2000, 1)[0];
+  return body;
+}
+
+TEST_F(ServiceTest, PostAnswersWhatFitJsonWritesAndStoresIt) {
+  const httplib::Result reply = Post("device=SN-0001&" + std::string(LoadQuery()), GoodBody());
+  ASSERT_TRUE(reply);
+  ASSERT_EQ(reply->status, 201) << reply->body;
+  const Json answer = ParseJson(reply->body);
+  EXPECT_GE(answer["id"].get<int64_t>(), 1);
+  EXPECT_EQ(reply->get_header_value("Location"),
+            "/v1/calibrations/" + std::to_string(answer["id"].get<int64_t>()));
+  EXPECT_EQ(answer["device"], "SN-0001");
+  EXPECT_TRUE(std::regex_match(answer["created_at"].get<std::string>(),
+                               std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z)")))
+      << answer["created_at"];
+  EXPECT_EQ(answer["verdict"], "pass");
+  EXPECT_EQ(answer["exit_status"], 0);
+
+  // The same samples and flags through `ironfit fit --json`.
+  WriteBytes(dir_ + "/samples.csv", GoodBody());
+  const CliRun fit = RunIronfit(
+      "fit --sensor=ak8963 --asa=176,178,165 --json=" + dir_ + "/cli.json " + dir_ + "/samples.csv",
+      "service_fit");
+  ASSERT_EQ(fit.exit_status, 0) << fit.err;
+  const Json cli = ParseJson(Slurp(dir_ + "/cli.json"));
+  EXPECT_EQ(answer["format"], cli["format"]);
+  ExpectJsonNear(answer["sensor"], cli["sensor"], "sensor");
+  ExpectJsonNear(answer["imus"], cli["imus"], "imus");
+  EXPECT_EQ(answer["input"]["source"], "request body");
+
+  // The answer is a calibration file: `ironfit apply` takes it as it is.
+  WriteBytes(dir_ + "/served.json", reply->body);
+  const CliRun apply = RunIronfit("apply --calibration=" + dir_ + "/served.json --output=" + dir_ +
+                                      "/applied.csv " + dir_ + "/samples.csv",
+                                  "service_apply");
+  EXPECT_EQ(apply.exit_status, 0) << apply.err;
+}
+
+TEST_F(ServiceTest, GetRoutesAnswerWhatWasStored) {
+  const std::string query = "device=SN-7&" + std::string(LoadQuery());
+  const httplib::Result first = Post(query, GoodBody());
+  const httplib::Result second = Post(query, LoadBodies(2000, 2)[1]);
+  ASSERT_TRUE(first && second);
+  ASSERT_EQ(first->status, 201);
+  ASSERT_EQ(second->status, 201);
+  Json posted = ParseJson(second->body);
+  const int64_t id = posted["id"];
+  posted.erase("exit_status");  // Said to the station; not part of the stored record.
+
+  const httplib::Result latest = Get("/v1/devices/SN-7/calibration");
+  ASSERT_TRUE(latest);
+  ASSERT_EQ(latest->status, 200);
+  EXPECT_EQ(ParseJson(latest->body), posted);
+
+  const httplib::Result one = Get("/v1/calibrations/" + std::to_string(id));
+  ASSERT_TRUE(one);
+  ASSERT_EQ(one->status, 200);
+  EXPECT_EQ(ParseJson(one->body), posted);
+
+  const httplib::Result history = Get("/v1/devices/SN-7/calibrations");
+  ASSERT_TRUE(history);
+  ASSERT_EQ(history->status, 200);
+  const Json list = ParseJson(history->body)["calibrations"];
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0]["id"], ParseJson(first->body)["id"]);
+  EXPECT_EQ(list[1]["id"], id);
+  EXPECT_EQ(list[1]["verdict"], "pass");
+  EXPECT_EQ(list[1]["url"], "/v1/calibrations/" + std::to_string(id));
+  // The samples are stored, compressed: the exact body comes back.
+  EXPECT_EQ(list[1]["samples_bytes"], LoadBodies(2000, 2)[1].size());
+  EXPECT_LT(list[1]["samples_stored_bytes"].get<int64_t>(),
+            list[1]["samples_bytes"].get<int64_t>());
+  const httplib::Result csv = Get("/v1/calibrations/" + std::to_string(id) + "?format=csv");
+  ASSERT_TRUE(csv);
+  EXPECT_EQ(csv->body, LoadBodies(2000, 2)[1]);
+
+  // The firmware header, as `ironfit fit --header` writes it for a counts sensor.
+  const httplib::Result header = Get("/v1/calibrations/" + std::to_string(id) + "?format=header");
+  ASSERT_TRUE(header);
+  ASSERT_EQ(header->status, 200) << header->body;
+  EXPECT_NE(header->body.find("IRONFIT_NUM_IMUS"), std::string::npos) << header->body;
+  EXPECT_EQ(header->get_header_value("Content-Type").rfind("text/x-c", 0), 0u);
+
+  // What is not there is 404, with a message; a bad format is 400.
+  for (const std::string path :
+       {"/v1/devices/SN-8/calibration", "/v1/devices/SN-8/calibrations", "/v1/calibrations/999999",
+        "/v1/calibrations/abc", "/v1/nothing", "/"}) {
+    const httplib::Result missing = Get(path);
+    ASSERT_TRUE(missing) << path;
+    EXPECT_EQ(missing->status, 404) << path;
+    EXPECT_TRUE(ParseJson(missing->body).contains("error")) << path << ": " << missing->body;
+  }
+  const httplib::Result format = Get("/v1/calibrations/" + std::to_string(id) + "?format=xml");
+  ASSERT_TRUE(format);
+  EXPECT_EQ(format->status, 400);
+  // A generic sensor's calibration has no header.
+  const httplib::Result generic = Post(
+      "device=SN-9", "x,y,z\n" + [] {
+        std::string rows;
+        for (const auto& s : MakeSyntheticSamples(SyntheticOptions()).field_ut) {
+          rows += std::to_string(s.x()) + "," + std::to_string(s.y()) + "," +
+                  std::to_string(s.z()) + "\n";
+        }
+        return rows;
+      }());
+  ASSERT_TRUE(generic);
+  ASSERT_EQ(generic->status, 201) << generic->body;
+  const httplib::Result no_header = Get(generic->get_header_value("Location") + "?format=header");
+  ASSERT_TRUE(no_header);
+  EXPECT_EQ(no_header->status, 404);
+}
+
+// The value of one series in Prometheus text, or -1 when absent.
+double Series(const std::string& metrics, const std::string& series) {
+  std::istringstream lines(metrics);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(series + " ", 0) == 0) return std::stod(line.substr(series.size() + 1));
+  }
+  return -1;
+}
+
+TEST_F(ServiceTest, HealthAndMetricsCountWhatHappened) {
+  const std::string query = "device=SN-1&" + std::string(LoadQuery());
+  ASSERT_EQ(Post(query, GoodBody())->status, 201);
+  ASSERT_EQ(Post(query, GoodBody())->status, 201);
+  ASSERT_EQ(Post(query, "x,y,z\n1,2,3\n")->status, 422);
+  ASSERT_EQ(Post("device=SN-1&sensor=nope", GoodBody())->status, 400);
+  ASSERT_EQ(Get("/v1/devices/SN-1/calibration")->status, 200);
+
+  const httplib::Result health = Get("/healthz");
+  ASSERT_TRUE(health);
+  ASSERT_EQ(health->status, 200);
+  const Json healthz = ParseJson(health->body);
+  EXPECT_EQ(healthz["status"], "ok");
+  EXPECT_EQ(healthz["calibrations"], 2);
+  EXPECT_EQ(healthz["schema_version"], CalibrationStore::CurrentSchemaVersion());
+
+  const httplib::Result metrics = Get("/metrics");
+  ASSERT_TRUE(metrics);
+  ASSERT_EQ(metrics->status, 200);
+  const std::string& text = metrics->body;
+  EXPECT_EQ(
+      Series(text, R"(ironfit_http_requests_total{route="POST /v1/calibrations",status="201"})"),
+      2);
+  EXPECT_EQ(
+      Series(text, R"(ironfit_http_requests_total{route="POST /v1/calibrations",status="422"})"),
+      1);
+  EXPECT_EQ(
+      Series(text, R"(ironfit_http_requests_total{route="POST /v1/calibrations",status="400"})"),
+      1);
+  EXPECT_EQ(
+      Series(
+          text,
+          R"(ironfit_http_requests_total{route="GET /v1/devices/{serial}/calibration",status="200"})"),
+      1);
+  EXPECT_EQ(Series(text, R"(ironfit_fits_total{verdict="pass"})"), 2);
+  EXPECT_EQ(Series(text, R"(ironfit_fits_total{verdict="undetermined"})"), 1);
+  EXPECT_EQ(
+      Series(text, R"(ironfit_http_request_duration_seconds_count{route="POST /v1/calibrations"})"),
+      4);
+  EXPECT_EQ(
+      Series(
+          text,
+          R"(ironfit_http_request_duration_seconds_bucket{route="POST /v1/calibrations",le="+Inf"})"),
+      4);
+  EXPECT_EQ(Series(text, "ironfit_fit_duration_seconds_count"), 3);
+  EXPECT_EQ(Series(text, "ironfit_stored_calibrations"), 2);
+  // /metrics itself is in flight while it answers.
+  EXPECT_EQ(Series(text, "ironfit_http_requests_in_flight"), 1);
+
+  // The access log: one line per request, with its status and the stored id.
+  EXPECT_EQ(server_.Stop(), 0);
+  const std::string log = Slurp(dir_ + "/server.log");
+  EXPECT_NE(log.find("access method=POST path=/v1/calibrations status=201"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("device=SN-1 id=1"), std::string::npos) << log;
+  EXPECT_NE(log.find("status=422"), std::string::npos) << log;
+}
+
+TEST_F(ServiceTest, AGateFailureIsStoredWithVerdictFail) {
+  // A 100 µT field is outside the default gate's 20..70 µT: a magnet near the station.
+  SyntheticOptions options;
+  options.samples = 2000;
+  options.field_ut = 100.0;
+  std::string body = "x,y,z\n";
+  for (const auto& s : MakeSyntheticSamples(options).field_ut) {
+    body +=
+        std::to_string(s.x()) + "," + std::to_string(s.y()) + "," + std::to_string(s.z()) + "\n";
+  }
+  const httplib::Result reply = Post("device=SN-2", body);
+  ASSERT_TRUE(reply);
+  ASSERT_EQ(reply->status, 201) << reply->body;
+  const Json answer = ParseJson(reply->body);
+  EXPECT_EQ(answer["verdict"], "fail");
+  EXPECT_EQ(answer["exit_status"], 4);
+  const Json& failed = answer["imus"][0]["failed_gates"];
+  ASSERT_EQ(failed.size(), 1u) << failed;
+  EXPECT_EQ(failed[0]["gate"], "max_field_ut");
+  const httplib::Result history = Get("/v1/devices/SN-2/calibrations");
+  ASSERT_TRUE(history);
+  EXPECT_EQ(ParseJson(history->body)["calibrations"][0]["verdict"], "fail");
+}
+
+TEST_F(ServiceTest, RefusesWhatItCannotServe) {
+  const std::string good_query = LoadQuery();
+  struct Refusal {
+    std::string query;
+    int status;
+    std::string words;
+  };
+  const std::vector<Refusal> refusals = {
+      {good_query, 400, "the device parameter is missing"},
+      {"device=&" + good_query, 400, "the device parameter is missing"},
+      {"device=a%2Fb&" + good_query, 400, "a serial number is 1 to 64 letters"},
+      {"device=" + std::string(65, 'x') + "&" + good_query, 400, "a serial number is 1 to 64"},
+      {"device=SN&colour=red", 400, "unknown parameter 'colour'"},
+      {"device=SN&truth=/etc/passwd", 400, "unknown parameter 'truth'"},
+      {"device=SN&sensor=ak8963&sensor=lis2mdl", 400, "parameter 'sensor' is given twice"},
+      {"device=SN&model=banana", 400, "--model: 'banana' is not full, diagonal, sphere or auto"},
+      {"device=SN&field_ut=48uT", 400, "--field_ut: '48uT' is not a valid double"},
+  };
+  for (const Refusal& refusal : refusals) {
+    const httplib::Result reply = Post(refusal.query, GoodBody());
+    ASSERT_TRUE(reply) << refusal.query;
+    EXPECT_EQ(reply->status, refusal.status) << refusal.query << ": " << reply->body;
+    const std::string error = ParseJson(reply->body).value("error", "");
+    EXPECT_NE(error.find(refusal.words), std::string::npos) << refusal.query << ": " << error;
+  }
+  // Nothing was stored, and the service still answers.
+  const httplib::Result health = Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(ParseJson(health->body)["calibrations"], 0);
+}
+
+TEST_F(ServiceTest, LimitsAnswer413) {
+  ASSERT_EQ(server_.Stop(), 0);
+  StartServer({"--max_body_bytes=100000", "--max_samples=1000"});
+  const std::string query = "device=SN-3&" + std::string(LoadQuery());
+  // 2,000 rows of counts are ~35 KB: within the body limit, over the sample limit.
+  const httplib::Result samples = Post(query, GoodBody());
+  ASSERT_TRUE(samples);
+  EXPECT_EQ(samples->status, 413);
+  EXPECT_NE(ParseJson(samples->body).value("error", "").find("2000 samples, more than the 1000"),
+            std::string::npos)
+      << samples->body;
+  // Over the body limit (~12 bytes a row).
+  const httplib::Result body = Post(query, LoadBodies(20000, 1)[0]);
+  ASSERT_TRUE(body);
+  EXPECT_EQ(body->status, 413);
+  EXPECT_NE(ParseJson(body->body).value("error", "").find("--max_body_bytes"), std::string::npos)
+      << body->body;
+  // A smaller request is still served.
+  const httplib::Result small = Post(query, LoadBodies(900, 1)[0]);
+  ASSERT_TRUE(small);
+  EXPECT_EQ(small->status, 201) << small->body;
+}
+
+// Every row of the command line's bad-input table that a request can carry — samples and the
+// flags of fit, nothing that names a file — sent to the service: the status the exit status
+// maps to (2 -> 400, 3 -> 422, 0 and 4 -> 201) and the command line's very words, with the file
+// named "request body".
+TEST_F(ServiceTest, TheCommandLinesBadInputTable) {
+  int sent = 0;
+  std::vector<std::string> not_applicable;
+  for (const BadInputCase& c : BadInputCases()) {
+    std::istringstream words(c.args);
+    std::vector<std::string> args;
+    for (std::string word; words >> word;) args.push_back(word);
+    // A row about the file's name or path has no request to be.
+    bool applicable = c.needs_fix.empty() && c.stdin_from.empty() && c.input && !c.aux &&
+                      c.input_name == "samples.csv" && !args.empty() && args[0] == "fit" &&
+                      args.back() == "{in}";
+    // --json={out}: the answer is the calibration file.
+    const auto json_out = std::find(args.begin(), args.end(), "--json={out}");
+    const bool answer_is_output = json_out != args.end();
+    if (answer_is_output) args.erase(json_out);
+    std::string query = "device=row-" + std::to_string(sent);
+    for (std::size_t k = 1; applicable && k + 1 < args.size(); ++k) {
+      const std::size_t equals = args[k].find('=');
+      const std::string name = args[k].substr(2, equals == std::string::npos ? 0 : equals - 2);
+      const auto& names = FitParameterNames();
+      applicable = args[k].rfind("--", 0) == 0 && equals != std::string::npos &&
+                   std::find(names.begin(), names.end(), name) != names.end() &&
+                   args[k].find('{') == std::string::npos;
+      if (applicable) query += "&" + name + "=" + QueryValue(args[k].substr(equals + 1));
+    }
+    if (!applicable) {
+      not_applicable.push_back(c.name);
+      continue;
+    }
+    ++sent;
+    const httplib::Result reply = Post(query, c.input());
+    ASSERT_TRUE(reply) << c.name << ": no answer; the service died?";
+    const int expected_status = c.exit_status == 2 ? 400 : c.exit_status == 3 ? 422 : 201;
+    EXPECT_EQ(reply->status, expected_status) << c.name << " (" << c.args << "): " << reply->body;
+    const Json answer = ParseJson(reply->body);
+    if (c.exit_status == 2 || c.exit_status == 3) {
+      const std::string error = answer.value("error", "");
+      for (const std::string& fragment : c.fragments) {
+        const std::string words = ReplaceAll(fragment, "{in}", "request body");
+        EXPECT_NE(error.find(words), std::string::npos)
+            << c.name << ": missing '" << words << "' in: " << error;
+      }
+    } else {
+      EXPECT_EQ(answer.value("exit_status", -1), c.exit_status) << c.name << ": " << reply->body;
+      // The row's own check of the calibration file (the same numbers as the plain file).
+      if (answer_is_output && c.check) {
+        Outcome outcome;
+        outcome.exit_status = c.exit_status;
+        outcome.dir = dir_;
+        WriteBytes(dir_ + "/out", reply->body);
+        SCOPED_TRACE(c.name);
+        c.check(outcome);
+      }
+    }
+  }
+  std::string skipped;
+  for (const std::string& name : not_applicable) skipped += " " + name;
+  std::cout << "[ table    ] " << sent << " rows sent to the service; not applicable (files, "
+            << "outputs, other commands):" << skipped << "\n";
+  EXPECT_GT(sent, 50) << "the table's request rows went missing";
+  const httplib::Result health = Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
+// The bounded load of the issue: 2,000 requests of 2,000 samples from 8 clients at once.
+TEST_F(ServiceTest, LoadOfTwoThousandRequestsFromEightClients) {
+  LoadOptions options;
+  options.port = server_.port();
+  const LoadResult load = RunLoad(options);
+  ASSERT_EQ(load.answers.size(), 2000u);
+  EXPECT_EQ(load.Count(201), 2000) << "errors under load";
+  std::cout << "[ load     ] " << load.answers.size() << " requests in " << load.seconds
+            << " s: " << load.answers.size() / load.seconds << " requests/s, p50 "
+            << 1000 * load.LatencyQuantile(0.5) << " ms, p99 " << 1000 * load.LatencyQuantile(0.99)
+            << " ms\n";
+  // Every answer is stored and comes back as it was answered.
+  std::set<int64_t> ids;
+  for (const LoadAnswer& answer : load.answers) {
+    Json posted = ParseJson(answer.body);
+    const int64_t id = posted["id"];
+    EXPECT_TRUE(ids.insert(id).second) << "id " << id << " given twice";
+    const httplib::Result stored = Get("/v1/calibrations/" + std::to_string(id));
+    ASSERT_TRUE(stored);
+    ASSERT_EQ(stored->status, 200);
+    posted.erase("exit_status");
+    EXPECT_EQ(ParseJson(stored->body), posted) << "calibration " << id;
+  }
+  // 500 devices, four calibrations each.
+  const httplib::Result history = Get("/v1/devices/load-7/calibrations");
+  ASSERT_TRUE(history);
+  EXPECT_EQ(ParseJson(history->body)["calibrations"].size(), 4u);
+  ASSERT_EQ(server_.Stop(), 0);
+  std::unique_ptr<CalibrationStore> store;
+  ASSERT_TRUE(CalibrationStore::Open(db(), &store).ok());
+  int64_t count = 0;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, 2000);
+  std::string integrity;
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+}
+
+// Stops the server with `stop` once `after` calibrations were answered, during the load; the
+// load then ends by itself (the clients' connections fail and the stop flag ends them).
+LoadResult LoadInterruptedBy(int port, int after, const std::function<void()>& stop) {
+  std::atomic<bool> stopped{false};
+  LoadOptions options;
+  options.port = port;
+  options.stop = &stopped;
+  LoadResult load;
+  std::thread clients([&] { load = RunLoad(options); });
+  // The store's count is what we watch: it grows as calibrations are committed.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  httplib::Client watcher("127.0.0.1", port);
+  for (int waited = 0; waited < 600; ++waited) {
+    const httplib::Result health = watcher.Get("/healthz");
+    if (health && health->status == 200 &&
+        Json::parse(health->body, nullptr, false).value("calibrations", 0) >= after) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  stop();
+  stopped = true;
+  clients.join();
+  return load;
+}
+
+// After the stop: every calibration answered 201 is stored as it was answered, every stored
+// row reads back whole, and SQLite finds the file sound.
+void ExpectEveryAnsweredCalibrationStored(const LoadResult& load, httplib::Client* client,
+                                          int64_t* stored_count) {
+  for (const LoadAnswer& answer : load.answers) {
+    if (answer.status != 201) continue;
+    Json posted = Json::parse(answer.body);
+    posted.erase("exit_status");
+    const httplib::Result stored =
+        client->Get(("/v1/calibrations/" + std::to_string(posted["id"].get<int64_t>())).c_str());
+    ASSERT_TRUE(stored);
+    ASSERT_EQ(stored->status, 200) << "answered 201 but lost: " << answer.body.substr(0, 200);
+    EXPECT_EQ(Json::parse(stored->body), posted);
+  }
+  const httplib::Result health = client->Get("/healthz");
+  ASSERT_TRUE(health);
+  *stored_count = Json::parse(health->body)["calibrations"];
+  const std::vector<std::string> bodies = LoadBodies(2000);
+  const std::set<std::string> sent(bodies.begin(), bodies.end());
+  for (int64_t id = 1; id <= *stored_count; ++id) {
+    const httplib::Result stored =
+        client->Get(("/v1/calibrations/" + std::to_string(id) + "?format=csv").c_str());
+    ASSERT_TRUE(stored);
+    ASSERT_EQ(stored->status, 200) << "stored row " << id << " does not read back";
+    EXPECT_EQ(sent.count(stored->body), 1u) << "row " << id << " holds samples never sent";
+  }
+}
+
+TEST_F(ServiceTest, KillNineDuringLoadLosesNoStoredCalibration) {
+  const LoadResult load = LoadInterruptedBy(server_.port(), 300, [this] { server_.Kill(); });
+  const int answered = load.Count(201);
+  std::cout << "[ kill -9  ] after " << answered << " answered 201 (" << load.answers.size()
+            << " sent)\n";
+  EXPECT_GE(answered, 300);
+  for (const LoadAnswer& answer : load.answers) {
+    EXPECT_TRUE(answer.status == 201 || answer.status == 0)
+        << "request " << answer.request << ": " << answer.status << " " << answer.body;
+  }
+  // Restart on the same file: SQLite recovers from its write-ahead log.
+  StartServer({});
+  int64_t stored = 0;
+  ExpectEveryAnsweredCalibrationStored(load, client_.get(), &stored);
+  // A request killed after its commit but before its answer is stored and unanswered: so at
+  // least, and at most the requests sent.
+  EXPECT_GE(stored, answered);
+  EXPECT_LE(stored, static_cast<int64_t>(load.answers.size()));
+  ASSERT_EQ(server_.Stop(), 0);
+  std::unique_ptr<CalibrationStore> store;
+  ASSERT_TRUE(CalibrationStore::Open(db(), &store).ok());
+  std::string integrity;
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+}
+
+TEST_F(ServiceTest, SigtermFinishesTheRequestsInFlight) {
+  int exit_status = -1;
+  const LoadResult load =
+      LoadInterruptedBy(server_.port(), 200, [&] { exit_status = server_.Stop(); });
+  EXPECT_EQ(exit_status, 0);
+  const int answered = load.Count(201);
+  EXPECT_GE(answered, 200);
+  // Each request got its calibration or no connection at all: none was cut off with an error.
+  for (const LoadAnswer& answer : load.answers) {
+    EXPECT_TRUE(answer.status == 201 || answer.status == 0)
+        << "request " << answer.request << ": " << answer.status << " " << answer.body;
+  }
+  StartServer({});
+  int64_t stored = 0;
+  ExpectEveryAnsweredCalibrationStored(load, client_.get(), &stored);
+  // Nothing committed without its answer: a graceful stop answers what it stored.
+  EXPECT_EQ(stored, answered);
+}
+
+}  // namespace
+}  // namespace ironfit
