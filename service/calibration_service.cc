@@ -427,6 +427,9 @@ void CalibrationService::Install(httplib::Server* server) {
   // httplib writes the headers and the body of an answer separately; with Nagle's algorithm
   // the body then waits for the client's delayed ACK (40 ms on Linux) on every request.
   server->set_tcp_nodelay(true);
+  // A station sends one request after another: keep its connection for many of them (httplib's
+  // default closes it after 5, and each reconnect costs a handshake).
+  server->set_keep_alive_max_count(1000);
   const auto timeout = std::chrono::duration<double>(options_.request_timeout_s);
   const time_t seconds = static_cast<time_t>(options_.request_timeout_s);
   const time_t microseconds =

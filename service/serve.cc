@@ -3,6 +3,7 @@
 #include <glog/logging.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <ctime>
@@ -16,6 +17,19 @@
 #include <httplib.h>
 
 namespace ironfit {
+namespace {
+
+// httplib listens with a backlog of 5, fixed when Debian built the library: 8 stations
+// reconnecting at once then lose SYNs and wait a second for the retransmission. Calling
+// listen() again on the bound socket raises the backlog (Linux updates it in place).
+class ListeningServer : public httplib::Server {
+ public:
+  void RaiseBacklog(int backlog) {
+    if (::listen(svr_sock_, backlog) != 0) PLOG(WARNING) << "listen backlog stays at 5";
+  }
+};
+
+}  // namespace
 
 Status ServeOptions::Check() const {
   if (port < 0 || port > 65535) return Status::BadInput("--port must be 0 to 65535");
@@ -46,7 +60,7 @@ Status Serve(const ServeOptions& options) {
     pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
     return status;
   }
-  httplib::Server server;
+  ListeningServer server;
   CalibrationService service(store.get(), options.service);
   service.Install(&server);
 
@@ -62,6 +76,7 @@ Status Serve(const ServeOptions& options) {
                             std::to_string(options.port) +
                             " (address in use, or not an address of this host)");
   }
+  server.RaiseBacklog(SOMAXCONN);
   std::cout << "ironfit serve: listening on http://" << options.bind << ":" << port << " (db "
             << store->path() << ", schema " << store->schema_version() << ", "
             << options.service.fit_threads << " fit threads)" << std::endl;
