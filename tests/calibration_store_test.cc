@@ -134,6 +134,16 @@ void ExpectSameFields(const StoredCalibration& actual, const StoredCalibration& 
   }
 }
 
+// The store holds `expected` calibrations and SQLite's full integrity check finds it sound.
+void ExpectCountAndSound(CalibrationStore* store, int64_t expected) {
+  int64_t count = 0;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, expected);
+  std::string integrity;
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+}
+
 class CalibrationStoreTest : public testing::Test {
  protected:
   void SetUp() override {
@@ -328,12 +338,7 @@ TEST_F(CalibrationStoreTest, SurvivesReopen) {
   auto store = OpenOrDie(path);
   ASSERT_NE(store, nullptr);
   EXPECT_EQ(store->schema_version(), 2);
-  int64_t count = 0;
-  ASSERT_TRUE(store->Count(&count).ok());
-  EXPECT_EQ(count, 3);
-  std::string integrity;
-  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
-  EXPECT_EQ(integrity, "ok");
+  ExpectCountAndSound(store.get(), 3);
   for (const StoredCalibration& expected : inserted) {
     StoredCalibration out;
     bool found = false;
@@ -362,12 +367,7 @@ TEST_F(CalibrationStoreTest, SurvivesProcessDeathWithoutClose) {
   ASSERT_EQ(WEXITSTATUS(status), 0);
   auto store = OpenOrDie(path);
   ASSERT_NE(store, nullptr);
-  int64_t count = 0;
-  ASSERT_TRUE(store->Count(&count).ok());
-  EXPECT_EQ(count, 1);
-  std::string integrity;
-  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
-  EXPECT_EQ(integrity, "ok");
+  ExpectCountAndSound(store.get(), 1);
 }
 
 TEST_F(CalibrationStoreTest, ConcurrentInsertsAndReads) {

@@ -262,10 +262,23 @@ TEST_F(ServiceTest, HealthAndMetricsCountWhatHappened) {
   EXPECT_EQ(healthz["calibrations"], 2);
   EXPECT_EQ(healthz["schema_version"], CalibrationStore::CurrentSchemaVersion());
 
-  const httplib::Result metrics = Get("/metrics");
-  ASSERT_TRUE(metrics);
-  ASSERT_EQ(metrics->status, 200);
-  const std::string& text = metrics->body;
+  // A request is counted once its answer is written (httplib's logger runs after it), and each
+  // of these requests came on a connection of its own: wait until the counts have caught up.
+  std::string text;
+  const std::string latency_count =
+      R"(ironfit_http_request_duration_seconds_count{route="GET /v1/devices/{serial}/calibration"})";
+  const std::string post_count =
+      R"(ironfit_http_request_duration_seconds_count{route="POST /v1/calibrations"})";
+  for (int tries = 0;
+       tries < 100 && (Series(text, latency_count) != 1 || Series(text, post_count) != 4 ||
+                       Series(text, "ironfit_http_requests_in_flight") != 1);
+       ++tries) {
+    if (tries > 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const httplib::Result metrics = Get("/metrics");
+    ASSERT_TRUE(metrics);
+    ASSERT_EQ(metrics->status, 200);
+    text = metrics->body;
+  }
   EXPECT_EQ(
       Series(text, R"(ironfit_http_requests_total{route="POST /v1/calibrations",status="201"})"),
       2);
@@ -451,6 +464,27 @@ TEST_F(ServiceTest, TheCommandLinesBadInputTable) {
   EXPECT_EQ(health->status, 200);
 }
 
+// The database file opens, SQLite's full integrity check finds it sound, and *count (if asked)
+// is how many calibrations it holds.
+void ExpectSoundDatabase(const std::string& db, int64_t* count) {
+  std::unique_ptr<CalibrationStore> store;
+  ASSERT_TRUE(CalibrationStore::Open(db, &store).ok());
+  if (count != nullptr) {
+    ASSERT_TRUE(store->Count(count).ok());
+  }
+  std::string integrity;
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+}
+
+// Each request got its calibration or no connection at all: none was cut off with an error.
+void ExpectCalibratedOrNotConnected(const LoadResult& load) {
+  for (const LoadAnswer& answer : load.answers) {
+    EXPECT_TRUE(answer.status == 201 || answer.status == 0)
+        << "request " << answer.request << ": " << answer.status << " " << answer.body;
+  }
+}
+
 // The bounded load of the issue: 2,000 requests of 2,000 samples from 8 clients at once.
 TEST_F(ServiceTest, LoadOfTwoThousandRequestsFromEightClients) {
   LoadOptions options;
@@ -479,14 +513,9 @@ TEST_F(ServiceTest, LoadOfTwoThousandRequestsFromEightClients) {
   ASSERT_TRUE(history);
   EXPECT_EQ(ParseJson(history->body)["calibrations"].size(), 4u);
   ASSERT_EQ(server_.Stop(), 0);
-  std::unique_ptr<CalibrationStore> store;
-  ASSERT_TRUE(CalibrationStore::Open(db(), &store).ok());
   int64_t count = 0;
-  ASSERT_TRUE(store->Count(&count).ok());
+  ExpectSoundDatabase(db(), &count);
   EXPECT_EQ(count, 2000);
-  std::string integrity;
-  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
-  EXPECT_EQ(integrity, "ok");
 }
 
 // Stops the server with `stop` once `after` calibrations were answered, during the load; the
@@ -548,11 +577,9 @@ TEST_F(ServiceTest, KillNineDuringLoadLosesNoStoredCalibration) {
   const int answered = load.Count(201);
   std::cout << "[ kill -9  ] after " << answered << " answered 201 (" << load.answers.size()
             << " sent)\n";
-  EXPECT_GE(answered, 300);
-  for (const LoadAnswer& answer : load.answers) {
-    EXPECT_TRUE(answer.status == 201 || answer.status == 0)
-        << "request " << answer.request << ": " << answer.status << " " << answer.body;
-  }
+  // Killed once 300 were committed; some of those may not have reached their client.
+  EXPECT_GT(answered, 0);
+  ExpectCalibratedOrNotConnected(load);
   // Restart on the same file: SQLite recovers from its write-ahead log.
   StartServer({});
   int64_t stored = 0;
@@ -560,13 +587,10 @@ TEST_F(ServiceTest, KillNineDuringLoadLosesNoStoredCalibration) {
   // A request killed after its commit but before its answer is stored and unanswered: so at
   // least, and at most the requests sent.
   EXPECT_GE(stored, answered);
+  EXPECT_GE(stored, 300);
   EXPECT_LE(stored, static_cast<int64_t>(load.answers.size()));
   ASSERT_EQ(server_.Stop(), 0);
-  std::unique_ptr<CalibrationStore> store;
-  ASSERT_TRUE(CalibrationStore::Open(db(), &store).ok());
-  std::string integrity;
-  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
-  EXPECT_EQ(integrity, "ok");
+  ExpectSoundDatabase(db(), nullptr);
 }
 
 TEST_F(ServiceTest, SigtermFinishesTheRequestsInFlight) {
@@ -576,11 +600,7 @@ TEST_F(ServiceTest, SigtermFinishesTheRequestsInFlight) {
   EXPECT_EQ(exit_status, 0);
   const int answered = load.Count(201);
   EXPECT_GE(answered, 200);
-  // Each request got its calibration or no connection at all: none was cut off with an error.
-  for (const LoadAnswer& answer : load.answers) {
-    EXPECT_TRUE(answer.status == 201 || answer.status == 0)
-        << "request " << answer.request << ": " << answer.status << " " << answer.body;
-  }
+  ExpectCalibratedOrNotConnected(load);
   StartServer({});
   int64_t stored = 0;
   ExpectEveryAnsweredCalibrationStored(load, client_.get(), &stored);
