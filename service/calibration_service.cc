@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <exception>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -47,6 +48,7 @@ double SecondsSince(Clock::time_point start) {
 // it from the first to the last.
 thread_local Clock::time_point request_start;
 thread_local bool request_started = false;
+thread_local std::size_t request_body_bytes = 0;  // As decoded, for the access log.
 
 void SendJson(httplib::Response& response, int status, const Json& body) {
   response.status = status;
@@ -77,8 +79,8 @@ int HttpStatusFor(const Status& status) {
   return 500;
 }
 
-// A serial number goes into paths, logs and the database: letters, digits and - _ . : + only,
-// so that it needs no escaping anywhere.
+// A serial number goes into paths, logs and the database: letters, digits and - _ . : only, so
+// that it needs no escaping anywhere (not '+', which a query decodes as a space).
 Status CheckDevice(const std::string& device) {
   if (device.empty()) {
     return Status::BadInput("the device parameter is missing: POST /v1/calibrations?device=SERIAL");
@@ -86,10 +88,10 @@ Status CheckDevice(const std::string& device) {
   bool plain = device.size() <= kMaxDeviceLength;
   for (char c : device) {
     plain = plain && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                      c == '-' || c == '_' || c == '.' || c == ':' || c == '+');
+                      c == '-' || c == '_' || c == '.' || c == ':');
   }
   if (!plain) {
-    return Status::BadInput("device: a serial number is 1 to 64 letters, digits or - _ . : +");
+    return Status::BadInput("device: a serial number is 1 to 64 letters, digits or - _ . :");
   }
   return Status::Ok();
 }
@@ -228,20 +230,24 @@ void CalibrationService::PostCalibration(const httplib::Request& request,
                          " s; try again");
   }
   const auto fit_start = Clock::now();
-  SampleTable table;
-  std::istringstream body(body_text);
-  status = ReadSamplesCsv(body, kBodyName, settings.csv, &table);
-  if (status.ok() && table.values.size() > options_.max_samples) {
-    ReleaseFitSlot();
-    return SendError(response, 413,
-                     std::string(kBodyName) + ": " + std::to_string(table.values.size()) +
-                         " samples, more than the " + std::to_string(options_.max_samples) +
-                         " a request may hold (--max_samples)");
-  }
   CalibrationRun run;
-  if (status.ok()) CalibrateTable(std::move(table), settings, &run);
-  ReleaseFitSlot();
-  if (!status.ok()) return SendError(response, 400, status.message(), 2);
+  {
+    // Released however the block ends: an exception (say bad_alloc) must cost one request,
+    // not a slot for good.
+    const std::unique_ptr<CalibrationService, void (*)(CalibrationService*)> slot(
+        this, [](CalibrationService* service) { service->ReleaseFitSlot(); });
+    SampleTable table;
+    std::istringstream body(body_text);
+    status = ReadSamplesCsv(body, kBodyName, settings.csv, &table);
+    if (status.ok() && table.values.size() > options_.max_samples) {
+      return SendError(response, 413,
+                       std::string(kBodyName) + ": " + std::to_string(table.values.size()) +
+                           " samples, more than the " + std::to_string(options_.max_samples) +
+                           " a request may hold (--max_samples)");
+    }
+    if (!status.ok()) return SendError(response, 400, status.message(), 2);
+    CalibrateTable(std::move(table), settings, &run);
+  }
 
   const double fit_seconds = SecondsSince(fit_start);
   Json calibration = CalibrationToJson(settings.chain, run.results, run.input);
@@ -273,8 +279,10 @@ void CalibrationService::PostCalibration(const httplib::Request& request,
                         {"max_field_ut", options_.gates.max_field_ut},
                         {"max_offset_ut", options_.gates.max_offset_ut}};
   recompute["ironfit_version"] = IRONFIT_VERSION;
-  stored.parameters_json = recompute.dump();
-  stored.calibration_json = calibration.dump();
+  // Text from the file (a Latin-1 column name) may not be UTF-8: shown with U+FFFD, as the
+  // command line writes it, rather than refused by the JSON library.
+  stored.parameters_json = recompute.dump(-1, ' ', false, Json::error_handler_t::replace);
+  stored.calibration_json = calibration.dump(-1, ' ', false, Json::error_handler_t::replace);
   if (CheckFirmwareHeaderSensor(settings.chain).ok()) {
     std::string header;
     if (FormatFirmwareHeader("device " + device, settings.chain, run.results,
@@ -407,9 +415,8 @@ void CalibrationService::LogAccess(const httplib::Request& request,
   std::snprintf(milliseconds, sizeof(milliseconds), "%.1f", 1000.0 * seconds);
   std::string line =
       "access method=" + Printable(request.method) + " path=" + Printable(request.path) +
-      " status=" + std::to_string(response.status) + " ms=" + milliseconds + " bytes_in=" +
-      (request.has_header("Content-Length") ? Printable(request.get_header_value("Content-Length"))
-                                            : std::string("0")) +
+      " status=" + std::to_string(response.status) + " ms=" + milliseconds +
+      " bytes_in=" + std::to_string(request_body_bytes) +
       " bytes_out=" + std::to_string(response.body.size()) +
       " remote=" + Printable(request.remote_addr) + ":" + std::to_string(request.remote_port);
   if (request.has_param("device"))
@@ -417,6 +424,71 @@ void CalibrationService::LogAccess(const httplib::Request& request,
   const std::string location = response.get_header_value("Location");
   if (!location.empty()) line += " id=" + location.substr(location.rfind('/') + 1);
   LOG(INFO) << line;
+}
+
+bool CalibrationService::RefuseEarly(const httplib::Request& request, httplib::Response& response) {
+  // Before httplib reads a body: what it would otherwise wait for (a POST without a length
+  // reads until the client closes, a declared length over the limit is read and dropped) or
+  // mishandle (a multipart form calls a callback the route has not got).
+  const std::string& method = request.method;
+  const std::string& path = request.path;
+  const bool post_route = path == "/v1/calibrations";
+  const bool get_route = path == "/healthz" || path == "/metrics" ||
+                         path.rfind("/v1/calibrations/", 0) == 0 ||
+                         path.rfind("/v1/devices/", 0) == 0;
+  const bool read_only = method == "GET" || method == "HEAD";
+  if ((post_route && method != "POST") || (get_route && !read_only)) {
+    response.set_header("Allow", post_route ? "POST" : "GET, HEAD");
+    SendError(response, 405, Printable(method) + " is not allowed on " + Printable(path));
+    return true;
+  }
+  if (!post_route && !get_route) {
+    if (read_only) return false;  // httplib's 404, with the error handler's body.
+    SendError(response, 404,
+              "no route " + Printable(method) + " " + Printable(path) +
+                  " (see README: Calibration service)");
+    return true;
+  }
+  if (!post_route) return false;
+  const std::string length = request.get_header_value("Content-Length");
+  const bool chunked =
+      request.get_header_value("Transfer-Encoding").find("chunked") != std::string::npos;
+  if (request.get_header_value_count("Content-Length") > 1) {
+    SendError(response, 400, "Content-Length is given twice");
+    return true;
+  }
+  if (length.empty() && !chunked) {
+    SendError(response, 411, "a POST needs a Content-Length (or a chunked body)");
+    return true;
+  }
+  if (!length.empty()) {
+    bool digits = length.size() <= 19;
+    for (char c : length) digits = digits && c >= '0' && c <= '9';
+    if (!digits) {
+      SendError(response, 400, "Content-Length '" + Printable(length) + "' is not a length");
+      return true;
+    }
+    if (std::stoull(length) > options_.max_body_bytes) {
+      SendError(response, 413,
+                "the request body is larger than the limit of " +
+                    std::to_string(options_.max_body_bytes) + " bytes (--max_body_bytes)");
+      return true;
+    }
+  }
+  const std::string type = request.get_header_value("Content-Type");
+  if (type.rfind("multipart/", 0) == 0) {
+    SendError(response, 415,
+              "send the samples CSV as the body (Content-Type: text/csv), not as a form upload");
+    return true;
+  }
+  const std::string encoding = request.get_header_value("Content-Encoding");
+  if (!encoding.empty() && encoding != "identity" && encoding != "gzip" && encoding != "deflate" &&
+      encoding != "br") {
+    SendError(response, 415,
+              "Content-Encoding '" + Printable(encoding) + "': send identity, gzip, deflate or br");
+    return true;
+  }
+  return false;
 }
 
 void CalibrationService::Install(httplib::Server* server) {
@@ -427,9 +499,13 @@ void CalibrationService::Install(httplib::Server* server) {
   // httplib writes the headers and the body of an answer separately; with Nagle's algorithm
   // the body then waits for the client's delayed ACK (40 ms on Linux) on every request.
   server->set_tcp_nodelay(true);
-  // A station sends one request after another: keep its connection for many of them (httplib's
-  // default closes it after 5, and each reconnect costs a handshake).
-  server->set_keep_alive_max_count(1000);
+  // One request per connection. httplib 0.11 keeps a connection open after a body it did not
+  // read to the end (refused early, or a bad encoding) and parses the rest as the next request;
+  // closing is the only way to drop those bytes. It also frees the thread at once instead of
+  // holding it for an idle keep-alive; a reconnect on a LAN costs well under a millisecond,
+  // next to a fit's milliseconds. And a connection that sends nothing is dropped after 2 s.
+  server->set_keep_alive_max_count(1);
+  server->set_keep_alive_timeout(2);
   const auto timeout = std::chrono::duration<double>(options_.request_timeout_s);
   const time_t seconds = static_cast<time_t>(options_.request_timeout_s);
   const time_t microseconds =
@@ -437,33 +513,50 @@ void CalibrationService::Install(httplib::Server* server) {
   server->set_read_timeout(seconds, microseconds);
   server->set_write_timeout(seconds, microseconds);
 
-  server->set_pre_routing_handler([this](const httplib::Request&, httplib::Response&) {
+  server->set_pre_routing_handler([this](const httplib::Request& q, httplib::Response& r) {
     request_start = Clock::now();
     request_started = true;
+    request_body_bytes = 0;
     metrics_.RequestStarted();
-    return httplib::Server::HandlerResponse::Unhandled;
+    return RefuseEarly(q, r) ? httplib::Server::HandlerResponse::Handled
+                             : httplib::Server::HandlerResponse::Unhandled;
   });
   // With a content reader, not a plain handler: httplib parses a body sent as
   // application/x-www-form-urlencoded (curl --data-binary's default) into query parameters and
   // refuses it beyond 8 KB; samples are never a form. The body limit still applies.
   server->Post("/v1/calibrations", [this](const httplib::Request& q, httplib::Response& r,
                                           const httplib::ContentReader& read) {
+    // The limits hold for the body as decoded, however it came: httplib checks only a declared
+    // Content-Length, not a chunked body nor a gzip one that inflates (a "zip bomb"). And the
+    // whole body must come within the request time, not just each read.
     std::string body;
-    const bool whole = read([&body](const char* data, std::size_t size) {
+    bool too_large = false, too_slow = false;
+    const auto deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(options_.request_timeout_s));
+    const bool whole = read([&](const char* data, std::size_t size) {
+      too_large = body.size() + size > options_.max_body_bytes;
+      too_slow = Clock::now() > deadline;
+      if (too_large || too_slow) return false;
       body.append(data, size);
       return true;
     });
+    request_body_bytes = body.size();
+    if (too_large || (!whole && r.status == 413)) {
+      return SendError(r, 413,
+                       "the request body is larger than the limit of " +
+                           std::to_string(options_.max_body_bytes) + " bytes (--max_body_bytes)");
+    }
+    if (too_slow) {
+      return SendError(r, 408,
+                       "the request body took longer than " +
+                           std::to_string(static_cast<int>(options_.request_timeout_s)) +
+                           " s (--request_timeout_s)");
+    }
     if (!whole) {
-      // httplib stops reading at the body limit; otherwise the client went away or was too slow.
-      const bool too_large = body.size() >= options_.max_body_bytes ||
-                             std::strtoull(q.get_header_value("Content-Length").c_str(), nullptr,
-                                           10) > options_.max_body_bytes;
-      if (too_large) {
-        return SendError(r, 413,
-                         "the request body is larger than the limit of " +
-                             std::to_string(options_.max_body_bytes) + " bytes (--max_body_bytes)");
-      }
-      return SendError(r, 400, "the request body could not be read (closed or too slow)");
+      return SendError(r, 400,
+                       "the request body could not be read (closed early, too slow, or a bad "
+                       "Content-Encoding)");
     }
     PostCalibration(q, body, r);
   });

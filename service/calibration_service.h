@@ -62,6 +62,8 @@ class CalibrationService {
   void GetHealth(const httplib::Request& request, httplib::Response& response);
   void GetMetrics(const httplib::Request& request, httplib::Response& response);
   void LogAccess(const httplib::Request& request, const httplib::Response& response);
+  // Answers what can be refused from the request line and headers alone; true if it did.
+  bool RefuseEarly(const httplib::Request& request, httplib::Response& response);
 
   // At most options_.fit_threads calibrations at once; false after request_timeout_s.
   bool AcquireFitSlot();

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <exception>
 #include <limits>
 
 #ifndef IRONFIT_VERSION
@@ -416,7 +417,15 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
     std::vector<PendingInsert*> batch;
     batch.swap(queue_);
     queue_lock.unlock();
-    CommitBatch(batch);
+    // Whatever happens in the commit, committing_ must be cleared and every waiter woken, or
+    // every later Insert would wait for good.
+    try {
+      CommitBatch(batch);
+    } catch (const std::exception& e) {
+      for (PendingInsert* failed : batch) {
+        failed->status = Status::Unavailable(path_ + ": storing failed: " + e.what());
+      }
+    }
     queue_lock.lock();
     committing_ = false;
     for (PendingInsert* inserted : batch) inserted->done = true;

@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <ctime>
 #include <iostream>
 #include <memory>
@@ -63,6 +64,12 @@ Status Serve(const ServeOptions& options) {
   ListeningServer server;
   CalibrationService service(store.get(), options.service);
   service.Install(&server);
+  // httplib's default also sets SO_REUSEPORT, with which a second server on the same port starts
+  // without a word and the kernel splits the stations between two databases.
+  server.set_socket_options([](socket_t socket) {
+    const int on = 1;
+    setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &on, sizeof(on));
+  });
 
   int port = options.port;
   if (port == 0) {
@@ -84,15 +91,24 @@ Status Serve(const ServeOptions& options) {
 
   std::atomic<bool> listening_done{false};
   std::thread signal_waiter([&] {
-    const timespec tick = {0, 200 * 1000 * 1000};
+    const timespec tick = {0, 50 * 1000 * 1000};
+    bool stopping = false;
     while (!listening_done.load()) {
       const int signal_number = sigtimedwait(&stop_signals, nullptr, &tick);
-      if (signal_number == SIGTERM || signal_number == SIGINT) {
+      if (signal_number != SIGTERM && signal_number != SIGINT) continue;
+      if (!stopping) {
         LOG(INFO) << "signal " << signal_number << ": finishing the requests in flight";
-        std::cout << "ironfit serve: stopping (signal " << signal_number << ")" << std::endl;
+        std::cout << "ironfit serve: stopping (signal " << signal_number
+                  << "; a second one stops at once)" << std::endl;
         server.stop();
-        return;
+        stopping = true;
+        continue;
       }
+      // Asked twice: do not wait for slow clients. Every calibration already answered is
+      // committed to the log on disk; the requests still in flight get no answer.
+      LOG(WARNING) << "signal " << signal_number << " again: stopping now";
+      std::cout << "ironfit serve: stopped at once (signal " << signal_number << ")" << std::endl;
+      std::_Exit(128 + signal_number);
     }
   });
   const bool clean = server.listen_after_bind();
@@ -102,6 +118,11 @@ Status Serve(const ServeOptions& options) {
   int64_t count = 0;
   store->Count(&count).ok();
   store.reset();
+  // A signal that came after the stop began is still pending: take it, or restoring the mask
+  // would deliver it and end the process with its status after a clean stop.
+  const timespec no_wait = {0, 0};
+  while (sigtimedwait(&stop_signals, nullptr, &no_wait) > 0) {
+  }
   pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
   std::cout << "ironfit serve: stopped; " << count << " calibrations in " << options.db
             << std::endl;

@@ -80,7 +80,16 @@ bool ServerProcess::Start(const std::string& db, const std::vector<std::string>&
 
 int ServerProcess::Stop(double timeout_s) {
   if (pid_ <= 0) return -1;
-  kill(pid_, SIGTERM);
+  Signal(SIGTERM);
+  return Wait(timeout_s);
+}
+
+void ServerProcess::Signal(int signal) {
+  if (pid_ > 0) kill(pid_, signal);
+}
+
+int ServerProcess::Wait(double timeout_s) {
+  if (pid_ <= 0) return -1;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   int status = 0;
   while (waitpid(pid_, &status, WNOHANG) == 0) {

@@ -27,6 +27,11 @@ class ServerProcess {
   // SIGTERM, then wait (at most timeout_s); the exit status, or -1 when it did not exit by
   // itself in time or died of a signal.
   int Stop(double timeout_s = 30.0);
+  // Sends `signal` and returns at once.
+  void Signal(int signal);
+  // Waits for the server to exit by itself (at most timeout_s, then kills it): its exit status,
+  // or -1 when it had to be killed or died of a signal.
+  int Wait(double timeout_s);
   // SIGKILL and reap.
   void Kill();
   // What the server printed on stdout after the line that gave its port.

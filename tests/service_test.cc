@@ -4,8 +4,14 @@
 // express, with the command line's message; the limits; a bounded load from 8 clients with
 // zero errors and everything stored; SIGTERM during load (nothing in flight lost) and kill -9
 // during load (nothing stored lost or corrupted, SQLite integrity check).
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <atomic>
 #include <chrono>
@@ -89,6 +95,62 @@ void ExpectJsonNear(const Json& a, const Json& b, const std::string& where,
   } else {
     EXPECT_EQ(a, b) << where;
   }
+}
+
+// Sends `bytes` as they are on a new connection and returns everything the server answers until
+// it closes (or `timeout_s` passes): for requests no well-behaved client library would send.
+std::string RawExchange(int port, const std::string& bytes, double timeout_s = 10.0) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address = {};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0) {
+    close(fd);
+    return "";
+  }
+  // Write what the server takes; it may answer and close before reading everything.
+  for (std::size_t sent = 0; sent < bytes.size();) {
+    const ssize_t n = send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  std::string answer;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  char buffer[4096];
+  while (std::chrono::steady_clock::now() < deadline) {
+    pollfd wait = {fd, POLLIN, 0};
+    if (poll(&wait, 1, 100) <= 0) continue;
+    const ssize_t n = recv(fd, buffer, sizeof(buffer), 0);
+    if (n <= 0) break;
+    answer.append(buffer, static_cast<std::size_t>(n));
+  }
+  close(fd);
+  return answer;
+}
+
+// The status codes of every response in `answer`, in order.
+std::vector<int> StatusCodes(const std::string& answer) {
+  std::vector<int> codes;
+  for (std::size_t at = answer.find("HTTP/1.1 "); at != std::string::npos;
+       at = answer.find("HTTP/1.1 ", at + 1)) {
+    codes.push_back(std::atoi(answer.c_str() + at + 9));
+  }
+  return codes;
+}
+
+std::string Gzip(const std::string& text) {
+  z_stream stream = {};
+  deflateInit2(&stream, 9, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY);
+  std::string out(deflateBound(&stream, text.size()), '\0');
+  stream.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
+  stream.avail_in = static_cast<uInt>(text.size());
+  stream.next_out = reinterpret_cast<Bytef*>(out.data());
+  stream.avail_out = static_cast<uInt>(out.size());
+  deflate(&stream, Z_FINISH);
+  out.resize(stream.total_out);
+  deflateEnd(&stream);
+  return out;
 }
 
 // A server on a fresh database for one test.
@@ -483,6 +545,139 @@ void ExpectCalibratedOrNotConnected(const LoadResult& load) {
     EXPECT_TRUE(answer.status == 201 || answer.status == 0)
         << "request " << answer.request << ": " << answer.status << " " << answer.body;
   }
+}
+
+// What a client library would not send, but a broken or hostile client does: each is answered
+// at once with its own status, nothing of it is stored, and the service goes on.
+TEST_F(ServiceTest, HostileRequestsAreRefusedAndNothingIsStored) {
+  ASSERT_EQ(server_.Stop(), 0);
+  StartServer({"--max_body_bytes=100000", "--request_timeout_s=3"});
+  const int port = server_.port();
+  const std::string post = "POST /v1/calibrations?device=SN-H&" + std::string(LoadQuery()) +
+                           " HTTP/1.1\r\nHost: x\r\nContent-Type: text/csv\r\n";
+  // Bigger than the limit once decoded: chunked, or a small gzip that inflates.
+  const std::string big = LoadBodies(20000, 1)[0];
+  std::string chunked;
+  for (std::size_t at = 0; at < big.size(); at += 8192) {
+    const std::string piece = big.substr(at, 8192);
+    char size[16];
+    std::snprintf(size, sizeof(size), "%zx\r\n", piece.size());
+    chunked += size + piece + "\r\n";
+  }
+  chunked += "0\r\n\r\n";
+  const std::string bomb = Gzip(std::string(50u << 20, '7'));
+  struct Hostile {
+    std::string name, bytes;
+    int status;
+  };
+  const std::vector<Hostile> hostile = {
+      {"chunked over the limit", post + "Transfer-Encoding: chunked\r\n\r\n" + chunked, 413},
+      {"gzip bomb",
+       post + "Content-Encoding: gzip\r\nContent-Length: " + std::to_string(bomb.size()) +
+           "\r\n\r\n" + bomb,
+       413},
+      {"declared length over the limit, body never sent", post + "Content-Length: 200000\r\n\r\n",
+       413},
+      {"no length", post + "\r\n", 411},
+      {"length twice", post + "Content-Length: 5\r\nContent-Length: 6\r\n\r\nx,y,z\n", 400},
+      {"length not a number", post + "Content-Length: -5\r\n\r\n", 400},
+      {"multipart form",
+       ReplaceAll(post, "text/csv", "multipart/form-data; boundary=b") +
+           "Content-Length: 4\r\n\r\n--b\n",
+       415},
+      {"unknown encoding", post + "Content-Encoding: zstd\r\nContent-Length: 6\r\n\r\nx,y,z\n",
+       415},
+      {"bad gzip", post + "Content-Encoding: gzip\r\nContent-Length: 6\r\n\r\nx,y,z\n", 400},
+      {"PUT on a GET route", "PUT /healthz HTTP/1.1\r\nHost: x\r\n\r\n", 405},
+      {"GET on the POST route", "GET /v1/calibrations HTTP/1.1\r\nHost: x\r\n\r\n", 405},
+      {"DELETE nowhere", "DELETE /nothing HTTP/1.1\r\nHost: x\r\n\r\n", 404},
+  };
+  for (const Hostile& h : hostile) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<int> codes = StatusCodes(RawExchange(port, h.bytes));
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_FALSE(codes.empty()) << h.name << ": no answer";
+    EXPECT_EQ(codes[0], h.status) << h.name;
+    EXPECT_LT(seconds, 2.5) << h.name << ": answered only after " << seconds << " s";
+  }
+  // A request hidden in a body that the server refused to read is not run: one answer only.
+  const std::string hidden = "GET /v1/devices/SMUGGLED/calibration HTTP/1.1\r\nHost: x\r\n\r\n";
+  const std::vector<int> codes =
+      StatusCodes(RawExchange(port, post + "Content-Encoding: gzip\r\nContent-Length: " +
+                                        std::to_string(hidden.size()) + "\r\n\r\n" + hidden));
+  EXPECT_EQ(codes, std::vector<int>{400});
+  // A body that trickles in is cut at the request time (3 s here), not served for ever.
+  {
+    const auto start = std::chrono::steady_clock::now();
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address = {};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<uint16_t>(port));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
+    const std::string head = post + "Content-Length: 90000\r\n\r\nx,y,z\n";
+    send(fd, head.data(), head.size(), MSG_NOSIGNAL);
+    std::string answer;
+    char buffer[4096];
+    for (int k = 0; k < 100 && answer.empty(); ++k) {
+      send(fd, "1,2,3\n", 6, MSG_NOSIGNAL);
+      pollfd wait = {fd, POLLIN, 0};
+      if (poll(&wait, 1, 200) > 0) {
+        const ssize_t n = recv(fd, buffer, sizeof(buffer), 0);
+        if (n > 0) answer.assign(buffer, static_cast<std::size_t>(n));
+        if (n <= 0) break;
+      }
+    }
+    close(fd);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(StatusCodes(answer), std::vector<int>{408}) << answer;
+    EXPECT_LT(seconds, 6.0);
+  }
+  // Text that is not UTF-8 in a column name is read as the command line reads it.
+  std::string latin1 = "\xe9,y,z\n" + LoadBodies(2000, 1)[0].substr(6);
+  const httplib::Result named =
+      Post("device=SN-L&sensor=ak8963&asa=176,178,165&columns=%E9,y,z", latin1);
+  ASSERT_TRUE(named);
+  EXPECT_EQ(named->status, 201) << named->body;
+  const httplib::Result health = Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(ParseJson(health->body)["calibrations"], 1) << "a refused request was stored";
+}
+
+TEST_F(ServiceTest, ASecondServerOnTheSamePortIsRefused) {
+  ServerProcess second;
+  std::string error;
+  const std::string port = "--port=" + std::to_string(server_.port());
+  // Start() passes --port=0 first; a later --port wins.
+  EXPECT_FALSE(second.Start(dir_ + "/second.db", {port}, dir_ + "/second.log", &error));
+  EXPECT_EQ(second.Wait(10), 2);
+  EXPECT_NE(Slurp(dir_ + "/second.log")
+                .find("cannot listen on 127.0.0.1:" + std::to_string(server_.port())),
+            std::string::npos)
+      << Slurp(dir_ + "/second.log");
+}
+
+TEST_F(ServiceTest, ASecondSigtermStopsAtOnce) {
+  // A client that sends half a request keeps the first stop waiting for it.
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address = {};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(server_.port()));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
+  const std::string head =
+      "POST /v1/calibrations?device=SN-S HTTP/1.1\r\nContent-Length: 1000\r\n\r\nx";
+  send(fd, head.data(), head.size(), MSG_NOSIGNAL);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  server_.Signal(SIGTERM);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto start = std::chrono::steady_clock::now();
+  server_.Signal(SIGTERM);
+  EXPECT_EQ(server_.Wait(10), 128 + SIGTERM);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+  close(fd);
 }
 
 // The bounded load of the issue: 2,000 requests of 2,000 samples from 8 clients at once.
