@@ -148,6 +148,10 @@ Status StoredToJson(const StoredCalibration& stored, Json* out) {
   (*out)["device"] = stored.device;
   (*out)["created_at"] = stored.created_at;
   (*out)["verdict"] = stored.verdict;
+  // What the calibration was computed from, so that anyone can compute it again: the query
+  // as sent and the server's gates (the samples: ?format=csv).
+  Json request = Json::parse(stored.parameters_json, nullptr, /*allow_exceptions=*/false);
+  if (!request.is_discarded()) (*out)["request"] = std::move(request);
   for (auto& [key, value] : calibration.items()) (*out)[key] = std::move(value);
   return Status::Ok();
 }

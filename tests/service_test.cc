@@ -263,6 +263,20 @@ TEST_F(ServiceTest, GetRoutesAnswerWhatWasStored) {
   ASSERT_TRUE(csv);
   EXPECT_EQ(csv->body, LoadBodies(2000, 2)[1]);
 
+  // Computed again from what was stored — the samples and the query — it is the same.
+  const Json& request = posted["request"];
+  EXPECT_EQ(request["query"]["device"], "SN-7");
+  EXPECT_EQ(request["gates"]["max_rms_percent"], 3.0);
+  std::string again_query;
+  for (const auto& [name, value] : request["query"].items()) {
+    again_query += (again_query.empty() ? "" : "&") + name + "=" +
+                   QueryValue(name == "device" ? "SN-7-again" : value.get<std::string>());
+  }
+  const httplib::Result again = Post(again_query, csv->body);
+  ASSERT_TRUE(again);
+  ASSERT_EQ(again->status, 201);
+  EXPECT_EQ(ParseJson(again->body)["imus"], posted["imus"]);
+
   // The firmware header, as `ironfit fit --header` writes it for a counts sensor.
   const httplib::Result header = Get("/v1/calibrations/" + std::to_string(id) + "?format=header");
   ASSERT_TRUE(header);
