@@ -134,6 +134,18 @@ void ExpectSameFields(const StoredCalibration& actual, const StoredCalibration& 
   }
 }
 
+// Open refuses `path` with BadInput naming the file, and leaves no store; the message, which is
+// printed so that the log shows what a user would read.
+std::string ExpectOpenRefused(const std::string& path) {
+  std::unique_ptr<CalibrationStore> store;
+  const Status status = CalibrationStore::Open(path, &store);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_EQ(store, nullptr);
+  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+  std::printf("%s\n", status.message().c_str());
+  return status.message();
+}
+
 // The store holds `expected` calibrations and SQLite's full integrity check finds it sound.
 void ExpectCountAndSound(CalibrationStore* store, int64_t expected) {
   int64_t count = 0;
@@ -487,13 +499,8 @@ TEST_F(CalibrationStoreTest, FailedMigrationLeavesPreviousVersion) {
     RawDb raw(path);
     raw.Exec("CREATE TABLE meta(something_else INTEGER)");
   }
-  std::unique_ptr<CalibrationStore> store;
-  const Status status = CalibrationStore::Open(path, &store);
-  EXPECT_EQ(status.code(), Status::Code::kBadInput);
-  EXPECT_EQ(store, nullptr);
-  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
-  std::printf("%s\n", status.message().c_str());
-  EXPECT_NE(status.message().find("stays at version 1"), std::string::npos) << status.message();
+  const std::string message = ExpectOpenRefused(path);
+  EXPECT_NE(message.find("stays at version 1"), std::string::npos) << message;
   RawDb raw(path);
   EXPECT_EQ(raw.Query("PRAGMA user_version"), "1");
   EXPECT_EQ(raw.Query("SELECT count(*) FROM sqlite_master WHERE type = 'index' AND "
@@ -514,14 +521,11 @@ TEST_F(CalibrationStoreTest, RefusesNewerSchemaUnchanged) {
   }
   const std::string before = ReadBytes(path);
   ASSERT_FALSE(before.empty());
-  std::unique_ptr<CalibrationStore> store;
-  const Status status = CalibrationStore::Open(path, &store);
-  EXPECT_EQ(status.code(), Status::Code::kBadInput);
-  EXPECT_EQ(store, nullptr);
-  EXPECT_NE(status.message().find("99"), std::string::npos) << status.message();
-  std::printf("%s\n", status.message().c_str());
-  EXPECT_NE(status.message().find("newer ironfit"), std::string::npos) << status.message();
-  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
+  const std::string message = ExpectOpenRefused(path);
+  EXPECT_NE(message.find("99"), std::string::npos) << message;
+  std::printf("%s\n", message.c_str());
+  EXPECT_NE(message.find("newer ironfit"), std::string::npos) << message;
+  EXPECT_NE(message.find(path), std::string::npos) << message;
   EXPECT_TRUE(ReadBytes(path) == before);
   EXPECT_FALSE(fs::exists(path + "-wal"));
 }
@@ -530,14 +534,8 @@ TEST_F(CalibrationStoreTest, RefusesTextFileUnchanged) {
   for (const std::string& text : {std::string("x,y,z\n1.00,2.00,3.00\n"), RealisticCsv(1000)}) {
     const std::string path = PathOf("x.db");
     WriteBytes(path, text);
-    std::unique_ptr<CalibrationStore> store;
-    const Status status = CalibrationStore::Open(path, &store);
-    EXPECT_EQ(status.code(), Status::Code::kBadInput);
-    EXPECT_EQ(store, nullptr);
-    EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
-    std::printf("%s\n", status.message().c_str());
-    EXPECT_NE(status.message().find("not an SQLite database"), std::string::npos)
-        << status.message();
+    const std::string message = ExpectOpenRefused(path);
+    EXPECT_NE(message.find("not an SQLite database"), std::string::npos) << message;
     EXPECT_TRUE(ReadBytes(path) == text);
     EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1)
         << "no -wal, -shm or -journal beside it";
@@ -561,12 +559,7 @@ TEST_F(CalibrationStoreTest, RefusesAnotherProgramsDatabase) {
 
 TEST_F(CalibrationStoreTest, MissingDirectoryIsBadInput) {
   const std::string path = PathOf("no/such/dir/calibrations.db");
-  std::unique_ptr<CalibrationStore> store;
-  const Status status = CalibrationStore::Open(path, &store);
-  EXPECT_EQ(status.code(), Status::Code::kBadInput);
-  EXPECT_EQ(store, nullptr);
-  EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
-  std::printf("%s\n", status.message().c_str());
+  const std::string message = ExpectOpenRefused(path);
   EXPECT_FALSE(fs::exists(PathOf("no")));
 }
 
