@@ -49,19 +49,9 @@ std::string ScratchDir(const std::string& name) {
   return dir;
 }
 
-// RFC 3986 percent-encoding of a query value: everything but unreserved characters.
+// A query value percent-encoded, as httplib's client encodes one.
 std::string QueryValue(const std::string& text) {
-  std::string out;
-  char hex[4];
-  for (unsigned char c : text) {
-    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
-      out += static_cast<char>(c);
-    } else {
-      std::snprintf(hex, sizeof(hex), "%%%02X", c);
-      out += hex;
-    }
-  }
-  return out;
+  return httplib::detail::encode_query_param(text);
 }
 
 Json ParseJson(const std::string& text) {
