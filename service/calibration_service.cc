@@ -7,9 +7,10 @@
 #include <cstdlib>
 #include <ctime>
 #include <exception>
+#include <istream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <streambuf>
 #include <string>
 #include <utility>
 #include <vector>
@@ -107,27 +108,27 @@ std::string Printable(const std::string& text) {
   return text.size() > 200 ? out + "..." : out;
 }
 
-// The route template of a request, for metrics: never the raw path, so clients cannot create
-// series.
-std::string RouteOf(const httplib::Request& request) {
-  const std::string& path = request.path;
+constexpr const char* kPostRoute = "/v1/calibrations";
+
+// The route a path belongs to, as a template ("/v1/calibrations/{id}"), or "" for none: one
+// place that knows the routes, for the early refusals and for the metrics' labels (never the raw
+// path, so that clients cannot create series).
+std::string RouteTemplate(const std::string& path) {
   const auto starts = [&](const char* prefix) { return path.rfind(prefix, 0) == 0; };
-  std::string route;
-  if (path == "/v1/calibrations") {
-    route = "/v1/calibrations";
-  } else if (starts("/v1/calibrations/")) {
-    route = "/v1/calibrations/{id}";
-  } else if (starts("/v1/devices/") && path.size() > 13 &&
-             path.compare(path.size() - 13, 13, "/calibrations") == 0) {
-    route = "/v1/devices/{serial}/calibrations";
-  } else if (starts("/v1/devices/") && path.size() > 12 &&
-             path.compare(path.size() - 12, 12, "/calibration") == 0) {
-    route = "/v1/devices/{serial}/calibration";
-  } else if (path == "/healthz" || path == "/metrics") {
-    route = path;
-  } else {
-    route = "other";
-  }
+  const auto ends = [&](const std::string& suffix) {
+    return path.size() > suffix.size() &&
+           path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (path == kPostRoute || path == "/healthz" || path == "/metrics") return path;
+  if (starts("/v1/calibrations/")) return "/v1/calibrations/{id}";
+  if (starts("/v1/devices/") && ends("/calibrations")) return "/v1/devices/{serial}/calibrations";
+  if (starts("/v1/devices/") && ends("/calibration")) return "/v1/devices/{serial}/calibration";
+  return "";
+}
+
+std::string RouteOf(const httplib::Request& request) {
+  std::string route = RouteTemplate(request.path);
+  if (route.empty()) route = "other";
   const std::string& method = request.method;
   const bool known_method = method == "GET" || method == "POST" || method == "HEAD" ||
                             method == "PUT" || method == "DELETE" || method == "PATCH" ||
@@ -155,6 +156,22 @@ Status StoredToJson(const StoredCalibration& stored, Json* out) {
   for (auto& [key, value] : calibration.items()) (*out)[key] = std::move(value);
   return Status::Ok();
 }
+
+// An istream over a string it does not own. Written here because the standard has none before
+// C++23's ispanstream.
+class ViewStream : public std::istream {
+ public:
+  explicit ViewStream(const std::string& text) : std::istream(&buffer_) {
+    char* data = const_cast<char*>(text.data());  // Read only: the get area is never written.
+    buffer_.View(data, data + text.size());
+  }
+
+ private:
+  struct Buffer : std::streambuf {
+    void View(char* begin, char* end) { setg(begin, begin, end); }
+  };
+  Buffer buffer_;
+};
 
 std::string LocationOf(int64_t id) { return "/v1/calibrations/" + std::to_string(id); }
 
@@ -198,8 +215,7 @@ void CalibrationService::ReleaseFitSlot() {
   slots_free_.notify_one();
 }
 
-void CalibrationService::PostCalibration(const httplib::Request& request,
-                                         const std::string& body_text,
+void CalibrationService::PostCalibration(const httplib::Request& request, std::string body_text,
                                          httplib::Response& response) {
   // The query: the device, and the fit's flags by their names (interface.md), each once.
   std::string device;
@@ -241,7 +257,8 @@ void CalibrationService::PostCalibration(const httplib::Request& request,
     const std::unique_ptr<CalibrationService, void (*)(CalibrationService*)> slot(
         this, [](CalibrationService* service) { service->ReleaseFitSlot(); });
     SampleTable table;
-    std::istringstream body(body_text);
+    // The body read in place: an istringstream would copy it.
+    ViewStream body(body_text);
     status = ReadSamplesCsv(body, kBodyName, settings.csv, &table);
     if (status.ok() && table.values.size() > options_.max_samples) {
       return SendError(response, 413,
@@ -295,7 +312,7 @@ void CalibrationService::PostCalibration(const httplib::Request& request,
       stored.header = std::move(header);
     }
   }
-  stored.samples_csv = body_text;
+  stored.samples_csv = std::move(body_text);
   // The answer is sent only after the calibration is committed: a 201 means it is on disk.
   status = store_->Insert(&stored);
   if (!status.ok()) {
@@ -436,10 +453,9 @@ bool CalibrationService::RefuseEarly(const httplib::Request& request, httplib::R
   // mishandle (a multipart form calls a callback the route has not got).
   const std::string& method = request.method;
   const std::string& path = request.path;
-  const bool post_route = path == "/v1/calibrations";
-  const bool get_route = path == "/healthz" || path == "/metrics" ||
-                         path.rfind("/v1/calibrations/", 0) == 0 ||
-                         path.rfind("/v1/devices/", 0) == 0;
+  const std::string route = RouteTemplate(path);
+  const bool post_route = route == kPostRoute;
+  const bool get_route = !route.empty() && !post_route;
   const bool read_only = method == "GET" || method == "HEAD";
   if ((post_route && method != "POST") || (get_route && !read_only)) {
     response.set_header("Allow", post_route ? "POST" : "GET, HEAD");
@@ -528,8 +544,8 @@ void CalibrationService::Install(httplib::Server* server) {
   // With a content reader, not a plain handler: httplib parses a body sent as
   // application/x-www-form-urlencoded (curl --data-binary's default) into query parameters and
   // refuses it beyond 8 KB; samples are never a form. The body limit still applies.
-  server->Post("/v1/calibrations", [this](const httplib::Request& q, httplib::Response& r,
-                                          const httplib::ContentReader& read) {
+  server->Post(kPostRoute, [this](const httplib::Request& q, httplib::Response& r,
+                                  const httplib::ContentReader& read) {
     // The limits hold for the body as decoded, however it came: httplib checks only a declared
     // Content-Length, not a chunked body nor a gzip one that inflates (a "zip bomb"). And the
     // whole body must come within the request time, not just each read.
@@ -562,7 +578,7 @@ void CalibrationService::Install(httplib::Server* server) {
                        "the request body could not be read (closed early, too slow, or a bad "
                        "Content-Encoding)");
     }
-    PostCalibration(q, body, r);
+    PostCalibration(q, std::move(body), r);
   });
   server->Get(R"(/v1/devices/([^/]*)/calibration)",
               [this](const httplib::Request& q, httplib::Response& r) { GetLatest(q, r); });

@@ -54,7 +54,7 @@ class CalibrationService {
   const ServiceMetrics& metrics() const { return metrics_; }
 
  private:
-  void PostCalibration(const httplib::Request& request, const std::string& body,
+  void PostCalibration(const httplib::Request& request, std::string body,
                        httplib::Response& response);
   void GetLatest(const httplib::Request& request, httplib::Response& response);
   void GetHistory(const httplib::Request& request, httplib::Response& response);
