@@ -1,9 +1,10 @@
 # ironfit: magnetometer calibration by nonlinear least squares.
 #
 # One library per layer, linked bottom-up so that a lower layer cannot use a higher one:
-#   common  (Status)  <-  sensors (counts -> uT)  <-  io (files, formats)  <-  tools (CLI)
-#   common            <-  solver  (mathematics)   <-  io
-#   io                <-  service (HTTP service, storage)  <-  tools
+#   common (status, UTF-8, limits, parallelism, outcomes, atomic files)
+#     <- sensors (raw counts -> uT), solver (mathematics, no files)
+#     <- io (file formats) <- report (what people and firmware read)
+#     <- pipeline (what a command does) <- service (HTTP, storage) <- tools (thin commands)
 # tests/layering_test.sh also checks the #include lines, which linking alone cannot see.
 cmake_minimum_required(VERSION 3.18)
 project(ironfit VERSION 0.3.0 LANGUAGES CXX)
@@ -31,6 +32,8 @@ add_subdirectory(common)
 add_subdirectory(sensors)
 add_subdirectory(solver)
 add_subdirectory(io)
+add_subdirectory(report)
+add_subdirectory(pipeline)
 add_subdirectory(service)
 add_subdirectory(tools)
 

@@ -1,2 +1,3 @@
-add_library(ironfit_common INTERFACE)
-target_include_directories(ironfit_common INTERFACE ${PROJECT_SOURCE_DIR})
+add_library(ironfit_common atomic_file.cc)
+target_include_directories(ironfit_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ironfit_common PUBLIC Threads::Threads)

@@ -18,7 +18,7 @@ endif()
 
 set(coverage -fsanitize=fuzzer-no-link
     -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt)
-foreach(library ironfit_sensors ironfit_io)
+foreach(library ironfit_common ironfit_sensors ironfit_io ironfit_report ironfit_pipeline)
   target_compile_options(${library} PRIVATE ${coverage})
 endforeach()
 # The solver's integer comparisons are loop bounds; its decisions compare doubles, which the
@@ -29,7 +29,7 @@ target_compile_options(ironfit_solver PRIVATE -fsanitize-coverage=inline-8bit-co
 
 foreach(target samples_csv_fuzzer calibration_file_fuzzer fit_pipeline_fuzzer)
   add_executable(${target} ${target}.cc)
-  target_link_libraries(${target} PRIVATE ironfit_io)
+  target_link_libraries(${target} PRIVATE ironfit_pipeline)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer ${coverage})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

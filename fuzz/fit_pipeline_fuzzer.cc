@@ -31,12 +31,12 @@
 #include "fuzz/fuzz_checks.h"
 #include "io/calibration_file.h"
 #include "io/calibration_json.h"
-#include "io/firmware_header.h"
-#include "io/html_report.h"
-#include "io/imu_samples.h"
 #include "io/json_format.h"
 #include "io/samples_csv.h"
-#include "io/text_report.h"
+#include "pipeline/imu_samples.h"
+#include "report/firmware_header.h"
+#include "report/html_report.h"
+#include "report/text_report.h"
 #include "solver/imu_calibration.h"
 
 namespace ironfit {

@@ -28,8 +28,8 @@
 #include <string>
 
 #include "fuzz/fuzz_checks.h"
-#include "io/imu_samples.h"
 #include "io/samples_csv.h"
+#include "pipeline/imu_samples.h"
 #include "sensors/sensor_chain.h"
 
 namespace ironfit {

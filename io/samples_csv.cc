@@ -19,7 +19,7 @@
 #include <thread>
 #include <unordered_map>
 
-#include "solver/stage_timer.h"
+#include "common/stage_timer.h"
 
 namespace ironfit {
 namespace {

@@ -11,5 +11,5 @@ add_library(ironfit_service
   serve.cc
   service_metrics.cc
 )
-target_link_libraries(ironfit_service PUBLIC ironfit_io ironfit_store PkgConfig::HTTPLIB
+target_link_libraries(ironfit_service PUBLIC ironfit_pipeline ironfit_store PkgConfig::HTTPLIB
   Threads::Threads PRIVATE glog::glog)

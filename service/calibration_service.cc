@@ -16,11 +16,11 @@
 #include <vector>
 
 #include "io/calibration_json.h"
-#include "io/calibration_run.h"
-#include "io/firmware_header.h"
-#include "io/fit_parameters.h"
 #include "io/json_format.h"
 #include "io/samples_csv.h"
+#include "pipeline/calibration_run.h"
+#include "pipeline/fit_parameters.h"
+#include "report/firmware_header.h"
 
 // Last: see calibration_service.h.
 #include <httplib.h>

@@ -11,9 +11,9 @@
 #include <limits>
 #include <memory>
 
+#include "common/parallel_for.h"
+#include "common/stage_timer.h"
 #include "solver/ellipsoid_solve.h"
-#include "solver/parallel_for.h"
-#include "solver/stage_timer.h"
 
 namespace ironfit {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "solver/parallel_for.h"
+#include "common/parallel_for.h"
 #include "solver/vector_clones.h"
 
 namespace ironfit {

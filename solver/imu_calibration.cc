@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/parallel_for.h"
+#include "common/stage_timer.h"
 #include "solver/method_summaries.h"
-#include "solver/parallel_for.h"
-#include "solver/stage_timer.h"
 
 namespace ironfit {
 namespace {

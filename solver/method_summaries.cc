@@ -6,7 +6,7 @@
 #include <array>
 #include <cmath>
 
-#include "solver/parallel_for.h"
+#include "common/parallel_for.h"
 #include "solver/vector_clones.h"
 
 namespace ironfit {

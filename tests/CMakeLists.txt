@@ -34,7 +34,7 @@ add_executable(ironfit_tests
   svg_plots_test.cc
   text_table_test.cc
 )
-target_link_libraries(ironfit_tests PRIVATE ironfit_io ironfit_service ironfit_store SQLite::SQLite3 ZLIB::ZLIB
+target_link_libraries(ironfit_tests PRIVATE ironfit_pipeline ironfit_service ironfit_store SQLite::SQLite3 ZLIB::ZLIB
   GTest::gtest_main)
 target_compile_definitions(ironfit_tests PRIVATE
   IRONFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

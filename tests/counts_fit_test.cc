@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "io/imu_samples.h"
+#include "pipeline/imu_samples.h"
 #include "solver/calibration_error.h"
 #include "solver/imu_calibration.h"
 #include "solver/synthetic.h"

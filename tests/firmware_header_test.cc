@@ -6,7 +6,7 @@
 // The reference for ironfit_calibrate is LibraryReference below (Calibration::Apply of
 // chain.ToMicrotesla(raw), in double). Once `ironfit apply` exists, its calibrated x,y,z per
 // row of the same file can replace it: the rows, their order and the comparison stay as they are.
-#include "io/firmware_header.h"
+#include "report/firmware_header.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
@@ -22,8 +22,8 @@
 #include <optional>
 #include <sstream>
 
-#include "io/imu_samples.h"
 #include "io/samples_csv.h"
+#include "pipeline/imu_samples.h"
 #include "solver/firmware_formula.h"
 #include "solver/imu_calibration.h"
 #include "solver/synthetic.h"

@@ -1,7 +1,7 @@
 // The HTML report: well-formed (XHTML syntax), self-contained, with the text report's numbers,
 // escaped names, an error box for an IMU that failed, and the plots inline; rendered by
 // headless Chromium when it is installed.
-#include "io/html_report.h"
+#include "report/html_report.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
@@ -10,9 +10,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/svg_plots.h"
-#include "io/text_report.h"
-#include "io/text_table.h"
+#include "report/svg_plots.h"
+#include "report/text_report.h"
+#include "report/text_table.h"
 #include "solver/synthetic.h"
 #include "tests/test_chain.h"
 #include "tests/xml_check.h"

@@ -1,4 +1,4 @@
-#include "io/imu_samples.h"
+#include "pipeline/imu_samples.h"
 
 #include <gtest/gtest.h>
 

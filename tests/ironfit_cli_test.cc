@@ -8,8 +8,8 @@
 #include <sstream>
 #include <string>
 
-#include "io/imu_samples.h"
 #include "io/samples_csv.h"
+#include "pipeline/imu_samples.h"
 #include "solver/minmax.h"
 #include "tests/cli_run.h"
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fails when a lower layer includes a header of a higher one. Linking catches a use of a
-# higher layer's symbols; this catches the include that would start it.
-#   common <- sensors, solver <- io <- service <- tools
+# higher layer's symbols; this catches the include that would start it. Bottom up:
+#   common <- sensors, solver <- io <- report <- pipeline <- service <- tools
+# sensors and solver are siblings: neither includes the other.
 set -u
 top=${1:-$(dirname "$0")/..}
 status=0
@@ -14,10 +15,12 @@ check() {  # check LAYER FORBIDDEN...
     fi
   done
 }
-check common sensors solver io service tools
-check sensors solver io service tools
-check solver sensors io service tools
-check io service tools
+check common sensors solver io report pipeline service tools
+check sensors solver io report pipeline service tools
+check solver sensors io report pipeline service tools
+check io report pipeline service tools
+check report pipeline service tools
+check pipeline service tools
 check service tools
 [ $status -eq 0 ] && echo "layering: ok"
 exit $status

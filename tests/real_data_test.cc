@@ -7,8 +7,8 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
 
-#include "io/imu_samples.h"
 #include "io/samples_csv.h"
+#include "pipeline/imu_samples.h"
 #include "solver/ellipsoid_fit.h"
 #include "solver/imu_calibration.h"
 

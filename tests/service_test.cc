@@ -24,7 +24,7 @@
 #include <thread>
 #include <vector>
 
-#include "io/fit_parameters.h"
+#include "pipeline/fit_parameters.h"
 #include "service/calibration_store.h"
 #include "solver/synthetic.h"
 #include "tests/bad_input_cases.h"

@@ -2,7 +2,7 @@
 // (a calibrated sphere projects into its reference circle and reaches it), histogram counts
 // that account for every used sample, and coverage cells marked empty exactly where no sample
 // fell.
-#include "io/svg_plots.h"
+#include "report/svg_plots.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-#include "io/text_table.h"
+#include "report/text_table.h"
 
 #include <gtest/gtest.h>
 

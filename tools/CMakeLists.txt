@@ -9,5 +9,5 @@ add_executable(ironfit
   synth_command.cc
   ironfit_main.cc
 )
-target_link_libraries(ironfit PRIVATE ironfit_io ironfit_service gflags glog::glog)
+target_link_libraries(ironfit PRIVATE ironfit_pipeline ironfit_service gflags glog::glog)
 set_target_properties(ironfit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -9,11 +9,11 @@
 #include <iostream>
 #include <sstream>
 
+#include "common/atomic_file.h"
 #include "io/applied_csv.h"
-#include "io/atomic_file.h"
 #include "io/calibration_file.h"
-#include "io/imu_samples.h"
 #include "io/samples_csv.h"
+#include "pipeline/imu_samples.h"
 #include "solver/ellipsoid_fit.h"
 #include "solver/residual_stats.h"
 #include "tools/command_line.h"

@@ -7,7 +7,7 @@
 #include <iostream>
 #include <string>
 
-#include "io/atomic_file.h"
+#include "common/atomic_file.h"
 #include "tools/apply_command.h"
 #include "tools/command_line.h"
 #include "tools/fit_command.h"

@@ -6,7 +6,7 @@
 #include <gflags/gflags.h>
 
 #include "common/status.h"
-#include "io/fit_parameters.h"
+#include "pipeline/fit_parameters.h"
 #include "sensors/sensor_chain.h"
 
 DECLARE_string(sensor);

@@ -6,7 +6,7 @@
 #include <iostream>
 #include <random>
 
-#include "io/atomic_file.h"
+#include "common/atomic_file.h"
 #include "io/json_format.h"
 #include "io/samples_writer.h"
 #include "io/truth_json.h"

@@ -6,8 +6,8 @@
 // truncated file and never damages an existing one. The temporary file is removed on a write
 // error and, once InstallOutputCleanup has run, on SIGINT, SIGTERM and SIGHUP too (SIGKILL can
 // leave a stale "NAME.tmp.XXXXXX" behind, but never touches NAME).
-#ifndef IRONFIT_IO_ATOMIC_FILE_H_
-#define IRONFIT_IO_ATOMIC_FILE_H_
+#ifndef IRONFIT_COMMON_ATOMIC_FILE_H_
+#define IRONFIT_COMMON_ATOMIC_FILE_H_
 
 #include <string>
 
@@ -29,4 +29,4 @@ bool SameFile(const std::string& a, const std::string& b);
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_ATOMIC_FILE_H_
+#endif  // IRONFIT_COMMON_ATOMIC_FILE_H_

@@ -3,8 +3,8 @@
 // Hand-written because none of the project's libraries offers a parallel loop to its users
 // (Ceres keeps its thread pool internal, and OpenMP is not among the dependencies); the
 // per-sample passes over a million samples are worth two cores.
-#ifndef IRONFIT_SOLVER_PARALLEL_FOR_H_
-#define IRONFIT_SOLVER_PARALLEL_FOR_H_
+#ifndef IRONFIT_COMMON_PARALLEL_FOR_H_
+#define IRONFIT_COMMON_PARALLEL_FOR_H_
 
 #include <algorithm>
 #include <cstddef>
@@ -42,4 +42,4 @@ inline int ParallelForThreads(std::size_t n, int threads, std::size_t min_per_th
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_SOLVER_PARALLEL_FOR_H_
+#endif  // IRONFIT_COMMON_PARALLEL_FOR_H_

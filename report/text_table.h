@@ -1,7 +1,7 @@
 // A plain-text table with aligned columns: the first column left-aligned, the others
 // right-aligned, widths measured in characters (UTF-8 code points, so "µT" is two wide).
-#ifndef IRONFIT_IO_TEXT_TABLE_H_
-#define IRONFIT_IO_TEXT_TABLE_H_
+#ifndef IRONFIT_REPORT_TEXT_TABLE_H_
+#define IRONFIT_REPORT_TEXT_TABLE_H_
 
 #include <string>
 #include <vector>
@@ -26,4 +26,4 @@ std::string FormatFixed(double value, int decimals);
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_TEXT_TABLE_H_
+#endif  // IRONFIT_REPORT_TEXT_TABLE_H_

@@ -1,8 +1,8 @@
 // The settings of one calibration as a user gives them: the flags of `ironfit fit`, or the
 // query parameters of `POST /v1/calibrations` (`ironfit serve`). Both go through the functions
 // here, so the same mistake gets the same message from the command line and from the service.
-#ifndef IRONFIT_IO_FIT_PARAMETERS_H_
-#define IRONFIT_IO_FIT_PARAMETERS_H_
+#ifndef IRONFIT_PIPELINE_FIT_PARAMETERS_H_
+#define IRONFIT_PIPELINE_FIT_PARAMETERS_H_
 
 #include <cstdint>
 #include <string>
@@ -64,4 +64,4 @@ Status ParseNumberList(const std::string& flag, const std::string& text, int cou
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_FIT_PARAMETERS_H_
+#endif  // IRONFIT_PIPELINE_FIT_PARAMETERS_H_

@@ -1,6 +1,6 @@
 // A sample table turned into one set of field samples per IMU by the sensor chain.
-#ifndef IRONFIT_IO_IMU_SAMPLES_H_
-#define IRONFIT_IO_IMU_SAMPLES_H_
+#ifndef IRONFIT_PIPELINE_IMU_SAMPLES_H_
+#define IRONFIT_PIPELINE_IMU_SAMPLES_H_
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -46,4 +46,4 @@ std::vector<ImuSamples> SplitByImu(SampleTable&& table, const SensorChain& chain
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_IMU_SAMPLES_H_
+#endif  // IRONFIT_PIPELINE_IMU_SAMPLES_H_

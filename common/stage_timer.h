@@ -1,7 +1,7 @@
 // Logs how long each stage of a computation took, at glog verbosity 1 (--v=1): the numbers
 // that tests/fit_benchmark.sh only sees summed.
-#ifndef IRONFIT_SOLVER_STAGE_TIMER_H_
-#define IRONFIT_SOLVER_STAGE_TIMER_H_
+#ifndef IRONFIT_COMMON_STAGE_TIMER_H_
+#define IRONFIT_COMMON_STAGE_TIMER_H_
 
 #include <glog/logging.h>
 
@@ -29,4 +29,4 @@ class StageTimer {
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_SOLVER_STAGE_TIMER_H_
+#endif  // IRONFIT_COMMON_STAGE_TIMER_H_

@@ -23,8 +23,8 @@
 // A generic sensor (values already in a unit of field, not register counts) has no firmware
 // formula and no int16 input: the header is refused with kBadInput (the JSON file holds its
 // calibration).
-#ifndef IRONFIT_IO_FIRMWARE_HEADER_H_
-#define IRONFIT_IO_FIRMWARE_HEADER_H_
+#ifndef IRONFIT_REPORT_FIRMWARE_HEADER_H_
+#define IRONFIT_REPORT_FIRMWARE_HEADER_H_
 
 #include <ctime>
 #include <string>
@@ -54,4 +54,4 @@ std::string FormatUtcDate(std::time_t time);
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_FIRMWARE_HEADER_H_
+#endif  // IRONFIT_REPORT_FIRMWARE_HEADER_H_

@@ -1,7 +1,7 @@
 // The report `ironfit fit` prints for people: per IMU, the samples, the min/max parameters and
 // the residual statistics side by side, and the warnings.
-#ifndef IRONFIT_IO_TEXT_REPORT_H_
-#define IRONFIT_IO_TEXT_REPORT_H_
+#ifndef IRONFIT_REPORT_TEXT_REPORT_H_
+#define IRONFIT_REPORT_TEXT_REPORT_H_
 
 #include <string>
 #include <vector>
@@ -16,4 +16,4 @@ std::string FormatTextReport(const std::string& source, const SensorChain& chain
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_TEXT_REPORT_H_
+#endif  // IRONFIT_REPORT_TEXT_REPORT_H_

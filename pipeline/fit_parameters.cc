@@ -1,4 +1,4 @@
-#include "io/fit_parameters.h"
+#include "pipeline/fit_parameters.h"
 
 #include <cerrno>
 #include <charconv>
@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "io/imu_samples.h"
 #include "io/truth_json.h"
+#include "pipeline/imu_samples.h"
 
 namespace ironfit {
 namespace {

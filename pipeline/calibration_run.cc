@@ -1,4 +1,4 @@
-#include "io/calibration_run.h"
+#include "pipeline/calibration_run.h"
 
 #include <glog/logging.h>
 

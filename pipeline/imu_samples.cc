@@ -1,8 +1,8 @@
-#include "io/imu_samples.h"
+#include "pipeline/imu_samples.h"
 
 #include <sstream>
 
-#include "solver/parallel_for.h"
+#include "common/parallel_for.h"
 
 namespace ironfit {
 namespace {

@@ -2,8 +2,8 @@
 // (io/text_report.cc, formatted alike) in tables, the warnings, and the plots of svg_plots.h
 // inline. No external CSS, scripts or fonts, so it opens offline; it is also well-formed XML
 // (XHTML syntax), so that tests can check it with an XML parser.
-#ifndef IRONFIT_IO_HTML_REPORT_H_
-#define IRONFIT_IO_HTML_REPORT_H_
+#ifndef IRONFIT_REPORT_HTML_REPORT_H_
+#define IRONFIT_REPORT_HTML_REPORT_H_
 
 #include <Eigen/Core>
 #include <string>
@@ -25,4 +25,4 @@ std::string FormatHtmlReport(const std::string& source, const SensorChain& chain
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_HTML_REPORT_H_
+#endif  // IRONFIT_REPORT_HTML_REPORT_H_

@@ -1,7 +1,7 @@
 // One calibration run, as `ironfit fit` does it for a file and `ironfit serve` for a request
 // body: samples table -> one sample set per IMU -> calibration of each -> quality gates.
-#ifndef IRONFIT_IO_CALIBRATION_RUN_H_
-#define IRONFIT_IO_CALIBRATION_RUN_H_
+#ifndef IRONFIT_PIPELINE_CALIBRATION_RUN_H_
+#define IRONFIT_PIPELINE_CALIBRATION_RUN_H_
 
 #include <cstddef>
 #include <functional>
@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "io/calibration_json.h"
-#include "io/fit_parameters.h"
-#include "io/imu_samples.h"
 #include "io/samples_csv.h"
+#include "pipeline/fit_parameters.h"
+#include "pipeline/imu_samples.h"
 #include "solver/imu_calibration.h"
 
 namespace ironfit {
@@ -39,4 +39,4 @@ const char* RunVerdict(const CalibrationRun& run);
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_CALIBRATION_RUN_H_
+#endif  // IRONFIT_PIPELINE_CALIBRATION_RUN_H_

@@ -1,8 +1,8 @@
-#include "io/text_report.h"
+#include "report/text_report.h"
 
 #include <cstdio>
 
-#include "io/text_table.h"
+#include "report/text_table.h"
 
 namespace ironfit {
 namespace {

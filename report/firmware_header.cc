@@ -1,4 +1,4 @@
-#include "io/firmware_header.h"
+#include "report/firmware_header.h"
 
 #include <cmath>
 #include <cstdarg>

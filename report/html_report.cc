@@ -1,10 +1,10 @@
-#include "io/html_report.h"
+#include "report/html_report.h"
 
 #include <algorithm>
 #include <cstdio>
 
-#include "io/svg_plots.h"
-#include "io/text_table.h"
+#include "report/svg_plots.h"
+#include "report/text_table.h"
 
 namespace ironfit {
 namespace {

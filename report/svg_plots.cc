@@ -1,4 +1,4 @@
-#include "io/svg_plots.h"
+#include "report/svg_plots.h"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "io/text_table.h"
+#include "report/text_table.h"
 
 namespace ironfit {
 namespace {

@@ -5,8 +5,8 @@
 // Written by hand: Debian packages no C++ library that writes SVG plots, and what is needed
 // here (points, circles, rectangles, text) is a few hundred lines. Every document is
 // standalone XML (xmlns, escaped text) that opens in a browser or inlines into HTML.
-#ifndef IRONFIT_IO_SVG_PLOTS_H_
-#define IRONFIT_IO_SVG_PLOTS_H_
+#ifndef IRONFIT_REPORT_SVG_PLOTS_H_
+#define IRONFIT_REPORT_SVG_PLOTS_H_
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -104,4 +104,4 @@ ImuPlots MakeImuPlots(const ImuCalibration& imu, const std::vector<Eigen::Vector
 
 }  // namespace ironfit
 
-#endif  // IRONFIT_IO_SVG_PLOTS_H_
+#endif  // IRONFIT_REPORT_SVG_PLOTS_H_
