@@ -25,6 +25,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(fmt 9 REQUIRED)
 
 add_compile_definitions(IRONFIT_VERSION="${PROJECT_VERSION}")
 

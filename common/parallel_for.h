@@ -13,6 +13,13 @@
 
 namespace ironfit {
 
+// The one thread setting of the process: how many threads every parallel loop (reading,
+// conversion, the solver's passes, Ceres) may use. By default one per core; the command line's
+// --threads and the service set it once at start.
+int ParallelThreads();
+// 0 (or less) restores the default, one per core.
+void SetParallelThreads(int threads);
+
 // Calls body(thread_index, begin, end) for `threads` disjoint ranges covering [0, n); ranges
 // below min_per_thread items are not worth a thread, so small n runs on the caller's thread.
 template <typename Body>

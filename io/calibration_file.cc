@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/limits.h"
 #include "io/truth_json.h"
 
 namespace ironfit {
@@ -72,10 +73,6 @@ class Members {
   std::string path_;
   Status* status_;
 };
-
-// No magnetometer reads 1e8 µT (solver/imu_calibration.cc's limit on samples): neither an
-// offset nor a radius can be larger.
-constexpr double kMaxFieldUt = 1e8;
 // A soft iron maps µT onto µT: near 1 for det S = 1, the field over the raw radius with
 // --field_ut. Beyond these bounds it is no calibration, and S·(m − offset) could overflow.
 constexpr double kMinSoftIronScale = 1e-6;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "common/limits.h"
 #include "io/truth_json.h"
 #include "pipeline/imu_samples.h"
 
@@ -152,8 +153,7 @@ Status CalibrateOptionsFor(const FitParameters& parameters, CalibrateOptions* op
     return Status::BadInput(std::string("--field_ut=") + value +
                             " must be a positive field in µT (leave it out to estimate it)");
   }
-  // 1e8 µT is the per-sample limit too (imu_calibration.cc): no magnetometer reads that.
-  if (!(field_ut <= 1e8)) {
+  if (!(field_ut <= kMaxFieldUt)) {
     return Status::BadInput(std::string("--field_ut=") + value +
                             " µT is beyond any magnetometer (at most 1e8 µT)");
   }

@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "common/limits.h"
 #include "common/parallel_for.h"
 
 namespace ironfit {
@@ -9,8 +10,6 @@ namespace {
 
 // Threads for the per-row conversion: as many as the reader parses on (samples_csv.cc).
 constexpr int kThreads = 2;
-// The largest field a sample may read, µT: solver/imu_calibration.cc's kMaxFieldUt.
-constexpr double kMaxFieldUt = 1e8;
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/limits.h"
 #include "common/parallel_for.h"
 #include "common/stage_timer.h"
 #include "solver/method_summaries.h"
@@ -20,7 +21,6 @@ constexpr double kEarthFieldMaxUt = 100.0;
 // Above this share of consecutive exact repeats, the logger sampled faster than the sensor.
 constexpr double kRepeatWarningFraction = 0.2;
 constexpr std::size_t kFewSamples = 100;
-constexpr double kMaxFieldUt = 1e8;
 
 std::string Format(const char* format, double a, double b = 0, double c = 0) {
   char buffer[512];

@@ -5,6 +5,8 @@ add_executable(ironfit_tests
   atomic_output_test.cc
   bad_input_cases.cc
   bad_input_test.cc
+  outcome_test.cc
+  utf8_test.cc
   calibration_json_test.cc
   calibration_store_test.cc
   counts_fit_test.cc
