@@ -45,6 +45,8 @@ add_dependencies(ironfit_tests ironfit)
 gtest_discover_tests(ironfit_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PROJECT_SOURCE_DIR})
+# The documentation's sample outputs, links and wording against the build (tests/docs_test.sh).
+add_test(NAME docs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.sh $<TARGET_FILE_DIR:ironfit>)
 
 # Benchmarks are built but not run by ctest: speed is measured, not asserted.
 add_executable(csv_read_benchmark csv_read_benchmark.cc)
