@@ -117,9 +117,11 @@ printf 'x,y,z\n1,2,3\n4,nan,6\n' > nan.csv
 printf 'x,y,z\n1,2,3\n4,5\n' > cut.csv
 printf 'x,y,z\n1,2,3\n4,\271\016,6\n' > garbage.csv
 printf 'x,y,z\n' > header-only.csv
+printf 'x,y,z,imu\n1,2,3,caf\351\n' > latin1.csv
 sample bad-input "build/ironfit fit nan.csv" "build/ironfit fit cut.csv" \
   "build/ironfit fit garbage.csv" "build/ironfit fit header-only.csv" \
-  "build/ironfit fit --json=nan.csv cut.csv" "build/ironfit fit --model=elliptic nan.csv"
+  "build/ironfit fit --imu_column=imu latin1.csv" "build/ironfit fit --json=./cut.csv cut.csv" \
+  "build/ironfit fit --model=elliptic nan.csv"
 
 # ---- docs/service.md -------------------------------------------------------------------------
 if command -v curl > /dev/null; then
