@@ -50,10 +50,10 @@ fi
 # synth's flag --seed and the truth file's member "seed" are a random generator's starting
 # value, not the retired name; everything else spelled so is.
 if sed -E -e 's/--s[e]ed\b//g' -e 's/"s[e]ed"|`s[e]ed`//g' "${documents[@]}" |
-    grep -qiE 's[e]eds?\b|ESEMPI[O]'; then
+    grep -qiE 's[e]ed|ESEMPI[O]'; then
   for document in "${documents[@]}"; do
     sed -E -e 's/--s[e]ed\b//g' -e 's/"s[e]ed"|`s[e]ed`//g' "$document" |
-      grep -niE 's[e]eds?\b|ESEMPI[O]' | sed "s|^|$document:|"
+      grep -niE 's[e]ed|ESEMPI[O]' | sed "s|^|$document:|"
   done
   fail "retired wording above: say \"the classic min/max method\" and \"the legacy firmware formula\""
 fi
