@@ -1,9 +1,14 @@
 # What people and firmware read: the text and HTML reports, SVG plots, the C header.
 add_library(ironfit_report
+  c_text.cc
   firmware_header.cc
   html_report.cc
+  report_model.cc
+  svg_draw.cc
+  svg_figures.cc
   svg_plots.cc
   text_report.cc
   text_table.cc
+  xml_writer.cc
 )
-target_link_libraries(ironfit_report PUBLIC ironfit_io)
+target_link_libraries(ironfit_report PUBLIC ironfit_io PRIVATE fmt::fmt)

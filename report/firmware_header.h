@@ -1,24 +1,27 @@
 // `ironfit fit --header=cal.h`: one C99 header for the firmware, with every IMU of a file.
 //
-// It holds three things:
-//  1. The seed firmware formula's own constants under the seed's names, so that the line in the
-//     seed notes compiles unchanged:
+// It holds three things, every symbol under an `ironfit_`/`IRONFIT_` prefix:
+//  1. The constants of the legacy firmware formula, the one the firmware in use applies:
 //       out[i] = (int16)((((float)raw[i] - offset[k][i]) / scale[k][i]) * sensitivity
 //                        * factor[k][i] * avg[k]);
-//     as static const float `offset`, `scale`, `factor`, `avg`, `sensitivity`, plus
-//     `avg_adjusted` for the corrected order (solver/firmware_judgement.h). Such short names
-//     can collide in firmware: `#define IRONFIT_NO_SEED_NAMES` before the include omits them.
+//     as ironfit_legacy_offset, _scale, _factor, _avg, _sensitivity, plus
+//     ironfit_legacy_avg_adjusted for the corrected order (solver/firmware_judgement.h). The
+//     short names of that line (offset, scale, factor, avg, sensitivity, avg_adjusted) collide
+//     with firmware code, so they are declared, as aliases, only when the firmware defines
+//     IRONFIT_LEGACY_NAMES before the include; then the line compiles unchanged.
 //  2. LIS2MDL only: the int16 hard-iron offsets (and their six bytes) to write into the chip's
-//     OFFSET_X_REG_L..OFFSET_Z_REG_H (0x45..0x4A); the seed's LIS2MDL formula takes offset 0
+//     OFFSET_X_REG_L..OFFSET_Z_REG_H (0x45..0x4A); the legacy LIS2MDL formula takes offset 0
 //     because the chip subtracts these from every reading.
-//  3. ironfit's full fit, under an `ironfit_`/`IRONFIT_` prefix: offset in µT and in counts,
-//     soft-iron matrix, radius, and `ironfit_calibrate(k, raw, out)`, raw int16 counts to
-//     calibrated µT through the sensor chain, calibrated = soft_iron · (m − offset).
+//  3. ironfit's full fit: offset in µT and in counts, soft-iron matrix, radius, and
+//     `ironfit_calibrate(k, raw, out)`, raw int16 counts to calibrated µT through the sensor
+//     chain, calibrated = soft_iron · (m − offset).
 //
-// An IMU whose full fit failed keeps its seed constants (when min/max worked) and gets
+// An IMU whose full fit failed keeps its legacy constants (when min/max worked) and gets
 // ironfit_fit_ok[k] = 0, zero fit constants, and ironfit_calibrate returns 0 and writes 0, 0, 0
 // for it: firmware must not mistake a missing calibration for a field. An IMU without even
-// min/max gets ironfit_seed_ok[k] = 0 and seed constants that make the seed formula return 0.
+// min/max gets ironfit_legacy_ok[k] = 0 and constants that make the legacy formula return 0.
+//
+// The C text is report/firmware_header_template.h.
 //
 // A generic sensor (values already in a unit of field, not register counts) has no firmware
 // formula and no int16 input: the header is refused with kBadInput (the JSON file holds its
@@ -42,7 +45,7 @@ Status CheckFirmwareHeaderSensor(const SensorChain& chain);
 
 // The header for `results` (in file order: index k of the C arrays is results[k]), read from
 // `source` through `chain`, made on `date` (free text for the comment, e.g. FormatUtcDate).
-// The seed constants come from ImuCalibration::firmware (CalibrateOptions::firmware set).
+// The legacy constants come from ImuCalibration::firmware (CalibrateOptions::firmware set).
 // Fails with kBadInput for a generic sensor or no IMU; every other input gives a header that
 // compiles (names and paths are escaped for C).
 Status FormatFirmwareHeader(const std::string& source, const SensorChain& chain,

@@ -4,7 +4,9 @@
 //
 // Written by hand: Debian packages no C++ library that writes SVG plots, and what is needed
 // here (points, circles, rectangles, text) is a few hundred lines. Every document is
-// standalone XML (xmlns, escaped text) that opens in a browser or inlines into HTML.
+// standalone XML (xmlns, text escaped by report/xml_writer.h) that opens in a browser or
+// inlines into HTML. The projections are svg_plots.cc; the histogram and the coverage map
+// svg_figures.cc.
 #ifndef IRONFIT_REPORT_SVG_PLOTS_H_
 #define IRONFIT_REPORT_SVG_PLOTS_H_
 
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "report/xml_writer.h"  // XmlEscape, for the plots' callers.
 #include "solver/calibration.h"
 #include "solver/coverage.h"
 #include "solver/imu_calibration.h"
@@ -23,10 +26,6 @@ namespace ironfit {
 // Points drawn per panel at most; more samples are thinned evenly, so that an SVG of a million
 // samples stays small (about 150 KB for three panels).
 inline constexpr std::size_t kMaxPlotPoints = 3000;
-
-// text with & < > " ' escaped for XML, control characters and invalid UTF-8 replaced by U+FFFD
-// (XML allows neither), so any file name can go into a document.
-std::string XmlEscape(const std::string& text);
 
 // Data (µT) to SVG user units with one scale on both axes, y pointing up: equal aspect.
 struct PlotMapping {

@@ -1,0 +1,277 @@
+#include "report/report_model.h"
+
+#include <fmt/format.h>
+
+#include "common/outcome.h"
+#include "report/text_table.h"
+
+namespace ironfit {
+namespace {
+
+constexpr const char* kAxis[3] = {"x", "y", "z"};
+
+std::vector<std::string> Numbers(std::initializer_list<double> values, int decimals) {
+  std::vector<std::string> cells;
+  for (const double v : values) cells.push_back(FormatFixed(v, decimals));
+  return cells;
+}
+
+// min/max, the legacy formula (without its cast) and the fit side by side, with the fit's
+// standard errors; min/max's scale when there is no fit to compare with.
+ReportTable ParameterTable(const ImuCalibration& imu) {
+  const Calibration mm = imu.minmax.AsCalibration();
+  const Calibration* legacy = imu.firmware ? &imu.firmware->as_calibration : nullptr;
+  const Calibration* fit = imu.fit_ok ? &imu.fit.calibration : nullptr;
+  ReportTable table{"parameters", "calibration parameters", {{"parameter", ""}, {"min/max", ""}}};
+  if (legacy) table.columns.push_back({"legacy formula", ""});
+  if (fit) {
+    table.columns.push_back({"fit (" + EllipsoidModelName(imu.fit.model) + ")", ""});
+    table.columns.push_back({"±1σ", ""});
+    table.uncertainty_cell = static_cast<int>(table.columns.size()) - 2;
+  }
+  const auto row = [&](ReportLabel label, double m, double l, double f, double sd, int decimals) {
+    ReportTable::Row r{std::move(label), {FormatFixed(m, decimals)}};
+    if (legacy) r.cells.push_back(FormatFixed(l, decimals));
+    if (fit) r.cells.push_back(FormatFixed(f, decimals));
+    if (fit) r.cells.push_back(FormatFixed(sd, decimals));
+    table.rows.push_back(std::move(r));
+  };
+  for (int i = 0; i < 3; ++i) {
+    row({std::string("offset ") + kAxis[i], "µT"}, mm.offset_ut[i],
+        legacy ? legacy->offset_ut[i] : 0.0, fit ? fit->offset_ut[i] : 0.0,
+        imu.fit.offset_stddev_ut[i], 3);
+  }
+  for (int r = 0; r < 3; ++r) {
+    for (int c = r; c < 3; ++c) {
+      row({std::string("soft iron ") + kAxis[r] + kAxis[c], ""}, mm.soft_iron(r, c),
+          legacy ? legacy->soft_iron(r, c) : 0.0, fit ? fit->soft_iron(r, c) : 0.0,
+          imu.fit.soft_iron_stddev(r, c), 5);
+    }
+  }
+  row({"radius", "µT"}, mm.radius_ut, legacy ? legacy->radius_ut : 0.0, fit ? fit->radius_ut : 0.0,
+      imu.fit.radius_stddev_ut, 3);
+  if (!fit) {
+    const Eigen::Vector3d& s = imu.minmax.scale_ut;
+    table.note = "min/max (the classic min/max method): scale (half range) " +
+                 FormatFixed(s[0], 3) + ", " + FormatFixed(s[1], 3) + ", " + FormatFixed(s[2], 3) +
+                 " µT, average " + FormatFixed(imu.minmax.average_ut, 3) + " µT.";
+  }
+  return table;
+}
+
+ReportTable ResidualTable(const ImuCalibration& imu) {
+  ReportTable table{"residuals",
+                    "residuals |calibrated| − radius",
+                    {{"method", ""},
+                     {"rms", "µT"},
+                     {"mean", "µT"},
+                     {"stddev", "µT"},
+                     {"max", "µT"},
+                     {"p95", "µT"},
+                     {"rms", "%"}}};
+  const auto row = [&](const std::string& label, const ResidualStats& s, bool fit = false) {
+    std::vector<std::string> cells =
+        Numbers({s.rms_ut, s.mean_ut, s.stddev_ut, s.max_abs_ut, s.p95_abs_ut}, 3);
+    cells.push_back(FormatFixed(s.rms_percent, 2));
+    table.rows.push_back({{label, ""}, cells, fit});
+  };
+  row("raw, offset removed", imu.raw_residuals);
+  row("min/max", imu.minmax_residuals);
+  if (imu.firmware) {
+    row("legacy firmware formula", imu.firmware->residuals);
+    if (AsaFactorsDiffer(*imu.firmware)) {
+      row("legacy formula, corrected order", imu.firmware->corrected_residuals);
+    }
+  }
+  if (imu.fit_ok) row("fit", imu.fit_residuals, true);
+  table.note = imu.fit_ok ? "Over the same samples: those the fit used (saturated samples and "
+                            "outliers left out)."
+                          : "Over all unsaturated samples: there is no fit.";
+  return table;
+}
+
+ReportTable DirectionTable(const ImuCalibration& imu) {
+  ReportTable table{"directions",
+                    "direction error",
+                    {{"over all field directions", ""}, {"rms", "°"}, {"max", "°"}}};
+  const auto row = [&](const std::string& label, const DirectionDifference& d, int decimals) {
+    table.rows.push_back({{label, ""}, Numbers({d.rms_deg, d.max_deg}, decimals)});
+  };
+  row("fit's own uncertainty (1σ)", imu.fit.direction_uncertainty, 3);
+  row("min/max points away from the fit by", imu.minmax_vs_fit, 2);
+  if (imu.firmware) {
+    row("legacy formula away from the fit by", imu.firmware->vs_fit, 2);
+    if (AsaFactorsDiffer(*imu.firmware)) {
+      row("corrected order away from the fit by", imu.firmware->corrected_vs_fit, 2);
+    }
+  }
+  return table;
+}
+
+// The quality gates, each with its value and limit (solver/quality_gates.h).
+ReportTable GatesTable(const Verdict& verdict) {
+  ReportTable table{"gates",
+                    std::string("quality gates: ") + (verdict.pass ? "pass" : "FAIL (exit 4)"),
+                    {{"gate", ""}, {"value", ""}, {"limit", ""}, {"", ""}}};
+  for (const GateResult& g : verdict.gates) {
+    const int decimals = g.gate == "min_coverage" ? 2 : 3;
+    ReportTable::Row row{{g.gate, ""}, Numbers({g.value, g.limit}, decimals)};
+    row.cells.push_back(g.passed ? "ok" : "FAIL");
+    row.failed = !g.passed;
+    table.rows.push_back(std::move(row));
+  }
+  return table;
+}
+
+std::string Percent(double fraction) { return fmt::format("{:.0f} %", 100.0 * fraction); }
+
+void AddFitDetails(const ImuCalibration& imu, ImuReport* report) {
+  const EllipsoidFit& fit = imu.fit;
+  std::string loss = RobustLossName(fit.loss);
+  if (fit.loss != RobustLoss::kNone) loss += fmt::format(" (σ {:.3g} µT)", fit.loss_scale_ut);
+  report->fit_details = {{"model", EllipsoidModelName(fit.model)},
+                         {"loss", loss},
+                         {"iterations", std::to_string(fit.iterations)},
+                         {"conditioning", fmt::format("{:.2g}", fit.conditioning)},
+                         {"residual σ", fmt::format("{:.3g} µT", fit.sigma_ut)}};
+  if (imu.model_selection) {
+    for (const ModelCandidate& c : imu.model_selection->candidates) {
+      if (!c.reason.empty()) report->fit_notes.push_back("auto: " + c.reason);
+    }
+  }
+}
+
+// The legacy formula's constants as the firmware holds them, and what its order costs, in
+// words (solver/firmware_judgement.h has the derivation).
+void AddFirmware(const ImuCalibration& imu, ImuReport* report) {
+  const FirmwareJudgement& f = *imu.firmware;
+  const FirmwareConstants& c = f.constants;
+  const bool mpu = f.variant == FirmwareVariant::kMpu9250;
+  report->firmware_heading =
+      std::string("the legacy firmware formula (") + (mpu ? "MPU9250" : "LIS2MDL") + ")";
+  ReportTable table{"firmware", "constants", {{"constant", ""}, {"x", ""}, {"y", ""}, {"z", ""}}};
+  const auto row = [&](ReportLabel label, std::initializer_list<double> v, int decimals) {
+    table.rows.push_back({std::move(label), Numbers(v, decimals)});
+  };
+  row({"offset", "counts"}, {c.offset[0], c.offset[1], c.offset[2]}, 1);
+  row({"scale", "counts"}, {c.scale[0], c.scale[1], c.scale[2]}, 1);
+  row({"factor", ""}, {c.factor[0], c.factor[1], c.factor[2]}, 5);
+  if (!mpu) {
+    const std::array<int16_t, 3>& r = f.offset_registers;
+    row({"OFFSET_X/Y/Z_REG", "counts"}, {double(r[0]), double(r[1]), double(r[2])}, 0);
+  }
+  const Eigen::Vector3d& axis = f.axis_radius_ut;
+  row({"axis radius after the formula", "µT"}, {axis[0], axis[1], axis[2]}, 2);
+  table.note = "avg " + FormatFixed(c.avg, 3) + " counts, sensitivity " +
+               fmt::format("{:.4g}", c.sensitivity) + " µT/LSB, radius aimed at " +
+               FormatFixed(f.radius_ut, 3) + " µT.";
+  report->firmware = std::move(table);
+  std::string order;
+  if (mpu && !AsaFactorsDiffer(f)) {
+    order = fmt::format(
+        "The three ASA factors are equal (×{:.5g}), so multiplying by them after the per-axis "
+        "normalisation costs nothing here; unequal factors would re-distort the sphere by "
+        "their spread.",
+        c.factor[0]);
+  } else if (mpu) {
+    order = fmt::format(
+        "Each axis is divided by its raw half-range and only then multiplied by its ASA factor, "
+        "so the axes come out with radii {:.2f}, {:.2f} and {:.2f} µT: the factors re-distort the "
+        "sphere by {:.1f} %. Corrected order: no per-axis factor, one avg_adjusted[k] = "
+        "(factor·scale summed over the axes) / 3 = {:.3f} instead of factor[k][i]·avg[k] "
+        "(avg {:.3f}).",
+        axis[0], axis[1], axis[2], 100.0 * (axis.maxCoeff() - axis.minCoeff()) / f.radius_ut,
+        f.avg_adjusted, c.avg);
+  } else {
+    order = fmt::format(
+        "Offset 0 because the chip subtracts the hard-iron offset itself: write "
+        "OFFSET_X/Y/Z_REG (0x45-0x4A) = {}, {}, {} counts; the formula is judged on the counts "
+        "the chip then delivers.",
+        f.offset_registers[0], f.offset_registers[1], f.offset_registers[2]);
+  }
+  report->firmware_notes.push_back(order);
+  // The corrected formula is min/max in µT but for the cast: their difference is the cast's.
+  report->firmware_notes.push_back(fmt::format(
+      "The (int16) cast truncates each axis toward zero to whole µT, which shifts |B| by {:.2f} "
+      "µT on average here (corrected formula vs min/max); keep the result in float, or in units "
+      "of 0.01 µT.",
+      f.corrected_residuals.mean_ut - imu.minmax_residuals.mean_ut));
+}
+
+std::optional<ReportTable> TruthTable(const ImuCalibration& imu) {
+  if (!imu.minmax_truth_error && !imu.fit_truth_error) return std::nullopt;
+  ReportTable table{
+      "truth",
+      "against the truth",
+      {{"method", ""}, {"offset", "µT"}, {"shape", "%"}, {"max dir", "°"}, {"rms dir", "°"}}};
+  const auto row = [&](const char* label, const CalibrationError& e) {
+    table.rows.push_back({{label, ""},
+                          Numbers({e.offset_error_ut.norm(), 100.0 * e.shape_error,
+                                   e.direction.max_deg, e.direction.rms_deg},
+                                  4)});
+  };
+  if (imu.minmax_truth_error) row("min/max", *imu.minmax_truth_error);
+  if (imu.fit_truth_error) row("fit", *imu.fit_truth_error);
+  return table;
+}
+
+ImuReport BuildImu(const ImuCalibration& imu) {
+  ImuReport report;
+  report.name = imu.imu;
+  report.calibrated = imu.status.ok();
+  report.samples = imu.samples;
+  if (!imu.status.ok()) {
+    report.failure = imu.status.message();
+    report.exit_meaning = ExitMeaning(imu.status);
+    report.minmax_only = imu.minmax_ok;
+  }
+  report.warnings = imu.warnings;
+  if (!imu.minmax_ok) return report;
+  report.parameters = ParameterTable(imu);
+  if (imu.fit_ok) AddFitDetails(imu, &report);
+  report.residuals = ResidualTable(imu);
+  if (imu.fit_ok) report.directions = DirectionTable(imu);
+  if (imu.verdict) report.gates = GatesTable(*imu.verdict);
+  report.coverage = "coverage (100 equal-area cells): min/max " +
+                    Percent(imu.minmax_coverage.fraction) +
+                    (imu.fit_ok ? ", fit " + Percent(imu.coverage.fraction) : "");
+  if (imu.firmware) AddFirmware(imu, &report);
+  report.truth = TruthTable(imu);
+  return report;
+}
+
+}  // namespace
+
+std::vector<const ReportTable*> ImuReport::Tables() const {
+  std::vector<const ReportTable*> tables;
+  for (const auto* table : {&parameters, &residuals, &directions, &gates, &firmware, &truth}) {
+    if (*table) tables.push_back(&**table);
+  }
+  return tables;
+}
+
+std::string ExitMeaning(const Status& status) {
+  const int exit_status = ExitStatus(OutcomeOf(status));
+  switch (OutcomeOf(status)) {
+    case Outcome::kBadInput:
+      return fmt::format("exit status {}: bad input (check the sensor, its flags and the file)",
+                         exit_status);
+    case Outcome::kUndetermined:
+      return fmt::format("exit status {}: the data cannot determine the calibration", exit_status);
+    case Outcome::kUnavailable:
+      return fmt::format("exit status {}: the service could not finish", exit_status);
+    case Outcome::kGateFailed:
+    case Outcome::kCalibrated:
+      break;
+  }
+  return fmt::format("exit status {}", exit_status);
+}
+
+ReportModel BuildReportModel(const std::string& source, const SensorChain& chain,
+                             const std::vector<ImuCalibration>& results) {
+  ReportModel model{source, chain.Describe(), {}};
+  for (const ImuCalibration& imu : results) model.imus.push_back(BuildImu(imu));
+  return model;
+}
+
+}  // namespace ironfit
