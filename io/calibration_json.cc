@@ -1,26 +1,13 @@
 #include "io/calibration_json.h"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
+
+#include "solver/positive_definite.h"
 
 namespace ironfit {
 namespace {
 
 using Json = nlohmann::ordered_json;
-
-// The file holds symmetric positive-definite soft irons only (interface.md; `ironfit apply`
-// refuses anything else), but the robust stage's S can come out of Levenberg–Marquardt with a
-// negative eigenvalue. The positive-definite root of S² is S·P, P orthogonal and commuting
-// with S, so |S·P·d| = |S·d| for every d: both residuals, |S(m − b)| − R and its
-// measurement-space form divided by |S·u|, are the same, and so is the outlier rule, now in
-// the file's form. A positive-definite S is written as it is.
-Eigen::Matrix3d PositiveDefiniteForm(const Eigen::Matrix3d& soft_iron) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(soft_iron);
-  if (eigen.info() != Eigen::Success || eigen.eigenvalues().minCoeff() > 0.0) return soft_iron;
-  const Eigen::Matrix3d root = eigen.eigenvectors() * eigen.eigenvalues().cwiseAbs().asDiagonal() *
-                               eigen.eigenvectors().transpose();
-  return 0.5 * (root + root.transpose());  // Symmetric to the last bit, as the reader checks.
-}
 
 Json VectorToJson(const Eigen::Vector3d& v) { return Json::array({v[0], v[1], v[2]}); }
 

@@ -12,7 +12,9 @@ add_library(ironfit_solver
   minmax.cc
   quality_gates.cc
   model_selection.cc
+  positive_definite.cc
   residual_stats.cc
+  robust_loss.cc
   sphere_directions.cc
   synthetic.cc
 )

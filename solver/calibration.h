@@ -1,4 +1,4 @@
-// A magnetometer calibration in the convention of interface.md:
+// A magnetometer calibration in the convention of docs/calibration-format.md:
 //
 //   calibrated_ut = soft_iron · (m_ut − offset_ut),   |calibrated_ut| ≈ radius_ut
 //

@@ -83,6 +83,53 @@ struct MeasurementIntermediates {
   alignas(64) double rw[kChunk];
 };
 
+// The measurement-space Jacobian of samples[0..n), from the differences d = m − b and what the
+// residual pass kept. A second pass: in one, each sample chained two square roots and two
+// divisions ahead of this arithmetic, too long for the processor to overlap enough samples (a
+// third slower). Always inlined, as ResidualChunk.
+template <EllipsoidModel kModel>
+__attribute__((always_inline)) inline void MeasurementJacobian(int n, const double* __restrict__ dx,
+                                                               const double* __restrict__ dy,
+                                                               const double* __restrict__ dz,
+                                                               const Eigen::Matrix3d& S,
+                                                               const MeasurementIntermediates& mid,
+                                                               Chunk<kModel>* __restrict__ out) {
+  const double s00 = S(0, 0), s01 = S(0, 1), s02 = S(0, 2);
+  const double s11 = S(1, 1), s12 = S(1, 2), s22 = S(2, 2);
+#pragma omp simd
+  for (int i = 0; i < n; ++i) {
+    const double d0 = dx[i], d1 = dy[i], d2 = dz[i];
+    const double u0 = mid.u[0][i], u1 = mid.u[1][i], u2 = mid.u[2][i];
+    const double g0 = mid.g[0][i], g1 = mid.g[1][i], g2 = mid.g[2][i];
+    const double inverse_norm = mid.inverse_norm[i];
+    const double inverse_w = mid.inverse_w[i];
+    const double rw = mid.rw[i];
+    // rw = r/w with w = |S·u|. With q = g/w, P = (I − u·uᵀ)/n (the derivative of u = v/|v|)
+    // and a = P·S·q:  ∂w/∂b = −(S·a)ᵀ,  ∂w/∂s_j = qᵀ·E_j·u + aᵀ·E_j·d,
+    // and ∂rw = (∂r − rw·∂w) / w.
+    const double q0 = g0 * inverse_w, q1 = g1 * inverse_w, q2 = g2 * inverse_w;
+    const double sq0 = s00 * q0 + s01 * q1 + s02 * q2;
+    const double sq1 = s01 * q0 + s11 * q1 + s12 * q2;
+    const double sq2 = s02 * q0 + s12 * q1 + s22 * q2;
+    const double t = u0 * sq0 + u1 * sq1 + u2 * sq2;
+    const double a0 = (sq0 - u0 * t) * inverse_norm;
+    const double a1 = (sq1 - u1 * t) * inverse_norm;
+    const double a2 = (sq2 - u2 * t) * inverse_norm;
+    const double sa0 = s00 * a0 + s01 * a1 + s02 * a2;
+    const double sa1 = s01 * a0 + s11 * a1 + s12 * a2;
+    const double sa2 = s02 * a0 + s12 * a1 + s22 * a2;
+    out->jacobian[0][i] = (rw * sa0 - g0) * inverse_w;
+    out->jacobian[1][i] = (rw * sa1 - g1) * inverse_w;
+    out->jacobian[2][i] = (rw * sa2 - g2) * inverse_w;
+    // The forms are bilinear, so ∂rw/∂s_j = (uᵀ·E_j·d − rw·(qᵀ·E_j·u + aᵀ·E_j·d)) / w
+    // = eᵀ·E_j·d + fᵀ·E_j·u with e = (u − rw·a)/w and f = −(rw/w)·q.
+    const double rw_w = rw * inverse_w;
+    BasisForms<kModel>((u0 - rw * a0) * inverse_w, (u1 - rw * a1) * inverse_w,
+                       (u2 - rw * a2) * inverse_w, d0, d1, d2, out->jacobian + 3, i);
+    BasisForms<kModel, true>(-rw_w * q0, -rw_w * q1, -rw_w * q2, u0, u1, u2, out->jacobian + 3, i);
+  }
+}
+
 // Residuals (and Jacobians) of samples[0..n). An undefined residual (m = b) comes out NaN.
 // Always inlined, so that it is compiled for the instruction set of each caller's clone.
 template <EllipsoidModel kModel, ResidualSpace kSpace, bool kJacobian>
@@ -139,43 +186,7 @@ __attribute__((always_inline)) inline void ResidualChunk(
       }
     }
   }
-  if constexpr (kMeasurementJacobian) {
-    // A second pass: in one, each sample chained two square roots and two divisions ahead of
-    // this arithmetic, too long for the processor to overlap enough samples (a third slower).
-#pragma omp simd
-    for (int i = 0; i < n; ++i) {
-      const double d0 = dx[i], d1 = dy[i], d2 = dz[i];
-      const double u0 = mid.u[0][i], u1 = mid.u[1][i], u2 = mid.u[2][i];
-      const double g0 = mid.g[0][i], g1 = mid.g[1][i], g2 = mid.g[2][i];
-      const double inverse_norm = mid.inverse_norm[i];
-      const double inverse_w = mid.inverse_w[i];
-      const double rw = mid.rw[i];
-      // rw = r/w with w = |S·u|. With q = g/w, P = (I − u·uᵀ)/n (the derivative of u = v/|v|)
-      // and a = P·S·q:  ∂w/∂b = −(S·a)ᵀ,  ∂w/∂s_j = qᵀ·E_j·u + aᵀ·E_j·d,
-      // and ∂rw = (∂r − rw·∂w) / w.
-      const double q0 = g0 * inverse_w, q1 = g1 * inverse_w, q2 = g2 * inverse_w;
-      const double sq0 = s00 * q0 + s01 * q1 + s02 * q2;
-      const double sq1 = s01 * q0 + s11 * q1 + s12 * q2;
-      const double sq2 = s02 * q0 + s12 * q1 + s22 * q2;
-      const double t = u0 * sq0 + u1 * sq1 + u2 * sq2;
-      const double a0 = (sq0 - u0 * t) * inverse_norm;
-      const double a1 = (sq1 - u1 * t) * inverse_norm;
-      const double a2 = (sq2 - u2 * t) * inverse_norm;
-      const double sa0 = s00 * a0 + s01 * a1 + s02 * a2;
-      const double sa1 = s01 * a0 + s11 * a1 + s12 * a2;
-      const double sa2 = s02 * a0 + s12 * a1 + s22 * a2;
-      out->jacobian[0][i] = (rw * sa0 - g0) * inverse_w;
-      out->jacobian[1][i] = (rw * sa1 - g1) * inverse_w;
-      out->jacobian[2][i] = (rw * sa2 - g2) * inverse_w;
-      // The forms are bilinear, so ∂rw/∂s_j = (uᵀ·E_j·d − rw·(qᵀ·E_j·u + aᵀ·E_j·d)) / w
-      // = eᵀ·E_j·d + fᵀ·E_j·u with e = (u − rw·a)/w and f = −(rw/w)·q.
-      const double rw_w = rw * inverse_w;
-      BasisForms<kModel>((u0 - rw * a0) * inverse_w, (u1 - rw * a1) * inverse_w,
-                         (u2 - rw * a2) * inverse_w, d0, d1, d2, out->jacobian + 3, i);
-      BasisForms<kModel, true>(-rw_w * q0, -rw_w * q1, -rw_w * q2, u0, u1, u2, out->jacobian + 3,
-                               i);
-    }
-  }
+  if constexpr (kMeasurementJacobian) MeasurementJacobian<kModel>(n, dx, dy, dz, S, mid, out);
 }
 
 template <EllipsoidModel kModel, ResidualSpace kSpace>

@@ -1,3 +1,7 @@
+// The full ellipsoid fit as the named stages of ellipsoid_fit.h, in that order. In the manner
+// of Ceres' examples: the model is EllipsoidModel (ellipsoid_model.h), its cost the residual of
+// ellipsoid_cost.h, the solves are ellipsoid_solve.h's; what is here is the order of the
+// stages and why each is there.
 #include "solver/ellipsoid_fit.h"
 
 #include <ceres/ceres.h>
@@ -11,22 +15,55 @@
 #include <limits>
 #include <memory>
 
-#include "common/parallel_for.h"
 #include "common/stage_timer.h"
 #include "solver/ellipsoid_solve.h"
+#include "solver/positive_definite.h"
 
 namespace ironfit {
 namespace {
 
-// Robust loss scale per robust standard deviation: the usual 95 %-efficiency constants.
-constexpr double kCauchyScale = 2.3849;
-constexpr double kHuberScale = 1.345;
-// The largest ratio of all samples to warm-start samples (see FitEllipsoid).
+// The largest ratio of all samples to warm-start samples (see LeastSquaresStage).
 constexpr std::size_t kOneStepRatio = 64;
-// Median absolute deviation to standard deviation for Gaussian residuals.
-constexpr double kMadToSigma = 1.4826;
+// The Newton decrement, in σ̂², below which the one step has reached the optimum (OneStep).
+constexpr double kMaxNewtonDecrement = 1e-4;
 
 using Vector = Eigen::VectorXd;
+
+// What the stages share: the inputs, and the fit as far as it has come.
+struct FitInProgress {
+  FitInProgress(const std::vector<Eigen::Vector3d>& samples_ut, const MinMaxCalibration& start,
+                const EllipsoidFitOptions& fit_options)
+      : samples(samples_ut),
+        options(fit_options),
+        model(fit_options.model),
+        n_parameters(ParameterCount(fit_options.model)),
+        model_name(EllipsoidModelName(fit_options.model)),
+        radius(start.average_ut),
+        theta(n_parameters) {
+    theta.head(3) = start.offset_ut;
+    theta.tail(n_parameters - 3) = SoftIronToParameters(model, start.AsCalibration().soft_iron);
+    result.model = model;
+    result.loss = options.loss;
+    result.residual_space = options.residual_space;
+    result.internal_radius_ut = radius;
+    result.outlier.assign(samples.size(), 0);
+  }
+
+  const std::vector<Eigen::Vector3d>& samples;
+  const EllipsoidFitOptions& options;
+  const EllipsoidModel model;
+  const int n_parameters;
+  const std::string model_name;
+  // The parameters are fitted at the min/max radius; RadiusConvention rescales at the end.
+  const double radius;
+  // An even subsample of at most warm_start_samples (PlaneCheck, RobustStage).
+  std::vector<Eigen::Vector3d> subsample;
+  Vector theta;
+  int iterations = 0;
+  SolveResult solved;  // The last least-squares solve, with covariance.
+  EllipsoidFit result;
+  StageTimer timer{"FitEllipsoid"};
+};
 
 // Residuals of the samples at theta; +∞ where undefined (a sample at the centre), which makes
 // it an outlier rather than a reason to stop.
@@ -69,34 +106,6 @@ std::size_t MarkOutliers(const std::vector<Eigen::Vector3d>& samples, double rad
   std::size_t total = 0;
   for (std::size_t c : counts) total += c;
   return total;
-}
-
-// kMadToSigma · median |r − median r|: a standard deviation that outliers do not move.
-// Residuals of a fit of p parameters are smaller than the noise by about sqrt((N − p)/N),
-// which at N = 20 would make a 5σ threshold a 3.7σ one; the factor undoes that.
-double RobustSigma(std::vector<double> r, int parameters) {
-  const double n = static_cast<double>(r.size());
-  const double dof = n > parameters ? std::sqrt(n / (n - parameters)) : 1.0;
-  const auto median = [](std::vector<double>* v) {
-    auto middle = v->begin() + v->size() / 2;
-    std::nth_element(v->begin(), middle, v->end());
-    return *middle;
-  };
-  const double center = median(&r);
-  for (double& x : r) x = std::abs(x - center);
-  return kMadToSigma * median(&r) * dof;
-}
-
-std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double sigma) {
-  switch (loss) {
-    case RobustLoss::kCauchy:
-      return std::make_unique<ceres::CauchyLoss>(kCauchyScale * sigma);
-    case RobustLoss::kHuber:
-      return std::make_unique<ceres::HuberLoss>(kHuberScale * sigma);
-    case RobustLoss::kNone:
-      break;
-  }
-  return nullptr;
 }
 
 // Every stride-th sample, for the warm start.
@@ -146,15 +155,13 @@ DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& the
   return result;
 }
 
-// Replaces S by the positive-definite root of S², which gives the same |S·d| for every d.
+// Replaces S by its positive-definite form (positive_definite.h), which gives the same
+// residuals; true when S was not positive definite.
 bool MakePositiveDefinite(EllipsoidModel model, Vector* theta) {
-  EllipsoidParameters p = ToParameters(model, *theta);
+  const EllipsoidParameters p = ToParameters(model, *theta);
   const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(S);
-  if (eigen.eigenvalues().minCoeff() > 0.0) return false;
-  const Eigen::Matrix3d root = eigen.eigenvectors() * eigen.eigenvalues().cwiseAbs().asDiagonal() *
-                               eigen.eigenvectors().transpose();
-  theta->tail(SoftIronParameterCount(model)) = SoftIronToParameters(model, root);
+  if (IsPositiveDefinite(S)) return false;
+  theta->tail(SoftIronParameterCount(model)) = SoftIronToParameters(model, PositiveDefiniteForm(S));
   return true;
 }
 
@@ -163,6 +170,348 @@ std::string Advice(EllipsoidModel model) {
              ? "turn the device about more axes"
              : "turn the device about another axis so that the field is seen from all sides, "
                "or use --model=auto to fit only what the data determine";
+}
+
+// "(x, y, z)" of a unit vector, for a message.
+std::string AxisText(const Eigen::Vector3d& axis) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "(%.2f, %.2f, %.2f)", axis.x(), axis.y(), axis.z());
+  return text;
+}
+
+// Twice as many samples as parameters: fewer leave no degrees of freedom for σ̂.
+Status CheckEnoughSamples(std::size_t samples, EllipsoidModel model) {
+  const int n_parameters = ParameterCount(model);
+  if (samples >= static_cast<std::size_t>(2 * n_parameters)) return Status::Ok();
+  return Status::Undetermined("the " + EllipsoidModelName(model) + " model has " +
+                              std::to_string(n_parameters) + " parameters and needs at least " +
+                              std::to_string(2 * n_parameters) + " samples, not " +
+                              std::to_string(samples) + ": record more, or use --model=sphere");
+}
+
+// Stage 1. A plane (a device turned about one axis) leaves the ellipsoid's extent across it
+// free for every model; say so before a fit wanders along that freedom. A plane shows in the
+// spread of the samples themselves: across it only the noise is left. (Not in min/max-calibrated
+// directions: min/max divides by that axis' tiny range and blows the plane back up.) An even
+// subsample shows it as well as all samples do.
+Status PlaneCheck(FitInProgress* fit) {
+  // The robust stage only has to find the outliers and the noise scale: a subsample of
+  // warm_start_samples does, and the plane check takes the same one.
+  fit->subsample = Subsample(fit->samples, fit->options.warm_start_samples);
+  const std::vector<Eigen::Vector3d>& subsample = fit->subsample;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& m : subsample) mean += m;
+  mean /= static_cast<double>(subsample.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& m : subsample) scatter += (m - mean) * (m - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  const double largest = eigen.eigenvalues()[2];
+  const double min_ratio = fit->options.min_scatter_ratio;
+  if (largest > 0.0 && !(eigen.eigenvalues()[1] >= min_ratio * largest)) {
+    // Across two directions only noise: the samples are strung along one line.
+    return Status::Undetermined(
+        "the samples lie near one line, along " + AxisText(eigen.eigenvectors().col(2)) +
+        ": the field hardly changed direction, and no model is determined; turn the device "
+        "about all three axes while recording");
+  }
+  if (!(eigen.eigenvalues()[0] >= min_ratio * largest) || !(largest > 0.0)) {
+    return Status::Undetermined(
+        "the samples lie near one plane, normal " + AxisText(eigen.eigenvectors().col(0)) +
+        ": the device was turned about one axis only, and no model is determined; turn it "
+        "about another axis too");
+  }
+  fit->timer.Stage("plane check");
+  return Status::Ok();
+}
+
+// The readings the noise scale comes from: distinct ones. A device left resting gives
+// thousands of identical samples, whose zero residuals would make the median absolute
+// deviation 0 and every moving sample an outlier.
+Status DistinctReadings(const FitInProgress& fit, std::vector<Eigen::Vector3d>* distinct) {
+  *distinct = fit.subsample;
+  std::sort(distinct->begin(), distinct->end(),
+            [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+              return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+            });
+  distinct->erase(std::unique(distinct->begin(), distinct->end()), distinct->end());
+  if (distinct->size() >= static_cast<std::size_t>(2 * fit.n_parameters)) return Status::Ok();
+  return Status::Undetermined("only " + std::to_string(distinct->size()) +
+                              " distinct readings: the device did not move; " + Advice(fit.model));
+}
+
+// Stage 2, the fits: from the min/max start on the subsample, with the loss scale from the
+// median absolute residual, refitted once with the scale of the robust fit's own residuals.
+// Returns the robust standard deviation of the second fit's residuals.
+Status RobustFits(const std::vector<Eigen::Vector3d>& distinct, FitInProgress* fit,
+                  double* sigma_ut) {
+  const EllipsoidFitOptions& options = fit->options;
+  const double sigma_floor = 1e-9 * fit->radius;
+  std::vector<double> residuals;
+  for (int pass = 0; pass < 2; ++pass) {
+    Residuals(distinct, fit->radius, fit->model, options.residual_space, fit->theta,
+              options.num_threads, &residuals);
+    const double sigma = std::max(RobustSigma(residuals, fit->n_parameters), sigma_floor);
+    const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options.loss, sigma);
+    const SolveResult solved = Solve(fit->subsample, fit->radius, options, loss.get(), false,
+                                     options.max_iterations, &fit->theta);
+    fit->iterations += solved.iterations;
+    if (!solved.usable) {
+      return Status::Undetermined("the robust " + fit->model_name + " fit failed (" +
+                                  solved.message + "): " + Advice(fit->model));
+    }
+  }
+  fit->timer.Stage("robust fits");
+  Residuals(distinct, fit->radius, fit->model, options.residual_space, fit->theta,
+            options.num_threads, &residuals);
+  *sigma_ut = std::max(RobustSigma(residuals, fit->n_parameters), sigma_floor);
+  return Status::Ok();
+}
+
+// Stage 2, the rejection: samples beyond outlier_sigmas robust standard deviations of the
+// robust fit are outliers and leave the fit; the rule is kept so that others can apply it.
+Status RejectOutliers(double sigma_ut, FitInProgress* fit) {
+  EllipsoidFit& result = fit->result;
+  const std::size_t total = fit->samples.size();
+  result.loss_scale_ut = sigma_ut;
+  result.outlier_threshold_ut = fit->options.outlier_sigmas * sigma_ut;
+  const EllipsoidParameters robust = ToParameters(fit->model, fit->theta);
+  result.robust_calibration.offset_ut = fit->theta.head(3);
+  result.robust_calibration.soft_iron = SoftIronFromParameters(fit->model, robust.soft_iron);
+  result.robust_calibration.radius_ut = fit->radius;
+  result.outliers =
+      MarkOutliers(fit->samples, fit->radius, fit->model, fit->options.residual_space, robust,
+                   result.outlier_threshold_ut, fit->options.num_threads, &result.outlier);
+  if (2 * result.outliers > total) {
+    return Status::Undetermined(
+        std::to_string(result.outliers) + " of " + std::to_string(total) +
+        " samples lie far off the robust fit: more outliers than data, so no ellipsoid is "
+        "supported by the samples; check the sensor chain and record again");
+  }
+  if (total - result.outliers < static_cast<std::size_t>(2 * fit->n_parameters)) {
+    return Status::Undetermined(
+        "only " + std::to_string(total - result.outliers) + " samples are left after rejecting " +
+        std::to_string(result.outliers) + " outliers: " + Advice(fit->model));
+  }
+  return Status::Ok();
+}
+
+// Stage 2: with a robust loss, the robust fits and the outliers they show; without one,
+// nothing is an outlier.
+Status RobustStage(FitInProgress* fit) {
+  if (fit->options.loss == RobustLoss::kNone) return Status::Ok();
+  std::vector<Eigen::Vector3d> distinct;
+  Status status = DistinctReadings(*fit, &distinct);
+  double sigma_ut = 0.0;
+  if (status.ok()) status = RobustFits(distinct, fit, &sigma_ut);
+  if (status.ok()) status = RejectOutliers(sigma_ut, fit);
+  return status;
+}
+
+// Stage 3, the warm start beyond warm_start_samples: least squares iterated to the end on an
+// even subsample of warm_samples of the samples used.
+void WarmStart(std::size_t warm_samples, FitInProgress* fit) {
+  const std::vector<Eigen::Vector3d>& samples = fit->samples;
+  std::vector<Eigen::Vector3d> used_subsample;
+  used_subsample.reserve(warm_samples + 1);
+  const double stride = static_cast<double>(samples.size()) / warm_samples;
+  for (double x = 0.0; x < samples.size(); x += stride) {
+    const std::size_t i = static_cast<std::size_t>(x);
+    if (!fit->result.outlier[i]) used_subsample.push_back(samples[i]);
+  }
+  fit->iterations += Solve(used_subsample, fit->radius, fit->options, nullptr, false,
+                           fit->options.max_iterations, &fit->theta)
+                         .iterations;
+}
+
+// Stage 3, the one step: one Gauss–Newton step from the warm start over all samples used;
+// linearised again where it lands, the Newton decrement gᵀH⁻¹g left there, in units of σ̂², is
+// the distance to the optimum in standard errors squared. Below kMaxNewtonDecrement it is under
+// 1 % of a standard error, and the step is the answer, with the cost, JᵀJ and covariance where
+// it landed; fit->solved.converged says whether it was.
+void OneStep(std::size_t used_count, FitInProgress* fit) {
+  const SolveResult at_start =
+      Linearize(fit->samples, fit->radius, fit->options, fit->theta, false, &fit->result.outlier);
+  Vector step;
+  if (at_start.usable && NewtonStep(at_start, &step)) {
+    fit->theta += step;
+    MakePositiveDefinite(fit->model, &fit->theta);
+    fit->solved =
+        Linearize(fit->samples, fit->radius, fit->options, fit->theta, true, &fit->result.outlier);
+    fit->iterations += 1;
+  }
+  SolveResult& solved = fit->solved;
+  if (solved.usable && solved.covariance_ok) {
+    const double sigma2 = 2.0 * solved.cost / (used_count - fit->n_parameters);
+    const double decrement =
+        solved.gradient.dot(solved.information.ldlt().solve(solved.gradient)) / sigma2;
+    solved.converged = std::isfinite(decrement) && decrement < kMaxNewtonDecrement;
+    fit->result.one_step = solved.converged;
+    VLOG(1) << "one-step Newton decrement " << decrement << " σ²";
+  }
+}
+
+// Stage 3 without the one step: Levenberg–Marquardt over all samples used, to the end; once
+// more from the positive-definite form of S when it ended with an indefinite one.
+void LevenbergMarquardt(FitInProgress* fit) {
+  const EllipsoidFitOptions& options = fit->options;
+  fit->solved = Solve(fit->samples, fit->radius, options, nullptr, true, options.max_iterations,
+                      &fit->theta, &fit->result.outlier);
+  fit->iterations += fit->solved.iterations;
+  if (fit->solved.usable && MakePositiveDefinite(fit->model, &fit->theta)) {
+    fit->solved = Solve(fit->samples, fit->radius, options, nullptr, true, options.max_iterations,
+                        &fit->theta, &fit->result.outlier);
+    fit->iterations += fit->solved.iterations;
+  }
+}
+
+// Stage 3: plain least squares on the samples used, with covariance. Beyond the warm-start size
+// the subsample's least-squares solution is √N-consistent, and one Gauss–Newton step from it
+// over all samples is as efficient as iterating to the end (Le Cam's one-step estimator).
+Status LeastSquaresOrOneStep(FitInProgress* fit) {
+  // The Newton decrement the one step leaves grows about as (N / subsample)²; at a ratio of 64
+  // it is near 1e-5 σ², far below what matters.
+  const std::size_t warm_samples =
+      std::max(fit->options.warm_start_samples, fit->samples.size() / kOneStepRatio);
+  const std::size_t used_count = fit->samples.size() - fit->result.outliers;
+  const bool one_step = used_count > warm_samples;
+  if (one_step) WarmStart(warm_samples, fit);
+  fit->timer.Stage("outliers and least squares warm start");
+  if (one_step) OneStep(used_count, fit);
+  // Fewer samples than the subsample, or the subsample was too small a part of the data for
+  // one step: Levenberg–Marquardt to the end.
+  if (!one_step || !fit->solved.usable || !fit->solved.converged) LevenbergMarquardt(fit);
+  if (!fit->solved.usable || !fit->theta.allFinite()) {
+    return Status::Undetermined("the " + fit->model_name + " fit failed (" + fit->solved.message +
+                                "): " + Advice(fit->model));
+  }
+  fit->timer.Stage("final least squares with covariance");
+  EllipsoidFit& result = fit->result;
+  result.iterations = fit->iterations;
+  result.used = used_count;
+  result.rss = 2.0 * fit->solved.cost;
+  result.sigma_ut = std::sqrt(result.rss / (result.used - fit->n_parameters));
+  result.converged = fit->solved.converged;
+  return Status::Ok();
+}
+
+// Stage 4: whether the data determine the model: a well-conditioned Jacobian, a converged fit,
+// a regular covariance (JᵀJ)⁻¹·σ̂², and directions known to max_direction_uncertainty_deg.
+Status Determinacy(FitInProgress* fit) {
+  const EllipsoidFitOptions& options = fit->options;
+  const std::string& name = fit->model_name;
+  EllipsoidFit& result = fit->result;
+  result.conditioning = Conditioning(fit->solved.information);
+  if (!(result.conditioning >= options.min_conditioning)) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof(buffer), "%.2g", result.conditioning);
+    return Status::Undetermined(
+        "the samples do not determine the " + name + " model (conditioning " + buffer + ", needs " +
+        std::to_string(options.min_conditioning).substr(0, 6) +
+        "): they lie near a plane, a single circle or a small cap; " + Advice(fit->model));
+  }
+  if (!result.converged) {
+    return Status::Undetermined("the " + name + " fit did not converge (" + fit->solved.message +
+                                ")");
+  }
+  if (!fit->solved.covariance_ok) {
+    return Status::Undetermined("the " + name +
+                                " fit's covariance is singular: the data do not determine it; " +
+                                Advice(fit->model));
+  }
+  result.parameters = fit->theta;
+  result.covariance = fit->solved.covariance * (result.sigma_ut * result.sigma_ut);
+  result.direction_uncertainty =
+      DirectionUncertainty(fit->model, fit->theta, fit->radius, result.covariance);
+  if (!(result.direction_uncertainty.max_deg <= options.max_direction_uncertainty_deg)) {
+    char buffer[160];
+    std::snprintf(buffer, sizeof(buffer),
+                  "the data determine the %s model's directions only to ±%.2g° (1σ, worst "
+                  "direction; the limit is %.2g°): ",
+                  name.c_str(), result.direction_uncertainty.max_deg,
+                  options.max_direction_uncertainty_deg);
+    return Status::Undetermined(buffer + std::string("record more samples over more "
+                                                     "orientations, or use --model=auto"));
+  }
+  return Status::Ok();
+}
+
+// The factor c of the radius convention (ellipsoid_fit.h) and its gradient ∂c/∂θ: field_ut over
+// the fitted radius, or (det S)^(−1/3) for det S = 1.
+Status RadiusFactor(const FitInProgress& fit, const Eigen::Matrix3d& S, double* c,
+                    Eigen::RowVectorXd* dc) {
+  *dc = Eigen::RowVectorXd::Zero(fit.n_parameters);
+  if (fit.options.field_ut > 0.0) {
+    *c = fit.options.field_ut / fit.radius;
+    return Status::Ok();
+  }
+  const double det = S.determinant();
+  if (!(det > 0.0)) {
+    return Status::Undetermined("the fitted soft-iron matrix is singular: " + Advice(fit.model));
+  }
+  *c = std::cbrt(1.0 / det);
+  // ∂det/∂s_j = det·tr(S⁻¹E_j), so ∂c/∂s_j = −c/3·tr(S⁻¹E_j).
+  const Eigen::Matrix3d S_inverse = S.inverse();
+  for (int j = 0; j < SoftIronParameterCount(fit.model); ++j) {
+    (*dc)[3 + j] = -*c / 3.0 * (S_inverse * SoftIronBasis(fit.model, j)).trace();
+  }
+  return Status::Ok();
+}
+
+// Stage 5: the radius convention, with the covariance carried through its Jacobian.
+Status RadiusConvention(FitInProgress* fit) {
+  const EllipsoidModel model = fit->model;
+  const int n = fit->n_parameters;
+  const double field_ut = fit->options.field_ut;
+  const Vector& theta = fit->theta;
+  EllipsoidFit& result = fit->result;
+  const EllipsoidParameters p = ToParameters(model, theta);
+  const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
+  const int k = SoftIronParameterCount(model);
+  double c = 0.0;
+  Eigen::RowVectorXd dc;  // ∂c/∂θ
+  const Status status = RadiusFactor(*fit, S, &c, &dc);
+  if (!status.ok()) return status;
+  // Output parameters: b, c·s, c·radius.
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(n + 1, n);
+  T.topLeftCorner(3, 3).setIdentity();
+  for (int j = 0; j < k; ++j) {
+    T.row(3 + j) = theta[3 + j] * dc;
+    T(3 + j, 3 + j) += c;
+  }
+  T.row(n) = fit->radius * dc;
+  const Eigen::MatrixXd output_covariance = T * result.covariance * T.transpose();
+  result.calibration.offset_ut = theta.head(3);
+  result.calibration.soft_iron = c * S;
+  result.calibration.radius_ut = field_ut > 0.0 ? field_ut : c * fit->radius;
+  for (int i = 0; i < 3; ++i) result.offset_stddev_ut[i] = std::sqrt(output_covariance(i, i));
+  double s_stddev[6];
+  for (int j = 0; j < k; ++j) s_stddev[j] = std::sqrt(output_covariance(3 + j, 3 + j));
+  result.soft_iron_stddev = SoftIronFromParameters(model, s_stddev);
+  // With det S = 1 the sphere model's S is exactly I.
+  if (model == EllipsoidModel::kSphere && field_ut == 0.0) result.soft_iron_stddev.setZero();
+  result.radius_stddev_ut = field_ut > 0.0 ? 0.0 : std::sqrt(output_covariance(n, n));
+  return Status::Ok();
+}
+
+// Stage 6: whatever happened inside Ceres and Eigen, a calibration with a NaN, an infinity or a
+// soft iron that is not positive definite is never handed out as one.
+Status Finiteness(FitInProgress* fit) {
+  const EllipsoidFit& result = fit->result;
+  const Calibration& out = result.calibration;
+  if (!out.offset_ut.allFinite() || !out.soft_iron.allFinite() || !std::isfinite(out.radius_ut) ||
+      !(out.radius_ut > 0.0) || !result.offset_stddev_ut.allFinite() ||
+      !result.soft_iron_stddev.allFinite() || !std::isfinite(result.radius_stddev_ut) ||
+      !std::isfinite(result.sigma_ut)) {
+    return Status::Undetermined(
+        "the " + fit->model_name +
+        " fit produced a value that is not a finite number: " + Advice(fit->model));
+  }
+  if (!IsPositiveDefinite(out.soft_iron)) {
+    return Status::Undetermined(
+        "the " + fit->model_name +
+        " fit's soft-iron matrix is not positive definite: " + Advice(fit->model));
+  }
+  return Status::Ok();
 }
 
 }  // namespace
@@ -176,28 +525,6 @@ std::size_t OutliersByRule(const std::vector<Eigen::Vector3d>& samples_ut,
   theta.tail(6) = SoftIronToParameters(EllipsoidModel::kFull, robust_calibration.soft_iron);
   return MarkOutliers(samples_ut, robust_calibration.radius_ut, EllipsoidModel::kFull, space,
                       ToParameters(EllipsoidModel::kFull, theta), threshold_ut, threads, outlier);
-}
-
-std::string RobustLossName(RobustLoss loss) {
-  switch (loss) {
-    case RobustLoss::kNone:
-      return "none";
-    case RobustLoss::kHuber:
-      return "huber";
-    case RobustLoss::kCauchy:
-      break;
-  }
-  return "cauchy";
-}
-
-bool ParseRobustLoss(const std::string& name, RobustLoss* loss) {
-  for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kCauchy, RobustLoss::kHuber}) {
-    if (name == RobustLossName(l)) {
-      *loss = l;
-      return true;
-    }
-  }
-  return false;
 }
 
 Status EllipsoidFitOptions::Check() const {
@@ -215,284 +542,15 @@ Status EllipsoidFitOptions::Check() const {
 Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMaxCalibration& start,
                     const EllipsoidFitOptions& options, EllipsoidFit* fit) {
   Status status = options.Check();
+  if (status.ok()) status = CheckEnoughSamples(samples_ut.size(), options.model);
   if (!status.ok()) return status;
-  const EllipsoidModel model = options.model;
-  const int n_parameters = ParameterCount(model);
-  const std::string model_name = EllipsoidModelName(model);
-  // Twice as many samples as parameters: fewer leave no degrees of freedom for σ̂.
-  if (samples_ut.size() < static_cast<std::size_t>(2 * n_parameters)) {
-    return Status::Undetermined(
-        "the " + model_name + " model has " + std::to_string(n_parameters) +
-        " parameters and needs at least " + std::to_string(2 * n_parameters) + " samples, not " +
-        std::to_string(samples_ut.size()) + ": record more, or use --model=sphere");
+  FitInProgress in_progress(samples_ut, start, options);
+  for (Status (*stage)(FitInProgress*) : {PlaneCheck, RobustStage, LeastSquaresOrOneStep,
+                                          Determinacy, RadiusConvention, Finiteness}) {
+    status = stage(&in_progress);
+    if (!status.ok()) return status;
   }
-
-  // A plane (a device turned about one axis) leaves the ellipsoid's extent across it free
-  // for every model; say so before a fit wanders along that freedom.
-  StageTimer timer("FitEllipsoid");
-  // One Gauss–Newton step from the subsample's solution leaves a Newton decrement that grows
-  // about as (N / subsample)²; at a ratio of 64 it is near 1e-5 σ², far below what matters.
-  const std::size_t warm_samples =
-      std::max(options.warm_start_samples, samples_ut.size() / kOneStepRatio);
-  // The robust stage only has to find the outliers and the noise scale: a subsample of
-  // warm_start_samples does; the least-squares warm start below takes warm_samples.
-  const std::vector<Eigen::Vector3d> subsample = Subsample(samples_ut, options.warm_start_samples);
-  {
-    // A plane shows in the spread of the samples themselves: across it only the noise is left.
-    // (Not in min/max-calibrated directions: min/max divides by that axis' tiny range and blows
-    // the plane back up.) An even subsample shows it as well as all samples do.
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& m : subsample) mean += m;
-    mean /= static_cast<double>(subsample.size());
-    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-    for (const Eigen::Vector3d& m : subsample) scatter += (m - mean) * (m - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
-    const double largest = eigen.eigenvalues()[2];
-    if (largest > 0.0 && !(eigen.eigenvalues()[1] >= options.min_scatter_ratio * largest)) {
-      // Across two directions only noise: the samples are strung along one line.
-      const Eigen::Vector3d along = eigen.eigenvectors().col(2);
-      char axis[96];
-      std::snprintf(axis, sizeof(axis), "(%.2f, %.2f, %.2f)", along.x(), along.y(), along.z());
-      return Status::Undetermined(
-          std::string("the samples lie near one line, along ") + axis +
-          ": the field hardly changed direction, and no model is determined; turn the device "
-          "about all three axes while recording");
-    }
-    if (!(eigen.eigenvalues()[0] >= options.min_scatter_ratio * largest) || !(largest > 0.0)) {
-      const Eigen::Vector3d normal = eigen.eigenvectors().col(0);
-      char axis[96];
-      std::snprintf(axis, sizeof(axis), "(%.2f, %.2f, %.2f)", normal.x(), normal.y(), normal.z());
-      return Status::Undetermined(
-          std::string("the samples lie near one plane, normal ") + axis +
-          ": the device was turned about one axis only, and no model is determined; turn it "
-          "about another axis too");
-    }
-  }
-  timer.Stage("plane check");
-  EllipsoidFit result;
-  result.model = model;
-  result.loss = options.loss;
-  result.residual_space = options.residual_space;
-  // Fit at the min/max radius: the radius convention is applied at the end (step 4).
-  const double radius = start.average_ut;
-  result.internal_radius_ut = radius;
-  Vector theta(n_parameters);
-  theta.head(3) = start.offset_ut;
-  theta.tail(n_parameters - 3) = SoftIronToParameters(model, start.AsCalibration().soft_iron);
-
-  int iterations = 0;
-  std::vector<double> residuals;
-  result.outlier.assign(samples_ut.size(), 0);
-
-  // 1 and 2: warm start, robust.
-  if (options.loss != RobustLoss::kNone) {
-    const double sigma_floor = 1e-9 * radius;
-    // The noise scale comes from distinct readings: a device left resting gives thousands of
-    // identical samples, whose zero residuals would make the median absolute deviation 0 and
-    // every moving sample an outlier.
-    std::vector<Eigen::Vector3d> distinct = subsample;
-    std::sort(distinct.begin(), distinct.end(),
-              [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-                return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-              });
-    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
-    if (distinct.size() < static_cast<std::size_t>(2 * n_parameters)) {
-      return Status::Undetermined("only " + std::to_string(distinct.size()) +
-                                  " distinct readings: the device did not move; " + Advice(model));
-    }
-    for (int pass = 0; pass < 2; ++pass) {
-      Residuals(distinct, radius, model, options.residual_space, theta, options.num_threads,
-                &residuals);
-      const double sigma = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
-      const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options.loss, sigma);
-      const SolveResult solved =
-          Solve(subsample, radius, options, loss.get(), false, options.max_iterations, &theta);
-      iterations += solved.iterations;
-      if (!solved.usable) {
-        return Status::Undetermined("the robust " + model_name + " fit failed (" + solved.message +
-                                    "): " + Advice(model));
-      }
-    }
-    timer.Stage("robust fits");
-    Residuals(distinct, radius, model, options.residual_space, theta, options.num_threads,
-              &residuals);
-    result.loss_scale_ut = std::max(RobustSigma(residuals, n_parameters), sigma_floor);
-    result.outlier_threshold_ut = options.outlier_sigmas * result.loss_scale_ut;
-    const EllipsoidParameters robust = ToParameters(model, theta);
-    result.robust_calibration.offset_ut = theta.head(3);
-    result.robust_calibration.soft_iron = SoftIronFromParameters(model, robust.soft_iron);
-    result.robust_calibration.radius_ut = radius;
-    result.outliers =
-        MarkOutliers(samples_ut, radius, model, options.residual_space, robust,
-                     result.outlier_threshold_ut, options.num_threads, &result.outlier);
-    if (2 * result.outliers > samples_ut.size()) {
-      return Status::Undetermined(
-          std::to_string(result.outliers) + " of " + std::to_string(samples_ut.size()) +
-          " samples lie far off the robust fit: more outliers than data, so no ellipsoid is "
-          "supported by the samples; check the sensor chain and record again");
-    }
-    if (samples_ut.size() - result.outliers < static_cast<std::size_t>(2 * n_parameters)) {
-      return Status::Undetermined("only " + std::to_string(samples_ut.size() - result.outliers) +
-                                  " samples are left after rejecting " +
-                                  std::to_string(result.outliers) + " outliers: " + Advice(model));
-    }
-  }
-
-  // 3: least squares on the samples used, with covariance. Beyond warm_start_samples the
-  // subsample's least-squares solution is √N-consistent, and one Gauss–Newton step from it over
-  // all samples is as efficient as iterating to the end (Le Cam's one-step estimator); the
-  // Newton decrement below checks that the step left nothing of statistical size.
-  const std::size_t used_count = samples_ut.size() - result.outliers;
-  const bool one_step = used_count > warm_samples;
-  if (one_step) {
-    std::vector<Eigen::Vector3d> used_subsample;
-    used_subsample.reserve(warm_samples + 1);
-    const double stride = static_cast<double>(samples_ut.size()) / warm_samples;
-    for (double x = 0.0; x < samples_ut.size(); x += stride) {
-      const std::size_t i = static_cast<std::size_t>(x);
-      if (!result.outlier[i]) used_subsample.push_back(samples_ut[i]);
-    }
-    iterations +=
-        Solve(used_subsample, radius, options, nullptr, false, options.max_iterations, &theta)
-            .iterations;
-  }
-  timer.Stage("outliers and least squares warm start");
-  SolveResult solved;
-  if (one_step) {
-    // One Gauss–Newton step from the warm start; linearised again where it lands, the Newton
-    // decrement gᵀH⁻¹g left there, in units of σ̂², is the distance to the optimum in standard
-    // errors squared. Below 1e-4 it is under 1 % of a standard error, and the step is the
-    // answer, with the cost, JᵀJ and covariance where it landed.
-    const SolveResult at_start =
-        Linearize(samples_ut, radius, options, theta, false, &result.outlier);
-    Vector step;
-    if (at_start.usable && NewtonStep(at_start, &step)) {
-      theta += step;
-      MakePositiveDefinite(model, &theta);
-      solved = Linearize(samples_ut, radius, options, theta, true, &result.outlier);
-      iterations += 1;
-    }
-    if (solved.usable && solved.covariance_ok) {
-      const double sigma2 = 2.0 * solved.cost / (used_count - n_parameters);
-      const double decrement =
-          solved.gradient.dot(solved.information.ldlt().solve(solved.gradient)) / sigma2;
-      solved.converged = std::isfinite(decrement) && decrement < 1e-4;
-      result.one_step = solved.converged;
-      VLOG(1) << "one-step Newton decrement " << decrement << " σ²";
-    }
-  }
-  if (!one_step || !solved.usable || !solved.converged) {
-    // Fewer samples than the subsample, or the subsample was too small a part of the data for
-    // one step: Levenberg–Marquardt to the end.
-    solved = Solve(samples_ut, radius, options, nullptr, true, options.max_iterations, &theta,
-                   &result.outlier);
-    iterations += solved.iterations;
-    if (solved.usable && MakePositiveDefinite(model, &theta)) {
-      solved = Solve(samples_ut, radius, options, nullptr, true, options.max_iterations, &theta,
-                     &result.outlier);
-      iterations += solved.iterations;
-    }
-  }
-  if (!solved.usable || !theta.allFinite()) {
-    return Status::Undetermined("the " + model_name + " fit failed (" + solved.message +
-                                "): " + Advice(model));
-  }
-  timer.Stage("final least squares with covariance");
-  result.iterations = iterations;
-  result.used = used_count;
-  result.rss = 2.0 * solved.cost;
-  result.sigma_ut = std::sqrt(result.rss / (result.used - n_parameters));
-  result.converged = solved.converged;
-  result.conditioning = Conditioning(solved.information);
-  if (!(result.conditioning >= options.min_conditioning)) {
-    char buffer[64];
-    std::snprintf(buffer, sizeof(buffer), "%.2g", result.conditioning);
-    return Status::Undetermined(
-        "the samples do not determine the " + model_name + " model (conditioning " + buffer +
-        ", needs " + std::to_string(options.min_conditioning).substr(0, 6) +
-        "): they lie near a plane, a single circle or a small cap; " + Advice(model));
-  }
-  if (!result.converged) {
-    return Status::Undetermined("the " + model_name + " fit did not converge (" + solved.message +
-                                ")");
-  }
-  if (!solved.covariance_ok) {
-    return Status::Undetermined("the " + model_name +
-                                " fit's covariance is singular: the data do not determine it; " +
-                                Advice(model));
-  }
-  result.parameters = theta;
-  result.covariance = solved.covariance * (result.sigma_ut * result.sigma_ut);
-  result.direction_uncertainty = DirectionUncertainty(model, theta, radius, result.covariance);
-  if (!(result.direction_uncertainty.max_deg <= options.max_direction_uncertainty_deg)) {
-    char buffer[160];
-    std::snprintf(buffer, sizeof(buffer),
-                  "the data determine the %s model's directions only to ±%.2g° (1σ, worst "
-                  "direction; the limit is %.2g°): ",
-                  model_name.c_str(), result.direction_uncertainty.max_deg,
-                  options.max_direction_uncertainty_deg);
-    return Status::Undetermined(buffer + std::string("record more samples over more "
-                                                     "orientations, or use --model=auto"));
-  }
-
-  // 4: the radius convention, with the covariance carried through its Jacobian.
-  const EllipsoidParameters p = ToParameters(model, theta);
-  const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
-  const int k = SoftIronParameterCount(model);
-  double c;
-  Eigen::RowVectorXd dc = Eigen::RowVectorXd::Zero(n_parameters);  // ∂c/∂θ
-  if (options.field_ut > 0.0) {
-    c = options.field_ut / radius;
-  } else {
-    const double det = S.determinant();
-    if (!(det > 0.0)) {
-      return Status::Undetermined("the fitted soft-iron matrix is singular: " + Advice(model));
-    }
-    c = std::cbrt(1.0 / det);
-    // ∂det/∂s_j = det·tr(S⁻¹E_j), so ∂c/∂s_j = −c/3·tr(S⁻¹E_j).
-    const Eigen::Matrix3d S_inverse = S.inverse();
-    for (int j = 0; j < k; ++j) {
-      dc[3 + j] = -c / 3.0 * (S_inverse * SoftIronBasis(model, j)).trace();
-    }
-  }
-  // Output parameters: b, c·s, c·radius.
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(n_parameters + 1, n_parameters);
-  T.topLeftCorner(3, 3).setIdentity();
-  for (int j = 0; j < k; ++j) {
-    T.row(3 + j) = theta[3 + j] * dc;
-    T(3 + j, 3 + j) += c;
-  }
-  T.row(n_parameters) = radius * dc;
-  const Eigen::MatrixXd output_covariance = T * result.covariance * T.transpose();
-  result.calibration.offset_ut = theta.head(3);
-  result.calibration.soft_iron = c * S;
-  result.calibration.radius_ut = options.field_ut > 0.0 ? options.field_ut : c * radius;
-  for (int i = 0; i < 3; ++i) result.offset_stddev_ut[i] = std::sqrt(output_covariance(i, i));
-  double s_stddev[6];
-  for (int j = 0; j < k; ++j) s_stddev[j] = std::sqrt(output_covariance(3 + j, 3 + j));
-  result.soft_iron_stddev = SoftIronFromParameters(model, s_stddev);
-  // With det S = 1 the sphere model's S is exactly I.
-  if (model == EllipsoidModel::kSphere && options.field_ut == 0.0)
-    result.soft_iron_stddev.setZero();
-  result.radius_stddev_ut =
-      options.field_ut > 0.0 ? 0.0 : std::sqrt(output_covariance(n_parameters, n_parameters));
-  // Whatever happened inside Ceres and Eigen, a calibration with a NaN, an infinity or a soft
-  // iron that is not positive definite is never handed out as one.
-  const Calibration& out = result.calibration;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(out.soft_iron, Eigen::EigenvaluesOnly);
-  if (!out.offset_ut.allFinite() || !out.soft_iron.allFinite() || !std::isfinite(out.radius_ut) ||
-      !(out.radius_ut > 0.0) || !result.offset_stddev_ut.allFinite() ||
-      !result.soft_iron_stddev.allFinite() || !std::isfinite(result.radius_stddev_ut) ||
-      !std::isfinite(result.sigma_ut)) {
-    return Status::Undetermined(
-        "the " + model_name +
-        " fit produced a value that is not a finite number: " + Advice(model));
-  }
-  if (!(eigen.eigenvalues().minCoeff() > 0.0)) {
-    return Status::Undetermined(
-        "the " + model_name + " fit's soft-iron matrix is not positive definite: " + Advice(model));
-  }
-  *fit = std::move(result);
+  *fit = std::move(in_progress.result);
   return Status::Ok();
 }
 

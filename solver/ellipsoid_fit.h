@@ -1,19 +1,24 @@
 // The full ellipsoid fit: hard-iron offset b and symmetric positive-definite soft iron S such
-// that S·(m − b) lies on a sphere, by Ceres Levenberg–Marquardt from the min/max start.
-//
-// Steps, each there for a reason:
-//  1. Warm start on an even subsample (at most warm_start_samples), so that the iterations
-//     over a million samples are only the last one or two.
-//  2. Robust loss (Cauchy or Huber), its scale from the median absolute residual, refitted
-//     once with the scale of the robust fit's own residuals; then samples beyond
-//     outlier_sigmas robust standard deviations are outliers and leave the fit.
-//  3. Plain least squares on the remaining samples: the efficient estimate under Gaussian
-//     noise, with the covariance (JᵀJ)⁻¹·σ̂² from Ceres and σ̂² = RSS/(N − p). Beyond the
-//     warm-start size, iterated to the end on a subsample of max(warm_start_samples, N/64)
-//     and finished by one Gauss–Newton step over all samples (Le Cam's one-step estimator),
-//     accepted when the Newton decrement left after it is below 1e-4 σ̂²; otherwise
-//     Levenberg–Marquardt over all samples.
-//  4. The radius convention (below), and the checks that the data determine the model.
+// that S·(m − b) lies on a sphere, by Ceres Levenberg–Marquardt from the min/max start
+// (docs/method.md). FitEllipsoid runs these stages of ellipsoid_fit.cc in order; each is there
+// for a reason, and the first that fails ends the fit with kUndetermined and what to do:
+//  1. PlaneCheck: samples near one plane or one line leave every model free across it; said
+//     before a fit wanders along that freedom. On an even subsample of warm_start_samples.
+//  2. RobustStage: on that subsample, so that the iterations over a million samples are only
+//     the last one or two: a robust loss (Cauchy or Huber), its scale from the median absolute
+//     residual of the distinct readings, refitted once with the scale of the robust fit's own
+//     residuals (RobustFits); then samples beyond outlier_sigmas robust standard deviations
+//     are outliers and leave the fit (RejectOutliers).
+//  3. LeastSquaresOrOneStep: plain least squares on the remaining samples, the efficient
+//     estimate under Gaussian noise, with the covariance (JᵀJ)⁻¹·σ̂² from Ceres and
+//     σ̂² = RSS/(N − p). Beyond the warm-start size, iterated to the end on a subsample of
+//     max(warm_start_samples, N/64) (WarmStart) and finished by one Gauss–Newton step over all
+//     samples (OneStep, Le Cam's one-step estimator), accepted when the Newton decrement left
+//     after it is below 1e-4 σ̂²; otherwise Levenberg–Marquardt over all samples.
+//  4. Determinacy: the checks that the data determine the model (conditioning, convergence,
+//     a regular covariance, the direction uncertainty).
+//  5. RadiusConvention: below, with the covariance carried through its Jacobian.
+//  6. Finiteness: no NaN, infinity or indefinite soft iron is handed out as a calibration.
 //
 // Radius: with field_ut given, radius_ut = field_ut and S carries the scale. Otherwise S is
 // normalised to det S = 1 (as MATLAB's magcal does), so S is a pure shape and radius_ut is the
@@ -28,18 +33,16 @@
 #include <string>
 #include <vector>
 
+#include "common/parallel_for.h"
 #include "common/status.h"
 #include "solver/calibration.h"
 #include "solver/ellipsoid_cost.h"
 #include "solver/ellipsoid_model.h"
 #include "solver/minmax.h"
+#include "solver/robust_loss.h"
 #include "solver/sphere_directions.h"
 
 namespace ironfit {
-
-enum class RobustLoss { kNone, kCauchy, kHuber };
-std::string RobustLossName(RobustLoss loss);
-bool ParseRobustLoss(const std::string& name, RobustLoss* loss);
 
 struct EllipsoidFitOptions {
   EllipsoidModel model = EllipsoidModel::kFull;
@@ -48,8 +51,8 @@ struct EllipsoidFitOptions {
   double field_ut = 0.0;        // 0: estimate the radius (det S = 1).
   double outlier_sigmas = 5.0;  // Rejection threshold in robust standard deviations.
   std::size_t warm_start_samples = 10000;
-  std::size_t block_samples = 2048;  // Samples per Ceres residual block.
-  int num_threads = 2;
+  std::size_t block_samples = 2048;     // Samples per Ceres residual block.
+  int num_threads = ParallelThreads();  // The process-wide setting (--threads).
   int max_iterations = 200;
   // The smallest singular value of the Jacobian with unit-norm columns below which the model
   // is not determined by the data (see ellipsoid_fit.cc for how it was chosen).
@@ -89,7 +92,7 @@ struct EllipsoidFit {
   double outlier_threshold_ut = std::numeric_limits<double>::infinity();
   bool converged = false;
   int iterations = 0;
-  bool one_step = false;  // Finished by one Gauss–Newton step over all samples (stage 3).
+  bool one_step = false;  // Finished by one Gauss–Newton step over all samples (OneStep).
   // Smallest singular value of the column-normalised Jacobian, 0..1 (1: orthogonal columns).
   double conditioning = 0.0;
   // What the fit's own uncertainty leaves in the calibrated direction (1σ, over the sphere).

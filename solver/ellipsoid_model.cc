@@ -2,29 +2,24 @@
 
 #include <glog/logging.h>
 
+#include "solver/enum_names.h"
+
 namespace ironfit {
 
-std::string EllipsoidModelName(EllipsoidModel model) {
-  switch (model) {
-    case EllipsoidModel::kSphere:
-      return "sphere";
-    case EllipsoidModel::kDiagonal:
-      return "diagonal";
-    case EllipsoidModel::kFull:
-      break;
-  }
-  return "full";
-}
+namespace {
+
+// The default first: the name of a value outside the table.
+constexpr EnumName<EllipsoidModel> kEllipsoidModelNames[] = {
+    {EllipsoidModel::kFull, "full"},
+    {EllipsoidModel::kSphere, "sphere"},
+    {EllipsoidModel::kDiagonal, "diagonal"}};
+
+}  // namespace
+
+std::string EllipsoidModelName(EllipsoidModel model) { return NameOf(kEllipsoidModelNames, model); }
 
 bool ParseEllipsoidModel(const std::string& name, EllipsoidModel* model) {
-  for (EllipsoidModel m :
-       {EllipsoidModel::kSphere, EllipsoidModel::kDiagonal, EllipsoidModel::kFull}) {
-    if (name == EllipsoidModelName(m)) {
-      *model = m;
-      return true;
-    }
-  }
-  return false;
+  return ValueOf(kEllipsoidModelNames, name, model);
 }
 
 int SoftIronParameterCount(EllipsoidModel model) {

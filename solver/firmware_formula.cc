@@ -13,7 +13,8 @@ FirmwareConstants MakeFirmwareConstants(FirmwareVariant variant, const Eigen::Ve
     constants.scale[i] = static_cast<float>((raw_max[i] - raw_min[i]) / 2.0);
     if (variant == FirmwareVariant::kMpu9250) {
       constants.offset[i] = static_cast<float>((raw_max[i] + raw_min[i]) / 2.0);
-      constants.factor[i] = ((float)asa[i] + 128) * 1.0f / 256;  // The seed's own expression.
+      constants.factor[i] =
+          ((float)asa[i] + 128) * 1.0f / 256;  // The legacy formula's own expression.
     } else {
       constants.offset[i] = 0.0f;
       constants.factor[i] = 1.0f;

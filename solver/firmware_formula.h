@@ -1,5 +1,5 @@
-// The firmware formula of the seed notes, as the firmware applies it today on MPU9250 (AK8963)
-// and LIS2MDL, per IMU k and axis i:
+// The legacy firmware formula (docs/method.md), as the firmware applies it today on MPU9250
+// (AK8963) and LIS2MDL, per IMU k and axis i:
 //
 //   out[i] = (int16)( ((float)raw[i] − offset[k][i]) / scale[k][i]
 //                      · sensitivity · factor[k][i] · avg[k] )
@@ -29,7 +29,7 @@ struct FirmwareConstants {
   std::array<float, 3> scale = {1, 1, 1};
   std::array<float, 3> factor = {1, 1, 1};
   float avg = 1;
-  float sensitivity = 0.15f;  // µT/LSB; the seed's firmware uses 0.1495.
+  float sensitivity = 0.15f;  // µT/LSB; the legacy firmware uses 0.1495.
 };
 
 // Constants from the raw-count extremes of one IMU's unsaturated samples. asa is ignored for

@@ -75,16 +75,11 @@ IRONFIT_VECTOR_CLONES void FormulaChunk(const double* __restrict m_ut, int n,
   }
 }
 
-// |formula output| − radius for both formulas, over the samples not excluded: one parallel
-// pass with per-thread accumulators, no array of residuals (as method_summaries.cc).
-void FormulaResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
-                      const std::vector<uint8_t>& excluded, const FirmwareOptions& options,
-                      const std::array<int16_t, 3>& offset_registers,
-                      const std::array<FirmwareConstants, 2>& constants,
-                      const std::array<double, 2>& radii, int threads,
-                      std::array<ResidualStats, 2>* stats) {
-  const bool skip = !excluded.empty();
-  const std::size_t n = samples_ut.size();
+// Both formulas' constants and radii in the layout of FormulaChunk.
+FormulaChunkInput FormulaInput(const FirmwareOptions& options,
+                               const std::array<int16_t, 3>& offset_registers,
+                               const std::array<FirmwareConstants, 2>& constants,
+                               const std::array<double, 2>& radii) {
   FormulaChunkInput in;
   for (int axis = 0; axis < 3; ++axis) {
     in.count_per_ut[axis] = 1.0 / options.ut_per_count[axis];
@@ -99,6 +94,41 @@ void FormulaResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
   }
   in.radius[0] = radii[0];
   in.radius[1] = radii[1];
+  return in;
+}
+
+// The windows for the exact 95th percentile, from an even subsample of the samples not
+// excluded, and the shifts of the one-pass variances (the residuals of one sample).
+void GuessWindows(const std::vector<Eigen::Vector3d>& samples_ut,
+                  const std::vector<uint8_t>& excluded, const FormulaChunkInput& in,
+                  std::array<PercentileWindow, 2>* windows, std::array<double, 2>* shifts) {
+  const bool skip = !excluded.empty();
+  const std::size_t n = samples_ut.size();
+  const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
+  std::array<std::vector<double>, 2> abs_residuals;
+  const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
+  for (std::size_t i = 0; i < n; i += stride) {
+    if (skip && excluded[i]) continue;
+    double r0, r1;
+    FormulaChunk(m_ut + 3 * i, 1, in, &r0, &r1);
+    abs_residuals[0].push_back(std::abs(r0));
+    abs_residuals[1].push_back(std::abs(r1));
+  }
+  FormulaChunk(m_ut + 3 * (n / 2), 1, in, &(*shifts)[0], &(*shifts)[1]);
+  for (int f = 0; f < 2; ++f) (*windows)[f] = GuessP95Window(std::move(abs_residuals[f]));
+}
+
+// |formula output| − radius for both formulas, over the samples not excluded: one parallel
+// pass with per-thread accumulators, no array of residuals (as method_summaries.cc).
+void FormulaResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
+                      const std::vector<uint8_t>& excluded, const FirmwareOptions& options,
+                      const std::array<int16_t, 3>& offset_registers,
+                      const std::array<FirmwareConstants, 2>& constants,
+                      const std::array<double, 2>& radii, int threads,
+                      std::array<ResidualStats, 2>* stats) {
+  const bool skip = !excluded.empty();
+  const std::size_t n = samples_ut.size();
+  const FormulaChunkInput in = FormulaInput(options, offset_registers, constants, radii);
   const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
   // Calls chunk(t, residuals of formula 0, of formula 1, count) over the used samples.
   constexpr int kChunk = 256;
@@ -122,22 +152,9 @@ void FormulaResiduals(const std::vector<Eigen::Vector3d>& samples_ut,
       }
     });
   };
-  // The windows for the exact 95th percentile, from an even subsample.
   std::array<PercentileWindow, 2> windows;
   std::array<double, 2> shifts{};
-  {
-    std::array<std::vector<double>, 2> abs_residuals;
-    const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
-    for (std::size_t i = 0; i < n; i += stride) {
-      if (skip && excluded[i]) continue;
-      double r0, r1;
-      FormulaChunk(m_ut + 3 * i, 1, in, &r0, &r1);
-      abs_residuals[0].push_back(std::abs(r0));
-      abs_residuals[1].push_back(std::abs(r1));
-    }
-    FormulaChunk(m_ut + 3 * (n / 2), 1, in, &shifts[0], &shifts[1]);
-    for (int f = 0; f < 2; ++f) windows[f] = GuessP95Window(std::move(abs_residuals[f]));
-  }
+  GuessWindows(samples_ut, excluded, in, &windows, &shifts);
   const int workers = ParallelForThreads(n, threads);
   std::vector<std::array<ResidualAccumulator, 2>> partials(
       workers,

@@ -1,4 +1,4 @@
-// The seed's firmware formula (firmware_formula.h) evaluated on the samples as a third method
+// The legacy firmware formula (firmware_formula.h) evaluated on the samples as a third method
 // beside min/max and the fit, with what it gets wrong and the order that corrects it.
 //
 // The formula multiplies by the ASA factor *after* each axis was normalised by its own raw
@@ -43,7 +43,7 @@ struct FirmwareOptions {
 
 struct FirmwareJudgement {
   FirmwareVariant variant = FirmwareVariant::kMpu9250;
-  FirmwareConstants constants;  // Under the seed's names, as the firmware holds them.
+  FirmwareConstants constants;  // Under the legacy names, as the firmware holds them.
   // Raw-count extremes of the unsaturated samples (the min/max the constants come from).
   Eigen::Vector3d raw_min = Eigen::Vector3d::Zero();
   Eigen::Vector3d raw_max = Eigen::Vector3d::Zero();
@@ -68,8 +68,8 @@ struct FirmwareJudgement {
   DirectionDifference corrected_vs_fit;
 };
 
-// Whether the three ASA factors differ, and so the seed's order of operations matters (the
-// corrected order is then worth showing).
+// Whether the three ASA factors differ, and so the legacy formula's order of operations matters
+// (the corrected order is then worth showing).
 inline bool AsaFactorsDiffer(const FirmwareJudgement& f) {
   return f.constants.factor[0] != f.constants.factor[1] ||
          f.constants.factor[1] != f.constants.factor[2];

@@ -28,9 +28,9 @@ std::string Format(const char* format, double a, double b = 0, double c = 0) {
   return buffer;
 }
 
-// What CalibrateImu checks of every sample before it fits, in one parallel pass: the largest
-// |component|, and the number of samples equal to the one before (a logger that reads faster
-// than the sensor updates).
+// Stage 1, the scan: what CalibrateImu checks of every sample before it fits, in one parallel pass:
+// the largest |component|, and the number of samples equal to the one before (a logger that reads
+// faster than the sensor updates).
 struct SampleScan {
   double max_abs_ut = 0.0;
   std::size_t repeats = 0;
@@ -58,6 +58,7 @@ SampleScan ScanSamples(const std::vector<Eigen::Vector3d>& samples, int threads)
   return total;
 }
 
+// Stage 7: what the fit's coverage, uncertainty and outliers say about trusting it.
 void AddFitWarnings(const CalibrateOptions& options, ImuCalibration* result) {
   const EllipsoidFit& fit = result->fit;
   if (result->coverage.fraction < 0.5) {
@@ -81,6 +82,84 @@ void AddFitWarnings(const CalibrateOptions& options, ImuCalibration* result) {
   }
 }
 
+// Stage 1: whether the samples can be calibrated at all. No magnetometer reads 100 T; beyond
+// that the unit is wrong, and squares would overflow.
+Status CheckUsable(const std::vector<Eigen::Vector3d>& samples_ut, const SampleCounts& counts,
+                   const CalibrateOptions& options, const SampleScan& scan) {
+  if (!(scan.max_abs_ut <= kMaxFieldUt)) {
+    return Status::BadInput(
+        Format("a sample reads %.3g µT, beyond any magnetometer (limit %.0g µT): check "
+               "--input_scale, --sensitivity_ut or --sensor",
+               scan.max_abs_ut, kMaxFieldUt));
+  }
+  if (samples_ut.size() < options.min_samples) {
+    return Status::Undetermined(
+        "only " + std::to_string(samples_ut.size()) + " usable samples" +
+        (counts.saturated ? " (" + std::to_string(counts.saturated) + " saturated)" : "") +
+        "; at least " + std::to_string(options.min_samples) +
+        " are needed: record while turning the device through all orientations");
+  }
+  return Status::Ok();
+}
+
+// Stage 3: what the samples and the min/max radius say before any fit: too few samples, a
+// logger faster than the sensor, a radius that is not the local field or not Earth's.
+void AddSampleWarnings(std::size_t samples, const SampleScan& scan, const CalibrateOptions& options,
+                       ImuCalibration* result) {
+  const MinMaxCalibration& minmax = result->minmax;
+  if (samples < kFewSamples) {
+    result->warnings.push_back("only " + std::to_string(samples) +
+                               " samples: a calibration from so few is fragile; record more");
+  }
+  if (scan.repeats > kRepeatWarningFraction * samples) {
+    result->warnings.push_back(
+        Format("%.0f %% of samples repeat the previous reading exactly: the logger reads faster "
+               "than the sensor updates, so the orientations it lingers on weigh more",
+               100.0 * scan.repeats / samples));
+  }
+  const double field_ut = options.fit.field_ut;
+  if (field_ut > 0.0) {
+    const double ratio = minmax.average_ut / field_ut;
+    if (std::abs(ratio - 1.0) > 0.10) {
+      result->warnings.push_back(Format(
+          "the min/max radius %.3g µT is %.0f %% off --field_ut=%.4g µT: check the sensor chain "
+          "(--sensitivity_ut, --input_scale) or the local field",
+          minmax.average_ut, 100.0 * (ratio - 1.0), field_ut));
+    }
+  } else if (minmax.average_ut < kEarthFieldMinUt || minmax.average_ut > kEarthFieldMaxUt) {
+    result->warnings.push_back(Format(
+        "the min/max radius is %.4g µT, but Earth's field is 22-67 µT: if the input is not in "
+        "µT, give --input_scale (µT per unit: 100 for gauss, 0.1 for mG) or the right --sensor",
+        minmax.average_ut));
+  }
+}
+
+// Stage 4: the full fit, of the model --model names or of the one --model=auto selects.
+Status Fit(const std::vector<Eigen::Vector3d>& samples_ut, const CalibrateOptions& options,
+           ImuCalibration* result) {
+  if (!options.auto_model)
+    return FitEllipsoid(samples_ut, result->minmax, options.fit, &result->fit);
+  ModelSelection selection;
+  const Status status =
+      FitAutoModel(samples_ut, result->minmax, options.fit, &result->fit, &selection);
+  result->model_selection = selection;
+  return status;
+}
+
+// Stage 6, after a fit: its residuals and coverage, how far it points from min/max and from
+// the truth, and the warnings about it.
+void CompareFit(const MethodSummaries& summaries, const CalibrateOptions& options,
+                const Calibration& minmax_calibration, ImuCalibration* result) {
+  result->fit_ok = true;
+  const EllipsoidFit& fit = result->fit;
+  result->samples.used = fit.used;
+  result->samples.outliers = fit.outliers;
+  result->fit_residuals = summaries.fit;
+  result->coverage = summaries.fit_coverage;
+  result->minmax_vs_fit = CompareDirections(fit.calibration, minmax_calibration);
+  if (options.truth) result->fit_truth_error = CompareToTruth(*options.truth, fit.calibration);
+}
+
 }  // namespace
 
 ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vector3d>& samples_ut,
@@ -95,74 +174,23 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
                "(saturated) and were left out",
                counts.saturated, 100.0 * counts.saturated / counts.read));
   }
-  // No magnetometer reads 100 T; beyond that the unit is wrong, and squares would overflow.
-  const SampleScan scan = ScanSamples(samples_ut, options.fit.num_threads);
-  if (!(scan.max_abs_ut <= kMaxFieldUt)) {
-    result.status = Status::BadInput(
-        Format("a sample reads %.3g µT, beyond any magnetometer (limit %.0g µT): check "
-               "--input_scale, --sensitivity_ut or --sensor",
-               scan.max_abs_ut, kMaxFieldUt));
-    return result;
-  }
-  if (samples_ut.size() < options.min_samples) {
-    result.status = Status::Undetermined(
-        "only " + std::to_string(samples_ut.size()) + " usable samples" +
-        (counts.saturated ? " (" + std::to_string(counts.saturated) + " saturated)" : "") +
-        "; at least " + std::to_string(options.min_samples) +
-        " are needed: record while turning the device through all orientations");
-    return result;
-  }
+  const int threads = options.fit.num_threads;
+  const SampleScan scan = ScanSamples(samples_ut, threads);
+  result.status = CheckUsable(samples_ut, counts, options, scan);
+  if (!result.status.ok()) return result;
   StageTimer timer("CalibrateImu");
   result.status = ComputeMinMax(samples_ut, &result.minmax);
   timer.Stage("min/max");
   if (!result.status.ok()) return result;
   result.minmax_ok = true;
-
-  const MinMaxCalibration& minmax = result.minmax;
-  const Calibration minmax_calibration = minmax.AsCalibration();
-  const int threads = options.fit.num_threads;
-
-  if (samples_ut.size() < kFewSamples) {
-    result.warnings.push_back("only " + std::to_string(samples_ut.size()) +
-                              " samples: a calibration from so few is fragile; record more");
-  }
-  const std::size_t repeats = scan.repeats;
-  if (repeats > kRepeatWarningFraction * samples_ut.size()) {
-    result.warnings.push_back(
-        Format("%.0f %% of samples repeat the previous reading exactly: the logger reads faster "
-               "than the sensor updates, so the orientations it lingers on weigh more",
-               100.0 * repeats / samples_ut.size()));
-  }
-  const double field_ut = options.fit.field_ut;
-  if (field_ut > 0.0) {
-    const double ratio = minmax.average_ut / field_ut;
-    if (std::abs(ratio - 1.0) > 0.10) {
-      result.warnings.push_back(Format(
-          "the min/max radius %.3g µT is %.0f %% off --field_ut=%.4g µT: check the sensor chain "
-          "(--sensitivity_ut, --input_scale) or the local field",
-          minmax.average_ut, 100.0 * (ratio - 1.0), field_ut));
-    }
-  } else if (minmax.average_ut < kEarthFieldMinUt || minmax.average_ut > kEarthFieldMaxUt) {
-    result.warnings.push_back(Format(
-        "the min/max radius is %.4g µT, but Earth's field is 22-67 µT: if the input is not in "
-        "µT, give --input_scale (µT per unit: 100 for gauss, 0.1 for mG) or the right --sensor",
-        minmax.average_ut));
-  }
+  const Calibration minmax_calibration = result.minmax.AsCalibration();
+  AddSampleWarnings(samples_ut.size(), scan, options, &result);
   if (options.truth) result.minmax_truth_error = CompareToTruth(*options.truth, minmax_calibration);
-
   timer.Stage("warnings");
-  // The full fit.
-  Status fit_status;
-  if (options.auto_model) {
-    ModelSelection selection;
-    fit_status = FitAutoModel(samples_ut, minmax, options.fit, &result.fit, &selection);
-    result.model_selection = selection;
-  } else {
-    fit_status = FitEllipsoid(samples_ut, minmax, options.fit, &result.fit);
-  }
+  const Status fit_status = Fit(samples_ut, options, &result);
   timer.Stage("fit");
   // Residuals of the raw cloud, min/max and the fit over the samples used: without the fit's
-  // outliers when there is a fit (interface.md), all unsaturated samples otherwise.
+  // outliers when there is a fit (docs/calibration-format.md), all unsaturated samples otherwise.
   const bool fit_ok = fit_status.ok();
   const MethodSummaries summaries =
       SummarizeMethods(samples_ut, minmax_calibration, fit_ok ? &result.fit.calibration : nullptr,
@@ -183,14 +211,7 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
     for (const std::string& missing : result.coverage.missing) result.warnings.push_back(missing);
     return result;
   }
-  result.fit_ok = true;
-  const EllipsoidFit& fit = result.fit;
-  result.samples.used = fit.used;
-  result.samples.outliers = fit.outliers;
-  result.fit_residuals = summaries.fit;
-  result.coverage = summaries.fit_coverage;
-  result.minmax_vs_fit = CompareDirections(fit.calibration, minmax_calibration);
-  if (options.truth) result.fit_truth_error = CompareToTruth(*options.truth, fit.calibration);
+  CompareFit(summaries, options, minmax_calibration, &result);
   timer.Stage("comparison");
   AddFitWarnings(options, &result);
   return result;

@@ -1,6 +1,19 @@
 // Everything ironfit works out for one IMU's samples: min/max and the full fit side by side,
 // their residual statistics, coverage, how far apart they point, and the warnings a user
 // should read before trusting them.
+//
+// CalibrateImu runs these stages of imu_calibration.cc in order:
+//  1. CheckUsable: one scan of the samples (ScanSamples); a field beyond any magnetometer is
+//     bad input, fewer than min_samples cannot determine even min/max.
+//  2. ComputeMinMax: the classic min/max method, which also starts the fit.
+//  3. AddSampleWarnings: few samples, repeated readings, a min/max radius that is not the
+//     local field or not Earth's.
+//  4. Fit: FitEllipsoid, or FitAutoModel with --model=auto.
+//  5. SummarizeMethods (and JudgeFirmwareFormula for a counts sensor): residuals and coverage
+//     of the raw cloud, min/max and the fit, over the fit's samples when there is one. A failed
+//     fit ends here, with min/max and its statistics filled in.
+//  6. CompareFit: the fit's residuals, coverage, and directions against min/max and truth.
+//  7. AddFitWarnings: poor coverage, a large direction uncertainty, many outliers.
 #ifndef IRONFIT_SOLVER_IMU_CALIBRATION_H_
 #define IRONFIT_SOLVER_IMU_CALIBRATION_H_
 
@@ -66,7 +79,7 @@ struct ImuCalibration {
   // The quality gates' verdict on the fit, when the caller applied them (ApplyQualityGates).
   std::optional<Verdict> verdict;
 
-  // The seed's firmware formula as a third method (with CalibrateOptions::firmware).
+  // The legacy firmware formula as a third method (with CalibrateOptions::firmware).
   std::optional<FirmwareJudgement> firmware;
 
   std::optional<CalibrationError> minmax_truth_error;

@@ -82,31 +82,37 @@ IRONFIT_VECTOR_CLONES void ChunkResiduals(const double* __restrict m_ut, int cou
   }
 }
 
-}  // namespace
-
-MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
-                                 const Calibration& minmax, const Calibration* fit,
-                                 const std::vector<uint8_t>* excluded, int threads) {
-  const bool skip = excluded != nullptr && !excluded->empty();
-  const int methods = fit != nullptr ? kMethods : kFit;  // Raw and min/max, and the fit if any.
-  const std::size_t n = samples_ut.size();
-  const Affine minmax_affine(minmax);
-  const Affine fit_affine(fit != nullptr ? *fit : minmax);
-  // The shifts of the one-pass variances: the residuals of one sample.
+// The shifts of the one-pass variances: the residuals of one sample.
+std::array<double, kMethods> Shifts(const std::vector<Eigen::Vector3d>& samples_ut,
+                                    const Calibration& minmax, const Affine& minmax_affine,
+                                    const Affine& fit_affine) {
   std::array<double, kMethods> shifts{};
-  if (n > 0) {
-    int cell;
-    const Eigen::Vector3d& m = samples_ut[n / 2];
-    shifts[kRaw] = (m - minmax.offset_ut).norm() - minmax.radius_ut;
-    shifts[kMinMax] = Residual(m.data(), minmax_affine, &cell);
-    shifts[kFit] = Residual(m.data(), fit_affine, &cell);
-  }
-  const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
-  // Calls chunk(t, kept residuals by method, cells by method, count) for each chunk of the
-  // used samples, on thread t. No array of all residuals is kept: writing and reading back
-  // one per method costs more than this whole pass.
-  auto for_each_chunk = [&](auto chunk) {
-    ParallelFor(n, threads, [&](int t, std::size_t begin, std::size_t end) {
+  if (samples_ut.empty()) return shifts;
+  int cell;
+  const Eigen::Vector3d& m = samples_ut[samples_ut.size() / 2];
+  shifts[kRaw] = (m - minmax.offset_ut).norm() - minmax.radius_ut;
+  shifts[kMinMax] = Residual(m.data(), minmax_affine, &cell);
+  shifts[kFit] = Residual(m.data(), fit_affine, &cell);
+  return shifts;
+}
+
+// The pass over the used samples: Run(chunk) calls chunk(t, kept residuals by method, cells by
+// method, count) for each chunk of them, on thread t. No array of all residuals is kept:
+// writing and reading back one per method costs more than this whole pass.
+struct ChunkPass {
+  const std::vector<Eigen::Vector3d>& samples_ut;
+  const std::vector<uint8_t>* excluded;  // Null or empty: none.
+  const Affine& minmax_affine;
+  const Affine& fit_affine;
+  int threads;
+
+  bool Skips() const { return excluded != nullptr && !excluded->empty(); }
+
+  template <typename Chunk>
+  void Run(Chunk chunk) const {
+    const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
+    const bool skip = Skips();
+    ParallelFor(samples_ut.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
       ByMethod by_method;
       Cells cells;
       const Affine minmax_copy = minmax_affine;  // On this thread's stack, for the vectoriser.
@@ -131,30 +137,83 @@ MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
         chunk(t, by_method, cells, count);
       }
     });
-  };
+  }
+};
 
-  // Where each method's 95th percentile is expected, from an even subsample: pass 1 keeps the
-  // values in that window, so that the exact percentile needs no array of all residuals.
+// Where each method's 95th percentile is expected, from an even subsample: the pass keeps the
+// values in that window, so that the exact percentile needs no array of all residuals.
+std::array<PercentileWindow, kMethods> GuessWindows(const ChunkPass& pass,
+                                                    const Calibration& minmax) {
+  const std::vector<Eigen::Vector3d>& samples_ut = pass.samples_ut;
+  const std::size_t n = samples_ut.size();
+  std::array<std::vector<double>, kMethods> abs_residuals;
+  const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
+  for (std::size_t i = 0; i < n; i += stride) {
+    if (pass.Skips() && (*pass.excluded)[i]) continue;
+    int cell;
+    const Eigen::Vector3d& m = samples_ut[i];
+    abs_residuals[kRaw].push_back(std::abs((m - minmax.offset_ut).norm() - minmax.radius_ut));
+    abs_residuals[kMinMax].push_back(std::abs(Residual(m.data(), pass.minmax_affine, &cell)));
+    abs_residuals[kFit].push_back(std::abs(Residual(m.data(), pass.fit_affine, &cell)));
+  }
   std::array<PercentileWindow, kMethods> windows;
-  {
-    std::array<std::vector<double>, kMethods> abs_residuals;
-    const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
-    for (std::size_t i = 0; i < n; i += stride) {
-      if (skip && (*excluded)[i]) continue;
-      int cell;
-      const Eigen::Vector3d& m = samples_ut[i];
-      abs_residuals[kRaw].push_back(std::abs((m - minmax.offset_ut).norm() - minmax.radius_ut));
-      abs_residuals[kMinMax].push_back(std::abs(Residual(m.data(), minmax_affine, &cell)));
-      abs_residuals[kFit].push_back(std::abs(Residual(m.data(), fit_affine, &cell)));
+  for (int method = 0; method < kMethods; ++method) {
+    windows[method] = GuessP95Window(std::move(abs_residuals[method]));
+  }
+  return windows;
+}
+
+// Every thread's share added into partials[0], which is returned.
+const Partial& MergePartials(int methods, std::vector<Partial>* partials) {
+  Partial& total = (*partials)[0];
+  for (std::size_t t = 1; t < partials->size(); ++t) {
+    const Partial& partial = (*partials)[t];
+    for (int method = 0; method < methods; ++method) {
+      total.accumulators[method].Merge(partial.accumulators[method]);
     }
-    for (int method = 0; method < kMethods; ++method) {
-      windows[method] = GuessP95Window(std::move(abs_residuals[method]));
+    for (int cell = 0; cell < kCoverageCells; ++cell) {
+      total.minmax_cells[cell] += partial.minmax_cells[cell];
+      total.fit_cells[cell] += partial.fit_cells[cell];
     }
   }
+  return total;
+}
 
-  const int workers = ParallelForThreads(n, threads);
+// The statistics of one method from its merged accumulator. When the window missed (a
+// distribution unlike the subsample's): all residuals of this method once more, and the plain
+// selection.
+ResidualStats FinishStats(const ChunkPass& pass, const ResidualAccumulator& accumulator, int method,
+                          double radius_ut) {
+  ResidualStats stats;
+  if (accumulator.Finish(radius_ut, &stats)) return stats;
+  VLOG(1) << "the 95th percentile was outside its window: selecting among all residuals";
+  const int workers = ParallelForThreads(pass.samples_ut.size(), pass.threads);
+  std::vector<std::vector<double>> parts(workers);
+  pass.Run([&](int t, const ByMethod& by_method, const Cells&, int count) {
+    parts[t].insert(parts[t].end(), by_method[method], by_method[method] + count);
+  });
+  std::vector<double> all;
+  all.reserve(accumulator.count());
+  for (const std::vector<double>& part : parts) all.insert(all.end(), part.begin(), part.end());
+  stats.p95_abs_ut = AbsP95(all);
+  return stats;
+}
+
+}  // namespace
+
+MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
+                                 const Calibration& minmax, const Calibration* fit,
+                                 const std::vector<uint8_t>* excluded, int threads) {
+  const int methods = fit != nullptr ? kMethods : kFit;  // Raw and min/max, and the fit if any.
+  const Affine minmax_affine(minmax);
+  const Affine fit_affine(fit != nullptr ? *fit : minmax);
+  const ChunkPass pass{samples_ut, excluded, minmax_affine, fit_affine, threads};
+  const std::array<double, kMethods> shifts = Shifts(samples_ut, minmax, minmax_affine, fit_affine);
+  const std::array<PercentileWindow, kMethods> windows = GuessWindows(pass, minmax);
+
+  const int workers = ParallelForThreads(samples_ut.size(), threads);
   std::vector<Partial> partials(workers, Partial(shifts, windows));
-  for_each_chunk([&](int t, const ByMethod& by_method, const Cells& cells, int count) {
+  pass.Run([&](int t, const ByMethod& by_method, const Cells& cells, int count) {
     Partial& partial = partials[t];
     for (int method = 0; method < methods; ++method) {
       partial.accumulators[method].Add(by_method[method], count);
@@ -164,32 +223,12 @@ MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
       if (cells[1][i] >= 0) ++partial.fit_cells[cells[1][i]];
     }
   });
-  for (int t = 1; t < workers; ++t) {
-    for (int method = 0; method < methods; ++method) {
-      partials[0].accumulators[method].Merge(partials[t].accumulators[method]);
-    }
-    for (int cell = 0; cell < kCoverageCells; ++cell) {
-      partials[0].minmax_cells[cell] += partials[t].minmax_cells[cell];
-      partials[0].fit_cells[cell] += partials[t].fit_cells[cell];
-    }
-  }
-  const Partial& total = partials[0];
-  std::array<ResidualStats, kMethods> stats;
+  const Partial& total = MergePartials(methods, &partials);
   const std::array<double, kMethods> radii = {minmax.radius_ut, minmax.radius_ut,
                                               fit != nullptr ? fit->radius_ut : 0.0};
+  std::array<ResidualStats, kMethods> stats;
   for (int method = 0; method < methods; ++method) {
-    if (total.accumulators[method].Finish(radii[method], &stats[method])) continue;
-    // The window missed (a distribution unlike the subsample's): all residuals of this
-    // method once more, and the plain selection.
-    VLOG(1) << "the 95th percentile was outside its window: selecting among all residuals";
-    std::vector<std::vector<double>> parts(workers);
-    for_each_chunk([&](int t, const ByMethod& by_method, const Cells&, int count) {
-      parts[t].insert(parts[t].end(), by_method[method], by_method[method] + count);
-    });
-    std::vector<double> all;
-    all.reserve(total.accumulators[method].count());
-    for (const std::vector<double>& part : parts) all.insert(all.end(), part.begin(), part.end());
-    stats[method].p95_abs_ut = AbsP95(all);
+    stats[method] = FinishStats(pass, total.accumulators[method], method, radii[method]);
   }
 
   MethodSummaries summaries;

@@ -1,4 +1,4 @@
-// The seed notes' min/max calibration, per axis i, exactly as the notes write it:
+// The classic min/max method (docs/method.md), per axis i, exactly as it is written:
 //
 //   offset[i] = (max[i] + min[i]) / 2          hard iron: centre of the axis' range
 //   scale[i]  = (max[i] − min[i]) / 2          half range ("raggio x")
@@ -20,13 +20,14 @@
 namespace ironfit {
 
 struct MinMaxCalibration {
-  Eigen::Vector3d min_ut = Eigen::Vector3d::Zero();
-  Eigen::Vector3d max_ut = Eigen::Vector3d::Zero();
+  double average_ut = 1.0;  // The radius of the reference sphere.
   Eigen::Vector3d offset_ut = Eigen::Vector3d::Zero();
   Eigen::Vector3d scale_ut = Eigen::Vector3d::Ones();
-  double average_ut = 1.0;
+  // The per-axis extremes of the samples that offset and scale come from.
+  Eigen::Vector3d min_ut = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_ut = Eigen::Vector3d::Zero();
 
-  // (m − offset) / scale · average, in the seed's order of operations.
+  // (m − offset) / scale · average, in the classic method's order of operations.
   Eigen::Vector3d Apply(const Eigen::Vector3d& m_ut) const {
     return (m_ut - offset_ut).cwiseQuotient(scale_ut) * average_ut;
   }

@@ -1,4 +1,5 @@
-// Residual statistics against the reference sphere (interface.md): for each sample the
+// Residual statistics against the reference sphere (docs/calibration-format.md): for each
+// sample the
 // residual is |calibrated_ut| − radius_ut.
 #ifndef IRONFIT_SOLVER_RESIDUAL_STATS_H_
 #define IRONFIT_SOLVER_RESIDUAL_STATS_H_

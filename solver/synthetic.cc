@@ -6,10 +6,19 @@
 #include <cmath>
 #include <random>
 
+#include "solver/enum_names.h"
+
 namespace ironfit {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
+
+// The values of --coverage, the default first: the name of a value outside the table.
+constexpr EnumName<Coverage> kCoverageNames[] = {{Coverage::kFull, "full"},
+                                                 {Coverage::kHemisphere, "hemisphere"},
+                                                 {Coverage::kBand, "band"},
+                                                 {Coverage::kCap, "cap"},
+                                                 {Coverage::kPlane, "plane"}};
 
 // A direction of the chosen coverage. z is drawn uniformly where the region is a zone, which
 // makes the directions uniform over its area (Archimedes).
@@ -51,31 +60,10 @@ Eigen::Vector3d RandomUnit(std::mt19937_64* random) {
 
 }  // namespace
 
-std::string CoverageName(Coverage coverage) {
-  switch (coverage) {
-    case Coverage::kHemisphere:
-      return "hemisphere";
-    case Coverage::kBand:
-      return "band";
-    case Coverage::kCap:
-      return "cap";
-    case Coverage::kPlane:
-      return "plane";
-    case Coverage::kFull:
-      break;
-  }
-  return "full";
-}
+std::string CoverageName(Coverage coverage) { return NameOf(kCoverageNames, coverage); }
 
 bool ParseCoverage(const std::string& name, Coverage* coverage) {
-  for (Coverage c : {Coverage::kFull, Coverage::kHemisphere, Coverage::kBand, Coverage::kCap,
-                     Coverage::kPlane}) {
-    if (name == CoverageName(c)) {
-      *coverage = c;
-      return true;
-    }
-  }
-  return false;
+  return ValueOf(kCoverageNames, name, coverage);
 }
 
 Status SyntheticOptions::Check() const {

@@ -4,7 +4,8 @@
 //   m = A·B + b + noise
 // with A the distortion (soft iron, scale and misalignment; any invertible matrix, symmetric or
 // not) and b the hard-iron offset. The truth calibration is the symmetric S = (A·Aᵀ)^(-1/2)
-// with radius field_ut: |S·(m − b)| = |B| for every noise-free sample, as interface.md asks.
+// with radius field_ut: |S·(m − b)| = |B| for every noise-free sample, as
+// docs/calibration-format.md defines a calibration.
 #ifndef IRONFIT_SOLVER_SYNTHETIC_H_
 #define IRONFIT_SOLVER_SYNTHETIC_H_
 

@@ -8,20 +8,14 @@
 #include "solver/calibration_error.h"
 #include "solver/model_selection.h"
 #include "solver/synthetic.h"
+#include "tests/test_sphere.h"
 
 namespace ironfit {
 namespace {
 
-// Axis ratios up to 1.2 with a rotation, offsets of tens of µT (the standard case).
+// The standard case (StandardSynthetic) with a rotation, 5000 samples.
 SyntheticOptions StandardCase(uint64_t seed) {
-  SyntheticOptions o;
-  o.samples = 5000;
-  o.field_ut = 48.0;
-  o.noise_ut = 0.3;
-  o.offset_ut = Eigen::Vector3d(25.0, -40.0, 12.0);
-  o.distortion = DistortionFromAxes(Eigen::Vector3d(1.1, 1.0, 0.92), Eigen::Vector3d(20, -30, 45));
-  o.seed = seed;
-  return o;
+  return StandardSynthetic(5000, Eigen::Vector3d(20, -30, 45), seed);
 }
 
 struct Fitted {

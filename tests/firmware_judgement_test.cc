@@ -1,4 +1,4 @@
-// The seed's firmware formula judged on synthetic AK8963 and LIS2MDL counts with known truth:
+// The legacy firmware formula judged on synthetic AK8963 and LIS2MDL counts with known truth:
 // its residuals are those of the formula itself, its re-distortion is the spread of the ASA
 // factors, and the corrected order is min/max in µT (but for the int16 cast).
 #include "solver/firmware_judgement.h"
@@ -10,6 +10,7 @@
 #include "solver/calibration_error.h"
 #include "solver/minmax.h"
 #include "solver/synthetic.h"
+#include "tests/test_sphere.h"
 
 namespace ironfit {
 namespace {
@@ -22,17 +23,13 @@ struct Case {
   std::vector<Eigen::Vector3d> samples_ut;  // Whole counts through the chain, in µT.
   Calibration truth;
   FirmwareOptions options;
+  MinMaxCalibration minmax;  // Of samples_ut, when minmax_ok.
+  bool minmax_ok = false;
 };
 
 Case MakeCase(FirmwareVariant variant) {
-  SyntheticOptions o;
-  o.samples = 20000;
-  o.field_ut = 48.0;
-  o.noise_ut = 0.3;
-  o.offset_ut = Eigen::Vector3d(25.0, -40.0, 12.0);
-  o.distortion = DistortionFromAxes(Eigen::Vector3d(1.1, 1.0, 0.92), Eigen::Vector3d::Zero());
-  o.seed = 11;
-  const SyntheticSamples data = MakeSyntheticSamples(o);
+  const SyntheticSamples data =
+      MakeSyntheticSamples(StandardSynthetic(20000, Eigen::Vector3d::Zero(), 11));
   Case c;
   c.truth = data.truth;
   c.options.variant = variant;
@@ -46,21 +43,21 @@ Case MakeCase(FirmwareVariant variant) {
                                .matrix()
                                .cwiseProduct(c.options.ut_per_count));
   }
+  c.minmax_ok = ComputeMinMax(c.samples_ut, &c.minmax).ok();
   return c;
 }
 
-MinMaxCalibration MinMaxOf(const std::vector<Eigen::Vector3d>& samples_ut) {
-  MinMaxCalibration minmax;
-  EXPECT_TRUE(ComputeMinMax(samples_ut, &minmax).ok());
-  return minmax;
+// The formula judged against the truth, on all samples.
+FirmwareJudgement JudgeAgainstTruth(const Case& c) {
+  return JudgeFirmwareFormula(c.options, c.samples_ut, c.minmax, {}, &c.truth, 2);
 }
 
 // The residuals reported are the formula's own: (int16) outputs of ApplyFirmwareFormula on
 // the counts, against the radius sensitivity·avg·mean(factor).
 TEST(FirmwareJudgementTest, ResidualsAreTheFormulasOwn) {
   const Case c = MakeCase(FirmwareVariant::kMpu9250);
-  const FirmwareJudgement j =
-      JudgeFirmwareFormula(c.options, c.samples_ut, MinMaxOf(c.samples_ut), {}, &c.truth, 2);
+  ASSERT_TRUE(c.minmax_ok);
+  const FirmwareJudgement j = JudgeAgainstTruth(c);
   double sum_squares = 0.0;
   for (const Eigen::Vector3d& m : c.samples_ut) {
     std::array<int16_t, 3> raw;
@@ -88,10 +85,9 @@ TEST(FirmwareJudgementTest, ResidualsAreTheFormulasOwn) {
 // while min/max is a fraction of one; the corrected order is min/max itself up to the cast.
 TEST(FirmwareJudgementTest, TheAsaOrderReDistortsAndTheCorrectionUndoesIt) {
   const Case c = MakeCase(FirmwareVariant::kMpu9250);
-  const FirmwareJudgement j =
-      JudgeFirmwareFormula(c.options, c.samples_ut, MinMaxOf(c.samples_ut), {}, &c.truth, 2);
-  MinMaxCalibration minmax;
-  ASSERT_TRUE(ComputeMinMax(c.samples_ut, &minmax).ok());
+  ASSERT_TRUE(c.minmax_ok);
+  const MinMaxCalibration& minmax = c.minmax;
+  const FirmwareJudgement j = JudgeAgainstTruth(c);
   const double minmax_deg = CompareToTruth(c.truth, minmax.AsCalibration()).direction.max_deg;
   // An axis 2.2 % short of the mean tilts directions by up to atan(0.022·½)·… ≈ 0.6°; the
   // three together by about a degree. The bound is half of what the spread gives.
@@ -109,10 +105,9 @@ TEST(FirmwareJudgementTest, TheAsaOrderReDistortsAndTheCorrectionUndoesIt) {
 // re-distortion, so the formula is min/max but for the cast.
 TEST(FirmwareJudgementTest, Lis2mdlOffsetRegistersCarryTheHardIron) {
   const Case c = MakeCase(FirmwareVariant::kLis2mdl);
-  const FirmwareJudgement j =
-      JudgeFirmwareFormula(c.options, c.samples_ut, MinMaxOf(c.samples_ut), {}, &c.truth, 2);
-  MinMaxCalibration minmax;
-  ASSERT_TRUE(ComputeMinMax(c.samples_ut, &minmax).ok());
+  ASSERT_TRUE(c.minmax_ok);
+  const MinMaxCalibration& minmax = c.minmax;
+  const FirmwareJudgement j = JudgeAgainstTruth(c);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(j.constants.offset[i], 0.0f);
     EXPECT_EQ(j.constants.factor[i], 1.0f);
@@ -129,10 +124,11 @@ TEST(FirmwareJudgementTest, Lis2mdlOffsetRegistersCarryTheHardIron) {
 // The fit's outliers are left out of the formula's statistics as they are of every method's.
 TEST(FirmwareJudgementTest, ExcludedSamplesAreLeftOut) {
   const Case c = MakeCase(FirmwareVariant::kMpu9250);
+  ASSERT_TRUE(c.minmax_ok);
   std::vector<uint8_t> excluded(c.samples_ut.size(), 0);
   for (std::size_t i = 0; i < excluded.size(); i += 3) excluded[i] = 1;
   const FirmwareJudgement j =
-      JudgeFirmwareFormula(c.options, c.samples_ut, MinMaxOf(c.samples_ut), excluded, nullptr, 2);
+      JudgeFirmwareFormula(c.options, c.samples_ut, c.minmax, excluded, nullptr, 2);
   EXPECT_EQ(j.residuals.count, c.samples_ut.size() - (c.samples_ut.size() + 2) / 3);
   EXPECT_EQ(j.vs_fit.max_deg, 0.0);  // No fit, no comparison.
 }

@@ -9,6 +9,7 @@
 
 #include "solver/minmax.h"
 #include "solver/synthetic.h"
+#include "tests/test_sphere.h"
 
 namespace ironfit {
 namespace {
@@ -40,15 +41,9 @@ void Reference(const std::vector<Eigen::Vector3d>& samples, const Calibration& c
 // On two threads (over 100,000 samples), a half-sphere so that coverage is not trivially
 // full, 2 % spikes, and every 7th sample and a run of 3,000 excluded.
 TEST(MethodSummariesTest, MatchTheDefinitions) {
-  SyntheticOptions o;
-  o.samples = 150000;
-  o.field_ut = 48.0;
-  o.noise_ut = 0.3;
-  o.offset_ut = Eigen::Vector3d(25.0, -40.0, 12.0);
-  o.distortion = DistortionFromAxes(Eigen::Vector3d(1.1, 1.0, 0.92), Eigen::Vector3d(20, -30, 45));
+  SyntheticOptions o = StandardSynthetic(150000, Eigen::Vector3d(20, -30, 45), 7);
   o.coverage = Coverage::kHemisphere;
   o.outlier_fraction = 0.02;
-  o.seed = 7;
   const SyntheticSamples data = MakeSyntheticSamples(o);
   MinMaxCalibration minmax;
   ASSERT_TRUE(ComputeMinMax(data.field_ut, &minmax).ok());

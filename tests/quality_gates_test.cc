@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/outcome.h"
 #include "tests/cli_run.h"
 
 namespace ironfit {
@@ -90,6 +91,11 @@ TEST(QualityGatesTest, TheMeasuredFieldIsTheSameInBothRadiusConventions) {
   scaled.radius_ut *= c;
   EXPECT_NEAR(MeasuredFieldUt(unit_det), 47.0, 1e-12);
   EXPECT_NEAR(MeasuredFieldUt(scaled), 47.0, 1e-12);
+}
+
+// A gate's failure (exit 4) ranks below bad input (2) and undetermined data (3), above success.
+int WorseExitStatus(int a, int b) {
+  return ExitStatus(Worse(OutcomeOfExitStatus(a), OutcomeOfExitStatus(b)));
 }
 
 TEST(QualityGatesTest, WorseExitStatusOrdersBadInputThenUndeterminedThenGates) {

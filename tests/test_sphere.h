@@ -5,10 +5,12 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "solver/calibration.h"
 #include "solver/sphere_directions.h"
+#include "solver/synthetic.h"
 
 namespace ironfit {
 
@@ -18,6 +20,20 @@ inline std::vector<Eigen::Vector3d> Distort(const std::vector<Eigen::Vector3d>& 
   std::vector<Eigen::Vector3d> samples;
   for (const Eigen::Vector3d& u : directions) samples.push_back(truth.Unapply(truth.radius_ut * u));
   return samples;
+}
+
+// The standard case: axis ratios up to 1.1/0.92 under the given rotation, offsets of
+// tens of µT, 0.3 µT of noise on a 48 µT field.
+inline SyntheticOptions StandardSynthetic(int samples, const Eigen::Vector3d& rotation_deg,
+                                          uint64_t seed) {
+  SyntheticOptions o;
+  o.samples = samples;
+  o.field_ut = 48.0;
+  o.noise_ut = 0.3;
+  o.offset_ut = Eigen::Vector3d(25.0, -40.0, 12.0);
+  o.distortion = DistortionFromAxes(Eigen::Vector3d(1.1, 1.0, 0.92), rotation_deg);
+  o.seed = seed;
+  return o;
 }
 
 }  // namespace ironfit

@@ -1,0 +1,58 @@
+#include "solver/robust_loss.h"
+
+#include <ceres/loss_function.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/enum_names.h"
+
+namespace ironfit {
+namespace {
+
+// Robust loss scale per robust standard deviation: the usual 95 %-efficiency constants.
+constexpr double kCauchyScale = 2.3849;
+constexpr double kHuberScale = 1.345;
+// Median absolute deviation to standard deviation for Gaussian residuals.
+constexpr double kMadToSigma = 1.4826;
+
+// The default first: the name of a value outside the table.
+constexpr EnumName<RobustLoss> kRobustLossNames[] = {
+    {RobustLoss::kCauchy, "cauchy"}, {RobustLoss::kNone, "none"}, {RobustLoss::kHuber, "huber"}};
+
+}  // namespace
+
+std::string RobustLossName(RobustLoss loss) { return NameOf(kRobustLossNames, loss); }
+
+bool ParseRobustLoss(const std::string& name, RobustLoss* loss) {
+  return ValueOf(kRobustLossNames, name, loss);
+}
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double sigma) {
+  switch (loss) {
+    case RobustLoss::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(kCauchyScale * sigma);
+    case RobustLoss::kHuber:
+      return std::make_unique<ceres::HuberLoss>(kHuberScale * sigma);
+    case RobustLoss::kNone:
+      break;
+  }
+  return nullptr;
+}
+
+// Residuals of a fit of p parameters are smaller than the noise by about sqrt((N − p)/N),
+// which at N = 20 would make a 5σ threshold a 3.7σ one; the factor dof undoes that.
+double RobustSigma(std::vector<double> r, int parameters) {
+  const double n = static_cast<double>(r.size());
+  const double dof = n > parameters ? std::sqrt(n / (n - parameters)) : 1.0;
+  const auto median = [](std::vector<double>* v) {
+    auto middle = v->begin() + v->size() / 2;
+    std::nth_element(v->begin(), middle, v->end());
+    return *middle;
+  };
+  const double center = median(&r);
+  for (double& x : r) x = std::abs(x - center);
+  return kMadToSigma * median(&r) * dof;
+}
+
+}  // namespace ironfit

@@ -1,0 +1,35 @@
+// The robust losses of the fit's robust stage (--loss), and the noise scale they are set by.
+//
+// A robust loss ρ weighs a residual beyond its scale less than its square would, so that a
+// spike cannot pull the ellipsoid; its scale is a fixed multiple of the residuals' robust
+// standard deviation, the multiple that gives 95 % of least squares' efficiency under Gaussian
+// noise.
+#ifndef IRONFIT_SOLVER_ROBUST_LOSS_H_
+#define IRONFIT_SOLVER_ROBUST_LOSS_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ceres {
+class LossFunction;
+}  // namespace ceres
+
+namespace ironfit {
+
+enum class RobustLoss { kNone, kCauchy, kHuber };
+
+// "none", "cauchy", "huber".
+std::string RobustLossName(RobustLoss loss);
+bool ParseRobustLoss(const std::string& name, RobustLoss* loss);
+
+// Ceres' loss for a robust standard deviation sigma; null for kNone (plain least squares).
+std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double sigma);
+
+// 1.4826 · median |r − median r| of the residuals of a fit of `parameters` parameters, a
+// standard deviation that outliers do not move, corrected for the fit's degrees of freedom.
+double RobustSigma(std::vector<double> residuals, int parameters);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_SOLVER_ROBUST_LOSS_H_
