@@ -51,6 +51,11 @@ std::size_t Utf8SequenceLength(std::string_view text, std::size_t i) {
 std::size_t FirstInvalidUtf8(std::string_view text) {
   std::size_t i = 0;
   while (i < text.size()) {
+    // ASCII, most of any text, a byte at a time without the table: the readers check every row.
+    if (Byte(text, i) < 0x80) {
+      ++i;
+      continue;
+    }
     const std::size_t length = Utf8SequenceLength(text, i);
     if (length == 0) return i;
     i += length;
@@ -60,8 +65,8 @@ std::size_t FirstInvalidUtf8(std::string_view text) {
 
 bool IsUtf8(std::string_view text) { return FirstInvalidUtf8(text) == text.size(); }
 
-std::string QuoteForMessage(std::string_view text, std::size_t max_bytes) {
-  std::string out = "'";
+std::string PrintableUtf8(std::string_view text, std::size_t max_bytes) {
+  std::string out;
   std::size_t i = 0;
   while (i < text.size() && i < max_bytes) {
     const std::size_t length = Utf8SequenceLength(text, i);
@@ -76,7 +81,11 @@ std::string QuoteForMessage(std::string_view text, std::size_t max_bytes) {
     }
   }
   if (i < text.size()) out += "...";
-  return out + "'";
+  return out;
+}
+
+std::string QuoteForMessage(std::string_view text, std::size_t max_bytes) {
+  return "'" + PrintableUtf8(text, max_bytes) + "'";
 }
 
 }  // namespace ironfit

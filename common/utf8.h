@@ -26,8 +26,13 @@ bool IsUtf8(std::string_view text);
 // The offset of the first byte that does not start a well-formed sequence, or text.size().
 std::size_t FirstInvalidUtf8(std::string_view text);
 
-// `text` for a message: quoted, with control characters and bytes that are not well-formed
-// UTF-8 written as \xNN, and cut after `max_bytes` with "...". Never invalid UTF-8 itself.
+// `text` with control characters and bytes that are not well-formed UTF-8 written as \xNN, and
+// cut after `max_bytes` with "...": never invalid UTF-8 itself, and well-formed text without
+// control characters comes back unchanged. For text that must be shown whatever it holds, such
+// as a file name (the file system's names are bytes) or a client's request line.
+std::string PrintableUtf8(std::string_view text, std::size_t max_bytes = std::string_view::npos);
+
+// `text` for a message: PrintableUtf8 in single quotes, cut after `max_bytes`.
 std::string QuoteForMessage(std::string_view text, std::size_t max_bytes = 40);
 
 }  // namespace ironfit

@@ -1,5 +1,6 @@
 # libFuzzer targets (IRONFIT_FUZZ=ON, clang only): see tests/sanitize.sh, which builds them
-# with AddressSanitizer and UndefinedBehaviorSanitizer and runs them on fuzz/corpus.
+# with AddressSanitizer and UndefinedBehaviorSanitizer and runs them on fuzz/corpus. Their
+# saved regressions are replayed in every build, without libFuzzer (fuzz/replay.cmake).
 #
 # libFuzzer steers by the coverage of the code under test, so the libraries it calls are
 # compiled with -fsanitize=fuzzer-no-link (coverage counters and comparison hooks, no main).
@@ -27,7 +28,8 @@ endforeach()
 target_compile_options(ironfit_solver PRIVATE -fsanitize-coverage=inline-8bit-counters,pc-table
   -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt)
 
-foreach(target samples_csv_fuzzer calibration_file_fuzzer fit_pipeline_fuzzer)
+include(${CMAKE_CURRENT_SOURCE_DIR}/targets.cmake)
+foreach(target ${IRONFIT_FUZZ_TARGETS})
   add_executable(${target} ${target}.cc)
   target_link_libraries(${target} PRIVATE ironfit_pipeline)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer ${coverage})

@@ -12,9 +12,12 @@
 //    ok exactly when the fit succeeded, with sample counts that add up, and every number a
 //    user reads finite: min/max, the fit (soft iron symmetric positive definite, radius > 0),
 //    their residual statistics and standard errors, coverage within [0, 1];
-//  - the text report holds no control bytes (it goes to a terminal) and is valid UTF-8;
-//  - the JSON text parses back to the same document, and `ironfit apply` can read it
-//    (ParseCalibrationFile), getting back each fit exactly;
+//  - every message is UTF-8; the text report holds no control bytes (it goes to a terminal)
+//    and is valid UTF-8;
+//  - the JSON text holds every string of the document byte for byte (nothing replaced or
+//    escaped), and `ironfit apply` can read it (ParseCalibrationFile), getting back each IMU
+//    name and column name as read and each fit exactly; reading the samples again with those
+//    names, as apply does, finds the same columns and IMUs;
 //  - the HTML report, with every SVG plot inline, is valid UTF-8 without control bytes (XML
 //    allows neither), and the firmware header is printable ASCII (it is C source).
 #include <glog/logging.h>
@@ -50,22 +53,7 @@ struct Settings {
 
 Settings SettingsFromByte(uint8_t byte) {
   Settings settings;
-  SensorOptions sensor;
-  switch (byte & 3) {
-    case 0:
-      break;
-    case 1:
-      sensor.model = SensorModel::kAk8963;
-      break;
-    case 2:
-      sensor.model = SensorModel::kAk8963;
-      sensor.ak8963_bits = 14;
-      sensor.asa = {176, 178, 165};
-      break;
-    case 3:
-      sensor.model = SensorModel::kLis2mdl;
-      break;
-  }
+  const SensorOptions sensor = fuzz::SensorFromBits(byte & 3);
   FUZZ_CHECK(SensorChain::Create(sensor, &settings.chain).ok());
   SamplesCsvOptions csv;
   if (byte & 4) csv.imu_column = "imu";
@@ -158,36 +146,29 @@ void CheckSplitsAgree(const std::vector<ImuSamples>& a, const std::vector<ImuSam
   }
 }
 
-// What `ironfit apply` reads back from the file `fit --json` wrote.
-void CheckJson(const SensorChain& chain, const std::vector<ImuCalibration>& results,
-               const CalibrationInput& input) {
+// What `ironfit apply` reads back from the file `fit --json` wrote: every name as it was read,
+// byte for byte, and each fit exactly.
+CalibrationFile CheckJson(const SensorChain& chain, const std::vector<ImuCalibration>& results,
+                          const CalibrationInput& input) {
   const nlohmann::ordered_json document = CalibrationToJson(chain, results, input);
   const std::string text = FormatJson(document);
   FUZZ_CHECK(!text.empty() && text.back() == '\n');
-  FUZZ_CHECK(fuzz::IsValidUtf8(text));
-  // The layout is FormatJson's own; the content must be what dump() writes.
-  const nlohmann::ordered_json parsed = nlohmann::ordered_json::parse(text);
-  FUZZ_CHECK(parsed == nlohmann::ordered_json::parse(document.dump(
-                           -1, ' ', false, nlohmann::json::error_handler_t::replace)));
+  fuzz::CheckJsonHoldsTheDocument(document, text);
 
-  bool names_are_text = true;
-  for (const ImuCalibration& r : results) names_are_text &= fuzz::IsValidUtf8(r.imu);
   CalibrationFile file;
   const Status status = ParseCalibrationFile(text, "fuzz.json", &file);
-  if (!names_are_text && !status.ok()) {
-    // IMU names that are not UTF-8 cannot be written as they are; two of them may then read
-    // alike, which apply refuses cleanly.
-    FUZZ_CHECK(status.message().find("appears twice") != std::string::npos);
-    return;
-  }
-  if (!status.ok())
+  if (!status.ok()) {
     std::fprintf(stderr, "apply refuses fit's JSON: %s\n", status.message().c_str());
+  }
   FUZZ_CHECK(status.ok());
+  FUZZ_CHECK(file.input.columns == input.columns);
+  FUZZ_CHECK(file.input.imu_column == input.imu_column);
+  FUZZ_CHECK(file.input.overflow_column == input.overflow_column);
   FUZZ_CHECK(file.imus.size() == results.size());
   for (std::size_t k = 0; k < results.size(); ++k) {
     const ImuCalibration& r = results[k];
     const CalibrationFileImu& entry = file.imus[k];
-    if (names_are_text) FUZZ_CHECK(entry.imu == r.imu);
+    FUZZ_CHECK(entry.imu == r.imu);
     FUZZ_CHECK(entry.error.empty() == r.status.ok());
     if (!r.fit_ok) continue;
     // dump() writes doubles to round-trip exactly.
@@ -195,12 +176,27 @@ void CheckJson(const SensorChain& chain, const std::vector<ImuCalibration>& resu
     FUZZ_CHECK(entry.fit.soft_iron == r.fit.calibration.soft_iron);
     FUZZ_CHECK(entry.fit.radius_ut == r.fit.calibration.radius_ut);
   }
+  return file;
 }
 
-void CheckMarkup(const std::string& markup) {
-  FUZZ_CHECK(fuzz::IsValidUtf8(markup));
-  FUZZ_CHECK(fuzz::HasNoControlBytes(markup));
+// `apply` of that file to the very samples it came from reads them with the file's column
+// names, as tools/apply_command.cc does: the same columns, and every IMU found.
+void CheckApplyReadsTheSameFile(const std::string& csv, SamplesCsvOptions csv_options,
+                                const CalibrationFile& file, const SampleTable& table) {
+  csv_options.columns.assign(file.input.columns.begin(), file.input.columns.end());
+  csv_options.imu_column = file.input.imu_column;
+  csv_options.overflow_column = file.input.overflow_column;
+  std::istringstream stream(csv);
+  SampleTable again;
+  const Status status = ReadSamplesCsv(stream, "fuzz.csv", csv_options, &again);
+  FUZZ_CHECK(status.ok());
+  FUZZ_CHECK(again.columns == table.columns);
+  FUZZ_CHECK(again.values.size() == table.values.size());
+  FUZZ_CHECK(again.imu_names == table.imu_names);
+  for (const std::string& imu : again.imu_names) FUZZ_CHECK(file.Find(imu) != nullptr);
 }
+
+void CheckMarkup(const std::string& markup) { fuzz::CheckTerminalText(markup); }
 
 }  // namespace
 }  // namespace ironfit
@@ -217,7 +213,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace ironfit;
   if (size < 1) return 0;
   const Settings settings = SettingsFromByte(data[0]);
-  std::istringstream stream(std::string(reinterpret_cast<const char*>(data + 1), size - 1));
+  const std::string csv(reinterpret_cast<const char*>(data + 1), size - 1);
+  std::istringstream stream(csv);
   const std::string source = "fuzz.csv";
   SampleTable table;
   const Status read = ReadSamplesCsv(stream, source, settings.csv, &table);
@@ -226,6 +223,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
 
   const CalibrationInput input = {table.source, table.columns, settings.csv.imu_column,
                                   table.overflow_column};
+  const SampleTable read_table = table;  // SplitByImu takes the table.
   const std::vector<ImuSamples> copied =
       SplitByImu(static_cast<const SampleTable&>(table), settings.chain);
   const std::vector<ImuSamples> imus = SplitByImu(std::move(table), settings.chain);
@@ -242,10 +240,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
 
   const std::string report = FormatTextReport(source, settings.chain, results);
   FUZZ_CHECK(!report.empty());
-  FUZZ_CHECK(fuzz::HasNoControlBytes(report));
-  FUZZ_CHECK(fuzz::IsValidUtf8(report));
+  fuzz::CheckTerminalText(report);
 
-  CheckJson(settings.chain, results, input);
+  const CalibrationFile file = CheckJson(settings.chain, results, input);
+  CheckApplyReadsTheSameFile(csv, settings.csv, file, read_table);
 
   std::vector<const std::vector<Eigen::Vector3d>*> samples;
   for (const ImuSamples& imu : imus) samples.push_back(&imu.field_ut);

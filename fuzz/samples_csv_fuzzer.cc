@@ -5,13 +5,16 @@
 //
 // Beyond "no crash, no leak, no undefined behaviour" it checks that
 //  - every outcome is a Status: ok, or kBadInput with a message naming the source (a bad file
-//    must never abort or throw);
+//    must never abort or throw), which is UTF-8 whatever the file held;
 //  - a table read without error keeps the header's promises: at least one sample, every value
 //    finite, within the options' range and whole when counts are asked for; line numbers after
 //    the header and strictly increasing; one IMU index per row when there is an IMU column,
 //    each naming a distinct, non-empty IMU in order of first appearance, at most 256 of them;
 //    one 0/1 overflow flag per row when there is an overflow column; the field, IMU and
 //    overflow columns all different;
+//  - every name the table holds (columns, IMU ids, the source) is UTF-8, and the columns found
+//    find the same columns again: reading the bytes with the table's column names, as `apply`
+//    does with the names in the calibration file, gives the same table;
 //  - the stream reader (ReadSamplesCsv) and the file reader (ReadSamplesCsvFile, which maps the
 //    file and parses it in place, without the terminating NUL a std::string has) agree exactly,
 //    status and table: the mapped path reads past nothing and takes no other decision.
@@ -37,21 +40,7 @@ namespace {
 
 // The reader's options, two bits at a time from the option byte.
 SamplesCsvOptions OptionsFromByte(uint8_t byte) {
-  SensorOptions sensor;
-  switch (byte & 3) {
-    case 0:
-      break;  // Generic: any finite value.
-    case 1:
-      sensor.model = SensorModel::kAk8963;
-      break;
-    case 2:
-      sensor.model = SensorModel::kAk8963;
-      sensor.ak8963_bits = 14;
-      break;
-    case 3:
-      sensor.model = SensorModel::kLis2mdl;
-      break;
-  }
+  const SensorOptions sensor = fuzz::SensorFromBits(byte & 3);
   SensorChain chain;
   FUZZ_CHECK(SensorChain::Create(sensor, &chain).ok());
   SamplesCsvOptions options = CsvOptionsForSensor(chain);
@@ -145,6 +134,13 @@ void CheckTable(const SampleTable& table, const SamplesCsvOptions& options,
   }
 }
 
+void CheckNamesAreText(const SampleTable& table) {
+  FUZZ_CHECK(IsUtf8(table.source));
+  for (const std::string& column : table.columns) FUZZ_CHECK(IsUtf8(column));
+  for (const std::string& imu : table.imu_names) FUZZ_CHECK(IsUtf8(imu));
+  FUZZ_CHECK(IsUtf8(table.overflow_column));
+}
+
 bool SameTable(const SampleTable& a, const SampleTable& b) {
   if (a.values.size() != b.values.size()) return false;
   for (std::size_t i = 0; i < a.values.size(); ++i) {
@@ -156,6 +152,19 @@ bool SameTable(const SampleTable& a, const SampleTable& b) {
          a.imu_names == b.imu_names && a.overflow == b.overflow &&
          a.overflow_column == b.overflow_column && a.header_line == b.header_line &&
          a.separator == b.separator;
+}
+
+// The names the table reports, given back as the options (what `apply` reads a file with),
+// find the same columns: the same table.
+void CheckNamesFindTheSameColumns(const std::string& text, SamplesCsvOptions options,
+                                  const SampleTable& table) {
+  options.columns.assign(table.columns.begin(), table.columns.end());
+  options.overflow_column = table.overflow_column;
+  std::istringstream stream(text);
+  SampleTable again;
+  const Status status = ReadSamplesCsv(stream, table.source, options, &again);
+  FUZZ_CHECK(status.ok());
+  FUZZ_CHECK(SameTable(table, again));
 }
 
 // The text as a file of exactly its size, read by ReadSamplesCsvFile: a memfd, so that no
@@ -202,6 +211,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     return 0;
   }
   CheckTable(table, options, path);
+  CheckNamesAreText(table);
   FUZZ_CHECK(SameTable(table, from_file));
+  CheckNamesFindTheSameColumns(text, options, table);
   return 0;
 }

@@ -3,9 +3,13 @@ add_library(ironfit_io
   applied_csv.cc
   calibration_file.cc
   calibration_json.cc
+  csv_header.cc
+  csv_rows.cc
+  csv_tokens.cc
   json_format.cc
   samples_csv.cc
   samples_writer.cc
+  text_file.cc
   truth_json.cc
 )
 target_link_libraries(ironfit_io PUBLIC ironfit_sensors ironfit_solver nlohmann_json::nlohmann_json)

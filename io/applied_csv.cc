@@ -7,17 +7,11 @@
 namespace ironfit {
 namespace {
 
-const char* FlagName(AppliedFlag flag) {
-  switch (flag) {
-    case AppliedFlag::kSaturated:
-      return "saturated";
-    case AppliedFlag::kOutlier:
-      return "outlier";
-    case AppliedFlag::kNone:
-      break;
-  }
-  return "";
-}
+// By AppliedFlag's value: kNone, kSaturated, kOutlier.
+constexpr const char* kFlagNames[] = {"", "saturated", "outlier"};
+static_assert(static_cast<int>(AppliedFlag::kOutlier) == 2, "kFlagNames follows AppliedFlag");
+
+const char* FlagName(AppliedFlag flag) { return kFlagNames[static_cast<int>(flag)]; }
 
 // The line as written, without its line end (and without a byte-order mark on line 1).
 std::string_view Trimmed(std::string_view line, int64_t number) {
@@ -28,6 +22,8 @@ std::string_view Trimmed(std::string_view line, int64_t number) {
 
 }  // namespace
 
+// The header and the rows are copied as they are: the reader accepted them as UTF-8 text
+// (comments and blank lines, which it does not check, are left out), so the output is too.
 std::string FormatAppliedCsv(std::string_view text, const SampleTable& table,
                              const std::vector<AppliedRow>& rows) {
   CHECK_EQ(rows.size(), table.values.size());

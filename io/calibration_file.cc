@@ -1,13 +1,12 @@
 #include "io/calibration_file.h"
 
 #include <Eigen/Eigenvalues>
-#include <cerrno>
+#include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "common/limits.h"
+#include "common/utf8.h"
+#include "io/text_file.h"
 #include "io/truth_json.h"
 
 namespace ironfit {
@@ -39,6 +38,19 @@ class Members {
   std::string OptionalString(const std::string& name) {
     if (!object_.is_object() || !object_.contains(name) || object_[name].is_null()) return "";
     return String(name);
+  }
+  // A name of an IMU or a column: what the samples reader accepts, text without control
+  // characters (the parser has made sure it is UTF-8, \u escapes and all).
+  std::string Name(const std::string& name, bool optional) {
+    std::string value = optional ? OptionalString(name) : String(name);
+    CheckName(name, value);
+    return value;
+  }
+  void CheckName(const std::string& name, const std::string& value) {
+    if (std::any_of(value.begin(), value.end(),
+                    [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+      Fail(name, QuoteForMessage(value) + " holds control characters");
+    }
   }
   double Number(const std::string& name) {
     const Json* value = Get(name);
@@ -79,7 +91,7 @@ constexpr double kMinSoftIronScale = 1e-6;
 constexpr double kMaxSoftIronScale = 1e6;
 
 // calibrated = soft_iron·(m − offset) needs a symmetric positive-definite soft_iron
-// (interface.md) and a positive radius, both of a size a magnetometer can give.
+// (docs/calibration-format.md) and a positive radius, both of a size a magnetometer can give.
 Calibration ReadCalibration(Members* members) {
   Calibration c;
   c.offset_ut = members->Vector("offset_ut");
@@ -114,8 +126,8 @@ Status ReadSensor(const Json& document, const std::string& source, CalibrationFi
   const std::string model = sensor.String("model");
   if (!status.ok()) return status;
   if (!ParseSensorModel(model, &file->sensor.model)) {
-    return Status::BadInput(source + ": sensor.model '" + model +
-                            "' is not generic, ak8963 or lis2mdl");
+    return Status::BadInput(source + ": sensor.model " + QuoteForMessage(model) +
+                            " is not generic, ak8963 or lis2mdl");
   }
   if (file->sensor.model == SensorModel::kAk8963) {
     // Checked before the casts: a double beyond int's range does not convert (undefined).
@@ -155,31 +167,39 @@ const CalibrationFileImu* CalibrationFile::Find(const std::string& imu) const {
   return nullptr;
 }
 
-Status ParseCalibrationFile(const std::string& text, const std::string& source,
+Status ParseCalibrationFile(const std::string& text, const std::string& given_source,
                             CalibrationFile* file) {
+  const std::string source = PrintableUtf8(given_source);
+  // Before the parser, which would refuse such bytes too, but with a message that shows the
+  // bytes it read rather than the line they are on.
+  Status status = CheckUtf8Text(text, source);
+  if (!status.ok()) return status;
   Json document;
   try {
     document = Json::parse(text);
   } catch (const Json::exception& error) {
     // parse_error for what is not JSON; out_of_range for a number beyond a double (1e400),
-    // which is no more usable.
-    return Status::BadInput(source + ": not a calibration file: not JSON (" + error.what() + ")");
+    // which is no more usable. The parser's message quotes what it read, which may end in
+    // the middle of a character.
+    return Status::BadInput(source + ": not a calibration file: not JSON (" +
+                            PrintableUtf8(error.what(), 300) + ")");
   }
   if (!document.is_object() || !document.contains("format") || !document["format"].is_string()) {
     return Status::BadInput(source + ": not a calibration file: no \"format\" member");
   }
   const std::string format = document["format"].get<std::string>();
   if (format != kCalibrationFormat) {
-    return Status::BadInput(source + ": format '" + format + "'; this ironfit reads " +
-                            kCalibrationFormat + " (write it again with this version's fit)");
+    return Status::BadInput(source + ": format " + QuoteForMessage(format) +
+                            "; this ironfit reads " + kCalibrationFormat +
+                            " (write it again with this version's fit)");
   }
   CalibrationFile result;
-  Status status = ReadSensor(document, source, &result);
+  status = ReadSensor(document, source, &result);
   if (!status.ok()) return status;
 
   if (document.contains("input")) {
     Members input(document["input"], source + ": input", &status);
-    result.input.source = input.OptionalString("source");
+    result.input.source = input.OptionalString("source");  // Only shown: any text.
     const Json* columns = input.Get("columns");
     if (columns != nullptr) {
       if (!columns->is_array() || columns->size() != 3) {
@@ -188,11 +208,12 @@ Status ParseCalibrationFile(const std::string& text, const std::string& source,
         for (int i = 0; i < 3; ++i) {
           if (!(*columns)[i].is_string()) input.Fail("columns", "must name 3 columns");
           if (status.ok()) result.input.columns[i] = (*columns)[i].get<std::string>();
+          if (status.ok()) input.CheckName("columns", result.input.columns[i]);
         }
       }
     }
-    result.input.imu_column = input.OptionalString("imu_column");
-    result.input.overflow_column = input.OptionalString("overflow_column");
+    result.input.imu_column = input.Name("imu_column", /*optional=*/true);
+    result.input.overflow_column = input.Name("overflow_column", /*optional=*/true);
     if (!status.ok()) return status;
   }
 
@@ -203,7 +224,7 @@ Status ParseCalibrationFile(const std::string& text, const std::string& source,
     const Json& entry = document["imus"][k];
     Members imu(entry, source + ": imus[" + std::to_string(k) + "]", &status);
     CalibrationFileImu parsed;
-    parsed.imu = imu.String("imu");
+    parsed.imu = imu.Name("imu", /*optional=*/false);
     if (entry.is_object() && entry.contains("error")) {
       parsed.error = entry["error"].is_string() ? entry["error"].get<std::string>() : "error";
     } else {
@@ -237,7 +258,7 @@ Status ParseCalibrationFile(const std::string& text, const std::string& source,
     }
     if (!status.ok()) return status;
     if (result.Find(parsed.imu) != nullptr) {
-      return Status::BadInput(source + ": IMU '" + parsed.imu + "' appears twice");
+      return Status::BadInput(source + ": IMU " + QuoteForMessage(parsed.imu) + " appears twice");
     }
     result.imus.push_back(parsed);
   }
@@ -246,12 +267,9 @@ Status ParseCalibrationFile(const std::string& text, const std::string& source,
 }
 
 Status ReadCalibrationFile(const std::string& path, CalibrationFile* file) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Status::BadInput(path + ": cannot read: " + std::strerror(errno));
-  return ParseCalibrationFile(text.str(), path, file);
+  std::string text;
+  const Status status = ReadTextFile(path, &text);
+  return status.ok() ? ParseCalibrationFile(text, path, file) : status;
 }
 
 }  // namespace ironfit

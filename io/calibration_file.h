@@ -1,8 +1,9 @@
-// A calibration file (interface.md, "ironfit.calibration/1") read back, with what `ironfit
-// apply` needs to apply it to other samples of the same sensor: the sensor chain, the columns,
-// and per IMU the fit and the rule that marks outliers. Every way a file can be unusable — not
-// JSON, another format version, a missing member, a matrix that is not symmetric positive
-// definite, a number that is not finite — is a kBadInput naming the file and the member.
+// A calibration file (docs/calibration-format.md, "ironfit.calibration/1") read back, with what
+// `ironfit apply` needs to apply it to other samples of the same sensor: the sensor chain, the
+// columns, and per IMU the fit and the rule that marks outliers. Every way a file can be unusable —
+// not JSON, another format version, a missing member, a matrix that is not symmetric positive
+// definite, a number that is not finite, text that is not UTF-8, a name with control
+// characters — is a kBadInput naming the file and the member (or the line).
 #ifndef IRONFIT_IO_CALIBRATION_FILE_H_
 #define IRONFIT_IO_CALIBRATION_FILE_H_
 

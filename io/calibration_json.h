@@ -1,4 +1,4 @@
-// The calibration file of interface.md ("format": "ironfit.calibration/1").
+// The calibration file of docs/calibration-format.md ("format": "ironfit.calibration/1").
 #ifndef IRONFIT_IO_CALIBRATION_JSON_H_
 #define IRONFIT_IO_CALIBRATION_JSON_H_
 

@@ -1,13 +1,48 @@
 #include "io/json_format.h"
 
+#include <glog/logging.h>
+
+#include "common/utf8.h"
+
 namespace ironfit {
 namespace {
 
-// dump() throws on a string that is not UTF-8, which a file's bytes (an IMU id, a column or
-// file name) could make, and a formatter must not abort the program: such bytes become U+FFFD,
-// as a terminal shows them. Valid text is written unchanged.
-std::string Dump(const nlohmann::ordered_json& value) {
-  return value.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+using Json = nlohmann::ordered_json;
+
+// A copy with every string and key that is not well-formed UTF-8 written as PrintableUtf8
+// shows it (bytes as \xNN).
+Json Printable(const Json& value) {
+  if (value.is_string()) {
+    const std::string& text = value.get_ref<const std::string&>();
+    return IsUtf8(text) ? value : Json(PrintableUtf8(text));
+  }
+  if (value.is_array()) {
+    Json out = Json::array();
+    for (const Json& element : value) out.push_back(Printable(element));
+    return out;
+  }
+  if (value.is_object()) {
+    Json out = Json::object();
+    for (const auto& [key, member] : value.items()) {
+      out[IsUtf8(key) ? key : PrintableUtf8(key)] = Printable(member);
+    }
+    return out;
+  }
+  return value;
+}
+
+// dump() throws on a string that is not UTF-8. The readers refuse such text, so this does not
+// happen; should a string get past them (a bug), the file is still written, valid, with the
+// bytes visibly escaped rather than silently replaced by U+FFFD, and the log says so: a last
+// resort that keeps a formatter from aborting the program.
+std::string Dump(const Json& value) {
+  try {
+    return value.dump();
+  } catch (const Json::type_error& error) {
+    LOG(ERROR) << "JSON text that is not UTF-8 written escaped (a reader let it through): "
+               << PrintableUtf8(error.what(), 200);
+    return Printable(value).dump();
+  }
 }
 
 bool IsFlat(const nlohmann::ordered_json& value) {
@@ -49,6 +84,8 @@ void Append(const nlohmann::ordered_json& value, int depth, std::string* out) {
 }
 
 }  // namespace
+
+std::string DumpJson(const nlohmann::ordered_json& document) { return Dump(document); }
 
 std::string FormatJson(const nlohmann::ordered_json& document) {
   std::string out;

@@ -6,8 +6,10 @@
 // comma, a decimal comma is accepted. `#` comments, blank lines, CRLF, a UTF-8 byte-order mark
 // and surrounding quotes are accepted; everything else that is not a number in a field column
 // stops the read with an error naming file, line and column, as does an IMU id that is not
-// text (control characters, bytes that are not UTF-8). Lines that end in a bare CR are refused
-// with a message that says so.
+// text (control characters). The header and every data row must be well-formed UTF-8
+// (common/utf8.h; comments may hold anything): names are written back as they are, into the
+// report, the calibration file and apply's output, where they must match the file again. Lines
+// that end in a bare CR are refused with a message that says so.
 #ifndef IRONFIT_IO_SAMPLES_CSV_H_
 #define IRONFIT_IO_SAMPLES_CSV_H_
 
@@ -44,9 +46,10 @@ struct SamplesCsvOptions {
 
 struct SampleTable {
   // File name as given ("-" reads as "stdin"), with control characters and bytes that are not
-  // UTF-8 shown as U+FFFD: it goes into reports and the JSON file, which must be UTF-8.
+  // UTF-8 shown as \xNN (PrintableUtf8): it goes into reports and the JSON file, which must be
+  // UTF-8, and a file system's names are bytes.
   std::string source;
-  std::array<std::string, 3> columns;   // Header names of the field columns used (shown so too).
+  std::array<std::string, 3> columns;   // Header names of the field columns used, as written.
   std::vector<Eigen::Vector3d> values;  // Field values as written in the file.
   // 1-based line of each sample; empty when the samples are consecutive lines from
   // first_line on (no comment or blank line among them), the common case, which spares 8 bytes

@@ -5,6 +5,7 @@
 
 namespace ironfit {
 
+// Numbers and the header "x,y,z" only: ASCII, so UTF-8 whatever the values.
 std::string SamplesToCsv(const std::vector<Eigen::Vector3d>& values, bool integers) {
   std::string text = "x,y,z\n";
   text.reserve(text.size() + values.size() * (integers ? 20 : 40));

@@ -1,12 +1,10 @@
 #include "io/truth_json.h"
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <sstream>
 
+#include "common/utf8.h"
 #include "io/calibration_json.h"
+#include "io/text_file.h"
 
 namespace ironfit {
 
@@ -29,12 +27,17 @@ bool JsonToMatrix3(const nlohmann::json& value, Eigen::Matrix3d* matrix) {
   return true;
 }
 
-Status ParseTruthJson(const std::string& text, const std::string& source, Calibration* truth) {
+Status ParseTruthJson(const std::string& text, const std::string& given_source,
+                      Calibration* truth) {
+  const std::string source = PrintableUtf8(given_source);
+  Status status = CheckUtf8Text(text, source);
+  if (!status.ok()) return status;
   nlohmann::json document;
   try {
     document = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& error) {  // Also a number beyond a double.
-    return Status::BadInput(source + ": not JSON: " + error.what());
+    // The parser quotes what it read, which may end in the middle of a character.
+    return Status::BadInput(source + ": not JSON: " + PrintableUtf8(error.what(), 300));
   }
   if (!document.is_object()) return Status::BadInput(source + ": not a JSON object");
   Calibration result;
@@ -58,11 +61,9 @@ Status ParseTruthJson(const std::string& text, const std::string& source, Calibr
 }
 
 Status ReadTruthFile(const std::string& path, Calibration* truth) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::BadInput(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseTruthJson(text.str(), path, truth);
+  std::string text;
+  const Status status = ReadTextFile(path, &text);
+  return status.ok() ? ParseTruthJson(text, path, truth) : status;
 }
 
 nlohmann::ordered_json TruthToJson(const Calibration& truth, double noise_ut) {

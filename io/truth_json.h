@@ -1,4 +1,5 @@
-// The synthetic truth file (interface.md): what `ironfit synth` wrote and `fit --truth` reads.
+// The synthetic truth file (docs/calibration-format.md): what `ironfit synth` wrote and `fit
+// --truth` reads.
 //   {"offset_ut": [3], "soft_iron": [[3],[3],[3]], "radius_ut": R, "noise_ut": σ, ...}
 // soft_iron is the symmetric matrix that maps the distorted cloud back onto the sphere of
 // radius radius_ut, in the calibration file's convention.

@@ -300,10 +300,10 @@ void CalibrationService::PostCalibration(const httplib::Request& request, std::s
                         {"max_field_ut", options_.gates.max_field_ut},
                         {"max_offset_ut", options_.gates.max_offset_ut}};
   recompute["ironfit_version"] = IRONFIT_VERSION;
-  // Text from the file (a Latin-1 column name) may not be UTF-8: shown with U+FFFD, as the
-  // command line writes it, rather than refused by the JSON library.
-  stored.parameters_json = recompute.dump(-1, ' ', false, Json::error_handler_t::replace);
-  stored.calibration_json = calibration.dump(-1, ' ', false, Json::error_handler_t::replace);
+  // The query's names were checked as UTF-8 as the command line's flags are; DumpJson writes
+  // strings by the calibration file's rule and never throws.
+  stored.parameters_json = DumpJson(recompute);
+  stored.calibration_json = DumpJson(calibration);
   if (CheckFirmwareHeaderSensor(settings.chain).ok()) {
     std::string header;
     if (FormatFirmwareHeader("device " + device, settings.chain, run.results,

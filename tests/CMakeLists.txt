@@ -45,6 +45,13 @@ add_dependencies(ironfit_tests ironfit)
 gtest_discover_tests(ironfit_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PROJECT_SOURCE_DIR})
+
+# Every file of fuzz/regressions/<target>/ through its fuzz target's checks.
+include(${PROJECT_SOURCE_DIR}/fuzz/replay.cmake)
+# Files under 600 lines outside tests/, functions under 80 in solver/, pipeline/ and report/;
+# shape_checker proves on hand-made files that the check can fail.
+add_test(NAME shape COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shape_test.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME shape_checker COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shape_test.sh --self-test)
 # The documentation's sample outputs, links and wording against the build (tests/docs_test.sh).
 add_test(NAME docs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.sh $<TARGET_FILE_DIR:ironfit>)
 

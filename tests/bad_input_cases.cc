@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/utf8.h"
 #include "io/truth_json.h"
 #include "solver/synthetic.h"
 #include "tests/cli_run.h"
@@ -164,6 +166,30 @@ const Json& GoodCalibration() {
     return Json::parse(text);
   }();
   return calibration;
+}
+
+// The calibration file `ironfit fit FLAGS --json` writes for `samples`.
+std::string FitJson(const std::string& samples, const std::string& flags) {
+  const std::string dir = testing::TempDir() + "/bad_input_fit." + std::to_string(getpid());
+  fs::create_directories(dir);
+  WriteBytes(dir + "/samples.csv", samples);
+  const std::string command = std::string(IRONFIT_BINARY) + " fit " + flags + " --json=" + dir +
+                              "/cal.json " + dir + "/samples.csv >/dev/null 2>&1 </dev/null";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  const std::string text = Slurp(dir + "/cal.json");
+  fs::remove_all(dir);
+  return text;
+}
+
+// Column and IMU names in UTF-8 beyond ASCII (a 2-byte é and µ, a 4-byte 𝔟): Good()'s rows
+// twice, once for each of two IMUs.
+const char* const kNonAsciiFlags = "--columns=mé_x,mé_y,mé_z --imu_column=capteur_µ";
+std::string NonAsciiNames() {
+  const std::string rows = Good().substr(Good().find('\n'));  // From the header's newline on.
+  std::string a = ReplaceAll(rows, "\n", "\nµ-a,"), b = ReplaceAll(rows, "\n", "\n𝔟,");
+  a.resize(a.size() - std::string("µ-a,").size());  // No row after the last newline.
+  b.resize(b.size() - std::string("𝔟,").size());
+  return "capteur_µ,mé_x,mé_y,mé_z" + a + b.substr(1);
 }
 
 // The good calibration with a change made to it.
@@ -372,14 +398,13 @@ std::vector<BadInputCase> Cases() {
       Case("DirectoryWithoutCsvFiles", "fit {dir}")
           .Expect(2, {"{dir}: no .csv files in this directory"}),
       // A file name that is not UTF-8 (Latin-1 from an old logger): read, and shown (and
-      // written into the JSON) with U+FFFD for the byte that is no text.
+      // written into the JSON) with the byte that is no text escaped, as \xe9.
       Case("FileNameNotUtf8", "fit --json={out} {in}", [] { return Good(); })
           .InputName("r\xe9sultat.csv")
-          .Expect(0, {"r\xef\xbf\xbdsultat.csv"})
+          .Expect(0, {"r\\xe9sultat.csv"})
           .Check([](const Outcome& run) {
             const Json json = Json::parse(Slurp(run.dir + "/out"));
-            EXPECT_EQ(json["input"]["source"].get<std::string>(),
-                      run.dir + "/r\xef\xbf\xbdsultat.csv");
+            EXPECT_EQ(json["input"]["source"].get<std::string>(), run.dir + "/r\\xe9sultat.csv");
             SameNumbersAsGood(run);
           }),
 
@@ -412,8 +437,10 @@ std::vector<BadInputCase> Cases() {
            [] { return ReplaceAll(Good(), "\n", ",\n"); })
           .Expect(0, {"IMU 0: 300 samples read, 300 used"})
           .Check(SameNumbersAsGood),
-      Case("Latin1InAnotherColumnsName", "fit --json={out} {in}",
-           [] { return WithColumn(Good(), "temp \260C", "21"); })
+      // Another column's name in UTF-8 is read; in Latin-1 it is refused (below): apply writes
+      // the header back.
+      Case("Utf8InAnotherColumnsName", "fit --json={out} {in}",
+           [] { return WithColumn(Good(), "temp °C", "21"); })
           .Expect(0, {"IMU 0: 300 samples read, 300 used"})
           .Check(SameNumbersAsGood),
       Case("TabSeparated", "fit --json={out} {in}", [] { return ReplaceAll(Good(), ",", "\t"); })
@@ -550,6 +577,27 @@ std::vector<BadInputCase> Cases() {
                              "a,1,2,3");
            })
           .Expect(2, {"{in}:7: IMU id '\\xb5a' in column 'sensor' is not UTF-8 text"}),
+      // ED A0 80 is U+D800, a UTF-16 surrogate: no UTF-8 text holds it (a lenient check once
+      // let it through into the report and, as U+FFFD, into the JSON).
+      Case("ImuIdIsASurrogate", "fit --imu_column=sensor --json={out} {in}",
+           [] { return WithLine(TwoImus(20), 7, "\xed\xa0\x80,1,2,3"); })
+          .Expect(2, {"{in}:7: IMU id '\\xed\\xa0\\x80' in column 'sensor' is not UTF-8 text "
+                      "(Latin-1? save the file as UTF-8)"}),
+      Case("ImuIdIsOverlong", "fit --imu_column=sensor {in}",
+           [] { return WithLine(TwoImus(20), 7, "\xc0\xaf,1,2,3"); })
+          .Expect(2, {"{in}:7: IMU id '\\xc0\\xaf' in column 'sensor' is not UTF-8 text"}),
+      Case("FieldColumnNameNotUtf8", "fit --columns=mé_x,mé_y,mé_z --json={out} {in}",
+           [] { return "m\xe9_x,m\xe9_y,m\xe9_z" + Good().substr(5); })
+          .Expect(2, {"{in}:1: column name 'm\\xe9_x' (column 1) is not UTF-8 text (Latin-1? "
+                      "save the file as UTF-8)"}),
+      Case("Latin1InAnotherColumnsName", "fit --json={out} {in}",
+           [] { return WithColumn(Good(), "temp \260C", "21"); })
+          .Expect(2, {"{in}:1: column name 'temp \\xb0C' (column 4) is not UTF-8 text"}),
+      Case("Latin1InAnotherColumn", "fit --json={out} {in}",
+           [] { return WithLine(WithColumn(Good(), "note", "ok"), 9, "1,2,3,caf\xe9"); })
+          .Expect(2, {"{in}:9: column 'note' (field 4): 'caf\\xe9' is not UTF-8 text"}),
+      Case("ColumnsFlagNotUtf8", "fit --columns=m\xe9_x,y,z {in}", [] { return Good(); })
+          .Expect(2, {"--columns: 'm\\xe9_x' is not UTF-8 text, as a column name must be"}),
       Case("ImuIdWithAnEscapeSequence", "fit --imu_column=sensor {in}",
            [] { return WithLine(TwoImus(20), 7, "\x1b[2Ja,1,2,3"); })
           .Expect(2, {"{in}:7: IMU id '\\x1b[2Ja' in column 'sensor' holds control characters"}),
@@ -641,6 +689,44 @@ std::vector<BadInputCase> Cases() {
            [] { return Good(); })
           .Aux(Calibration(kUnchanged))
           .Expect(0, {"applied {aux} to 300 rows of {in}"}),
+      // Names that are UTF-8 but not ASCII round-trip: fit --json writes them as read, and
+      // apply of that file to the very samples finds the columns and the IMUs again.
+      Case("NonAsciiNamesRoundTrip", "apply --calibration={aux} --output={out} {in}",
+           [] { return NonAsciiNames(); })
+          .Aux([] { return FitJson(NonAsciiNames(), kNonAsciiFlags); })
+          .Expect(0, {"applied {aux} to 600 rows of {in}"})
+          .Check([](const Outcome& run) {
+            const Json calibration = Json::parse(Slurp(run.dir + "/aux.json"));
+            EXPECT_EQ(calibration["input"]["columns"], Json({"mé_x", "mé_y", "mé_z"}));
+            EXPECT_EQ(calibration["input"]["imu_column"], "capteur_µ");
+            EXPECT_EQ(calibration["imus"][0]["imu"], "µ-a");
+            EXPECT_EQ(calibration["imus"][1]["imu"], "𝔟");
+            const std::string applied = Slurp(run.dir + "/out");
+            EXPECT_EQ(applied.rfind("capteur_µ,mé_x,mé_y,mé_z,cal_x_ut,", 0), 0u) << applied;
+            EXPECT_EQ(std::count(applied.begin(), applied.end(), '\n'), 601);
+            EXPECT_TRUE(IsUtf8(applied));
+          }),
+      // apply refuses what fit refuses: it would write the row back.
+      Case("ApplyToImuIdThatIsASurrogate", "apply --calibration={aux} --output={out} {in}",
+           [] { return WithLine(TwoImus(20), 7, "\xed\xa0\x80,1,2,3"); })
+          .Aux(Calibration([](Json* c) {
+            (*c)["input"]["imu_column"] = "sensor";
+            (*c)["imus"][0]["imu"] = "a";
+          }))
+          .Expect(2, {"{in}:7: IMU id '\\xed\\xa0\\x80' in column 'sensor' is not UTF-8 text"}),
+      Case("CalibrationNotUtf8", "apply --calibration={aux} --output={out} {in}",
+           [] { return Good(); })
+          .Aux([] {
+            Json calibration = GoodCalibration();
+            calibration["imus"][0]["imu"] = "caf@";
+            return ReplaceAll(calibration.dump(2), "caf@", "caf\xe9");
+          })
+          .Expect(2, {"{aux}:", ": bytes that are not UTF-8 text (Latin-1?) in '", "caf\\xe9",
+                      "': save the file as UTF-8"}),
+      Case("CalibrationImuNameWithControlCharacters",
+           "apply --calibration={aux} --output={out} {in}", [] { return Good(); })
+          .Aux(Calibration([](Json* c) { (*c)["imus"][0]["imu"] = "\x1b[2J"; }))
+          .Expect(2, {"{aux}: imus[0].imu '\\x1b[2J' holds control characters"}),
       Case("CalibrationNotJson", "apply --calibration={aux} --output={out} {in}",
            [] { return Good(); })
           .Aux(Text("offset_ut = 25, -40, 12\n"))

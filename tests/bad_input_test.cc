@@ -21,6 +21,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/utf8.h"
 #include "tests/bad_input_cases.h"
 #include "tests/cli_run.h"
 
@@ -33,26 +34,16 @@ namespace fs = std::filesystem;
 constexpr int kTimeoutSeconds = 20;
 
 // The first byte of text that a terminal or a log should not get raw: a control character
-// other than newline and tab, or a byte that is not part of well-formed UTF-8. npos if none.
+// other than newline and tab, or a byte that is not part of well-formed UTF-8 (the project's one
+// rule, common/utf8.h). npos if none.
 std::size_t FirstBinaryByte(const std::string& text) {
-  for (std::size_t i = 0; i < text.size();) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c < 0x80) {
-      if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) return i;
-      ++i;
-      continue;
-    }
-    const int length = c >= 0xc2 && c <= 0xdf   ? 2
-                       : c >= 0xe0 && c <= 0xef ? 3
-                       : c >= 0xf0 && c <= 0xf4 ? 4
-                                                : 0;
-    if (length == 0 || i + length > text.size()) return i;
-    for (int k = 1; k < length; ++k) {
-      if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80) return i;
-    }
-    i += length;
-  }
-  return std::string::npos;
+  const std::size_t invalid = FirstInvalidUtf8(text);
+  const auto control = std::find_if(text.begin(), text.begin() + invalid, [](char ch) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    return (c < 0x20 && c != '\n' && c != '\t') || c == 0x7f;
+  });
+  if (control != text.begin() + invalid) return control - text.begin();
+  return invalid == text.size() ? std::string::npos : invalid;
 }
 
 class BadInputTest : public testing::TestWithParam<BadInputCase> {};

@@ -1,15 +1,18 @@
 // Bugs the fuzz targets in fuzz/ found, each pinned by a unit test of the fix. The inputs that
-// found them are in fuzz/regressions/<target>/, which tests/sanitize.sh runs through their
-// targets.
+// found them are in fuzz/regressions/<target>/, which ctest replays through their targets'
+// checks (fuzz/replay.cmake: the tests fuzz_regressions.<target>).
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <sstream>
 #include <vector>
 
+#include "common/utf8.h"
 #include "io/calibration_file.h"
 #include "io/calibration_json.h"
 #include "io/json_format.h"
+#include "io/samples_csv.h"
 #include "solver/ellipsoid_fit.h"
 #include "solver/sphere_directions.h"
 #include "tests/test_sphere.h"
@@ -83,7 +86,8 @@ TEST(FuzzRegressionsTest, AnIndefiniteRobustSoftIronIsWrittenAsTheSameRule) {
 // fit_pipeline_fuzzer, regressions/fit_pipeline_fuzzer/imu_id_not_utf8.csv: on the 0.2.0 reader
 // an IMU id of bytes that are not UTF-8 (a Latin-1 "é", 0x80) reached the JSON file, and
 // nlohmann::json's dump() threw type_error 316: `fit --json` aborted. The reader now refuses
-// such ids; FormatJson no longer throws whatever a string holds.
+// such ids; FormatJson no longer throws whatever a string holds, and should such bytes get past
+// a reader it writes them visibly escaped (\xNN), never silently as U+FFFD.
 TEST(FuzzRegressionsTest, JsonOfBytesThatAreNotUtf8IsWrittenNotThrown) {
   ImuCalibration imu;
   imu.imu = "caf\xE9";
@@ -95,13 +99,33 @@ TEST(FuzzRegressionsTest, JsonOfBytesThatAreNotUtf8IsWrittenNotThrown) {
   document["\xC3("] = "\xF0\x28\x8C\x28";  // A key too, and a truncated 4-byte sequence.
   std::string text;
   ASSERT_NO_THROW(text = FormatJson(document));
+  EXPECT_TRUE(IsUtf8(text));
   const nlohmann::json parsed = nlohmann::json::parse(text);
-  EXPECT_EQ(parsed["imus"][0]["imu"], "caf\uFFFD");
-  EXPECT_EQ(parsed["input"]["source"], "\uFFFD.csv");
-  EXPECT_EQ(parsed["input"]["columns"][2], "z\uFFFD");
-  EXPECT_TRUE(parsed.contains("\uFFFD("));
+  EXPECT_EQ(parsed["imus"][0]["imu"], "caf\\xe9");
+  EXPECT_EQ(parsed["input"]["source"], "\\x80.csv");
+  EXPECT_EQ(parsed["input"]["columns"][2], "z\\xff");
+  EXPECT_TRUE(parsed.contains("\\xc3("));
+  EXPECT_EQ(parsed["\\xc3("], "\\xf0(\\x8c(");
+  EXPECT_EQ(text.find("\xEF\xBF\xBD"), std::string::npos) << "U+FFFD written";
   // Valid text, "µT" and all, is written as it is.
   EXPECT_EQ(FormatJson(nlohmann::ordered_json{{"unit", "µT"}}), "{\n  \"unit\": \"µT\"\n}\n");
+  EXPECT_EQ(DumpJson(nlohmann::ordered_json{{"unit", "µT"}}), "{\"unit\":\"µT\"}");
+}
+
+// fit_pipeline_fuzzer, regressions/fit_pipeline_fuzzer/imu_id_is_a_surrogate.csv: the reader's
+// own UTF-8 check let a UTF-16 surrogate (ED A0 80, U+D800) through as an IMU id; the text
+// report then printed invalid UTF-8 and the JSON wrote U+FFFD, which no CSV id matches. The
+// reader now uses the one strict rule (common/utf8.h) and refuses the id.
+TEST(FuzzRegressionsTest, AnImuIdThatIsASurrogateIsRefused) {
+  SamplesCsvOptions options;
+  options.imu_column = "imu";
+  std::istringstream in("imu,x,y,z\na,1,2,3\n\xED\xA0\x80,1,2,3\n");
+  SampleTable table;
+  const Status status = ReadSamplesCsv(in, "f.csv", options, &table);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_EQ(status.message(),
+            "f.csv:3: IMU id '\\xed\\xa0\\x80' in column 'imu' is not UTF-8 text (Latin-1? save "
+            "the file as UTF-8)");
 }
 
 }  // namespace

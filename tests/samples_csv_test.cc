@@ -4,6 +4,8 @@
 
 #include <sstream>
 
+#include "common/parallel_for.h"
+
 namespace ironfit {
 namespace {
 
@@ -61,6 +63,30 @@ TEST(SamplesCsvTest, LineNumbersSurviveParallelParsing) {
   }
   const std::string bad = regular + "1,2\n";
   EXPECT_NE(ReadError(bad).find("f.csv:300002: has 2 fields"), std::string::npos);
+}
+
+// The one thread setting decides how many ranges the rows are cut into; the table is the same.
+TEST(SamplesCsvTest, ReadsTheSameTableWithAnyThreadSetting) {
+  std::string text = "imu,x,y,z\n";
+  for (int i = 0; i < 400000; ++i) {
+    text += std::string(i % 3 == 0 ? "a" : "b") + "," + std::to_string(i) + ",-1,2\n";
+    if (i % 5000 == 4999) text += "# marker\n";
+  }
+  SamplesCsvOptions options;
+  options.imu_column = "imu";
+  const int before = ParallelThreads();
+  SetParallelThreads(1);
+  const SampleTable one = ReadOk(text, options);
+  SetParallelThreads(4);  // Four ranges: the text is over 5 MB.
+  const SampleTable four = ReadOk(text, options);
+  SetParallelThreads(before);
+  ASSERT_EQ(one.values.size(), 400000u);
+  EXPECT_EQ(one.values, four.values);
+  EXPECT_EQ(one.lines, four.lines);
+  EXPECT_EQ(one.imu, four.imu);
+  EXPECT_EQ(one.imu_names, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(four.imu_names, one.imu_names);
+  EXPECT_EQ(four.LineOf(399999), 1 + 400000 + 79);  // After the header and 79 markers.
 }
 
 TEST(SamplesCsvTest, PicksColumnsByNameAndIgnoresOthers) {
@@ -172,6 +198,78 @@ TEST(SamplesCsvTest, ReadsOverflowFlagsAndStatusBytes) {
   EXPECT_NE(ReadError("x,y,z,hofl\n1,2,3,yes\n", options).find("f.csv:2: overflow column"),
             std::string::npos);
   EXPECT_TRUE(ReadOk("x,y,z,hofl\n1,2,3,1\n").overflow.empty());  // Not asked for.
+}
+
+// One rule for text (common/utf8.h): an IMU id, a column name or any other field of a data row
+// that is not well-formed UTF-8 is refused with the line and the bytes, and what is accepted is
+// kept byte for byte. ED A0 80 is U+D800, a UTF-16 surrogate: a lenient check once let it in.
+TEST(SamplesCsvTest, TextThatIsNotUtf8IsRefusedWithTheLineAndTheBytes) {
+  SamplesCsvOptions by_imu;
+  by_imu.imu_column = "imu";
+  const std::string surrogate = ReadError("imu,x,y,z\na,1,1,1\n\xED\xA0\x80,2,2,2\n", by_imu);
+  EXPECT_NE(surrogate.find("f.csv:3: IMU id '\\xed\\xa0\\x80' in column 'imu' is not UTF-8 "
+                           "text (Latin-1? save the file as UTF-8)"),
+            std::string::npos)
+      << surrogate;
+  const std::string overlong = ReadError("imu,x,y,z\n\xC0\xAF,2,2,2\n", by_imu);
+  EXPECT_NE(overlong.find("f.csv:2: IMU id '\\xc0\\xaf'"), std::string::npos) << overlong;
+
+  const std::string column = ReadError("t,m\xE9x,y,z\n0,1,2,3\n", {});
+  EXPECT_NE(column.find("f.csv:1: column name 'm\\xe9x' (column 2) is not UTF-8 text (Latin-1? "
+                        "save the file as UTF-8)"),
+            std::string::npos)
+      << column;
+  // A column no one asked for is refused too: apply writes the header and rows back.
+  const std::string unused = ReadError(
+      "x,y,z,temp \xB0"
+      "C\n1,2,3,21\n",
+      {});
+  EXPECT_NE(unused.find("f.csv:1: column name 'temp \\xb0C' (column 4)"), std::string::npos)
+      << unused;
+  const std::string field = ReadError("x,y,z,note\n1,2,3,ok\n1,2,3,caf\xE9\n", {});
+  EXPECT_NE(field.find("f.csv:3: column 'note' (field 4): 'caf\\xe9' is not UTF-8 text"),
+            std::string::npos)
+      << field;
+  // A comment is neither read nor written back: it may hold anything.
+  EXPECT_EQ(ReadOk("# caf\xE9\nx,y,z\n1,2,3\n").values.size(), 1u);
+
+  // A name asked for that no header can hold is said to be so.
+  SamplesCsvOptions latin1;
+  latin1.columns = {"m\xE9x", "y", "z"};
+  EXPECT_NE(ReadError("x,y,z\n1,2,3\n", latin1)
+                .find("--columns: 'm\\xe9x' is not UTF-8 text, as a column name must be"),
+            std::string::npos);
+  SamplesCsvOptions imu_latin1;
+  imu_latin1.imu_column = "\xB5";
+  EXPECT_NE(ReadError("x,y,z\n1,2,3\n", imu_latin1).find("--imu_column: '\\xb5'"),
+            std::string::npos);
+}
+
+TEST(SamplesCsvTest, NamesThatAreUtf8AreKeptAsWritten) {
+  SamplesCsvOptions options;
+  // Matched regardless of ASCII case; the table holds the header's spelling.
+  options.columns = {"mÉ_x", "mé_y", "mé_z"};
+  options.imu_column = "capteur µ";
+  const SampleTable t = ReadOk("capteur µ,MÉ_X,mé_y,mé_z,note\n𝔞-µT,1,2,3,«ok»\n", options);
+  EXPECT_EQ(t.columns, (std::array<std::string, 3>{"MÉ_X", "mé_y", "mé_z"}));
+  EXPECT_EQ(t.imu_names, (std::vector<std::string>{"𝔞-µT"}));
+  EXPECT_EQ(t.values[0], Eigen::Vector3d(1, 2, 3));
+  // The names read are the names that find the columns again (what apply does).
+  SamplesCsvOptions again = options;
+  again.columns.assign(t.columns.begin(), t.columns.end());
+  EXPECT_EQ(ReadOk("capteur µ,MÉ_X,mé_y,mé_z,note\n𝔞-µT,1,2,3,«ok»\n", again).values, t.values);
+}
+
+// A file name is the file system's bytes: shown escaped, never refused, never raw.
+TEST(SamplesCsvTest, AFileNameThatIsNotUtf8IsShownEscaped) {
+  SampleTable table;
+  std::istringstream in("x,y,z\n1,2\n");
+  const Status status = ReadSamplesCsv(in, "r\xE9sultat\n.csv", {}, &table);
+  EXPECT_EQ(status.message().rfind("r\\xe9sultat\\x0a.csv:2: has 2 fields", 0), 0u)
+      << status.message();
+  std::istringstream good("x,y,z\n1,2,3\n");
+  ASSERT_TRUE(ReadSamplesCsv(good, "r\xE9sultat.csv", {}, &table).ok());
+  EXPECT_EQ(table.source, "r\\xe9sultat.csv");
 }
 
 TEST(SamplesCsvTest, MissingFileIsBadInput) {

@@ -639,15 +639,19 @@ TEST_F(ServiceTest, HostileRequestsAreRefusedAndNothingIsStored) {
     EXPECT_EQ(StatusCodes(answer), std::vector<int>{408}) << answer;
     EXPECT_LT(seconds, 6.0);
   }
-  // Text that is not UTF-8 in a column name is read as the command line reads it.
+  // Text that is not UTF-8 in a column name is refused as the command line refuses it, here
+  // with the column asked for in UTF-8 ("é") and the header in Latin-1.
   std::string latin1 = "\xe9,y,z\n" + LoadBodies(2000, 1)[0].substr(6);
   const httplib::Result named =
-      Post("device=SN-L&sensor=ak8963&asa=176,178,165&columns=%E9,y,z", latin1);
+      Post("device=SN-L&sensor=ak8963&asa=176,178,165&columns=%C3%A9,y,z", latin1);
   ASSERT_TRUE(named);
-  EXPECT_EQ(named->status, 201) << named->body;
+  EXPECT_EQ(named->status, 400) << named->body;
+  EXPECT_NE(named->body.find("request body:1: column name '\\\\xe9' (column 1) is not UTF-8 text"),
+            std::string::npos)
+      << named->body;
   const httplib::Result health = Get("/healthz");
   ASSERT_TRUE(health);
-  EXPECT_EQ(ParseJson(health->body)["calibrations"], 1) << "a refused request was stored";
+  EXPECT_EQ(ParseJson(health->body)["calibrations"], 0) << "a refused request was stored";
 }
 
 TEST_F(ServiceTest, ASecondServerOnTheSamePortIsRefused) {

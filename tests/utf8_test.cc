@@ -38,5 +38,17 @@ TEST(Utf8Test, QuoteForMessageEscapesWhatATerminalCannotShow) {
   EXPECT_TRUE(IsUtf8(QuoteForMessage("\xff\xfe\xed\xa0\x80\xc3")));
 }
 
+// For names that must be shown whatever they hold (a file name): text comes back unchanged,
+// anything else escaped, and no length limit unless asked for.
+TEST(Utf8Test, PrintableUtf8KeepsTextAndEscapesTheRest) {
+  const std::string long_name = std::string(300, 'a') + "µ.csv";
+  EXPECT_EQ(PrintableUtf8(long_name), long_name);
+  EXPECT_EQ(PrintableUtf8("r\xe9sultat.csv"), "r\\xe9sultat.csv");
+  EXPECT_EQ(PrintableUtf8("a\tb\n"), "a\\x09b\\x0a");
+  EXPECT_EQ(PrintableUtf8("\xf4\x90\x80\x80"), "\\xf4\\x90\\x80\\x80");
+  EXPECT_EQ(PrintableUtf8("abcdef", 4), "abcd...");
+  EXPECT_EQ(PrintableUtf8(""), "");
+}
+
 }  // namespace
 }  // namespace ironfit
