@@ -1,7 +1,11 @@
 # What a command does, once, for the command line and the service alike.
 add_library(ironfit_pipeline
+  apply.cc
   calibration_run.cc
   fit_parameters.cc
   imu_samples.cc
+  output_paths.cc
+  run_outputs.cc
+  synth.cc
 )
 target_link_libraries(ironfit_pipeline PUBLIC ironfit_report ironfit_io)

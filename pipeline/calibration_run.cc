@@ -14,7 +14,7 @@ void CalibrateTable(SampleTable&& table, const FitSettings& settings, Calibratio
   run->input = {table.source, table.columns, settings.csv.imu_column, table.overflow_column};
   run->imus = SplitByImu(std::move(table), settings.chain);
   run->results.clear();
-  run->exit_status = 0;
+  run->outcome = Outcome::kCalibrated;
   for (std::size_t k = 0; k < run->imus.size(); ++k) {
     const ImuSamples& imu = run->imus[k];
     if (progress) progress(imu, k, run->imus.size());
@@ -23,15 +23,43 @@ void CalibrateTable(SampleTable&& table, const FitSettings& settings, Calibratio
     counts.saturated = imu.saturated;
     run->results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, settings.calibrate));
     ImuCalibration& result = run->results.back();
-    run->exit_status = WorseExitStatus(run->exit_status, result.status.exit_status());
-    if (result.fit_ok) {
-      result.verdict = ApplyQualityGates(result, settings.gates);
-      if (!result.verdict->pass) {
-        run->exit_status = WorseExitStatus(run->exit_status, kGateFailedExitStatus);
-      }
-    }
+    if (result.fit_ok) result.verdict = ApplyQualityGates(result, settings.gates);
+    run->outcome = Worse(run->outcome, ImuOutcome(result));
     VLOG(1) << "IMU " << imu.name << " calibrated";
   }
+}
+
+Outcome ImuOutcome(const ImuCalibration& result) {
+  if (!result.status.ok()) return OutcomeOf(result.status);
+  return result.verdict && !result.verdict->pass ? Outcome::kGateFailed : Outcome::kCalibrated;
+}
+
+Status ReadAndCalibrateFile(const std::string& file, const FitSettings& settings,
+                            const RunProgress& progress, CalibrationRun* run) {
+  const auto show = [&](const std::string& doing) {
+    if (progress) progress(doing);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  show("reading " + file);
+  SampleTable table;
+  const Status status = ReadSamplesCsvFile(file, settings.csv, &table);
+  show("");
+  if (!status.ok()) return status;
+  LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "
+            << SecondsSince(start) << " s";
+  CalibrateTable(std::move(table), settings, run,
+                 [&](const ImuSamples& imu, std::size_t index, std::size_t count) {
+                   show("fitting IMU " + imu.name + " (" + std::to_string(index + 1) + " of " +
+                        std::to_string(count) + ", " + std::to_string(imu.field_ut.size()) +
+                        " samples)");
+                 });
+  show("");
+  LOG(INFO) << "calibrated " << run->results.size() << " IMU(s) in " << SecondsSince(start) << " s";
+  return Status::Ok();
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 const char* RunVerdict(const CalibrationRun& run) {

@@ -3,11 +3,13 @@
 #ifndef IRONFIT_PIPELINE_CALIBRATION_RUN_H_
 #define IRONFIT_PIPELINE_CALIBRATION_RUN_H_
 
+#include <chrono>
 #include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "common/outcome.h"
 #include "io/calibration_json.h"
 #include "io/samples_csv.h"
 #include "pipeline/fit_parameters.h"
@@ -21,10 +23,13 @@ struct CalibrationRun {
   CalibrationInput input;  // Where the samples came from, for the calibration file.
   std::vector<ImuSamples> imus;
   std::vector<ImuCalibration> results;  // One per IMU, in the same order.
-  // The worst of the IMUs' outcomes (common/status.h): 0, 4 when a calibration fails a gate,
-  // 3 when one could not be determined.
-  int exit_status = 0;
+  // The worst of the IMUs' outcomes (common/outcome.h): kGateFailed when a calibration fails a
+  // gate, kUndetermined when one could not be determined.
+  Outcome outcome = Outcome::kCalibrated;
 };
+
+// What one IMU's calibration came to: its status, or a failed gate.
+Outcome ImuOutcome(const ImuCalibration& result);
 
 // Called before each IMU is fitted (index, count), for a progress line.
 using ImuProgress =
@@ -33,6 +38,19 @@ using ImuProgress =
 // Calibrates every IMU of `table` (consumed) and applies the gates to each that was calibrated.
 void CalibrateTable(SampleTable&& table, const FitSettings& settings, CalibrationRun* run,
                     const ImuProgress& progress = nullptr);
+
+// What a long step of a run is doing, for a progress line ("reading FILE", "fitting IMU 0 (1 of
+// 2, 5000 samples)"); called with "" when the step is over.
+using RunProgress = std::function<void(const std::string& doing)>;
+
+// The per-file run of `ironfit fit`: reads `file` ("-": standard input) and calibrates it as
+// CalibrateTable does. A file that cannot be read is the Status; a calibration that could not
+// be made is in run->outcome.
+Status ReadAndCalibrateFile(const std::string& file, const FitSettings& settings,
+                            const RunProgress& progress, CalibrationRun* run);
+
+// Seconds since `start`, for the logs and metrics of a run's stages.
+double SecondsSince(std::chrono::steady_clock::time_point start);
 
 // "pass" when every IMU was calibrated and passes its gates, else "fail".
 const char* RunVerdict(const CalibrationRun& run);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "common/limits.h"
+#include "common/parallel_for.h"
 #include "io/truth_json.h"
 #include "pipeline/imu_samples.h"
 
@@ -188,6 +189,7 @@ Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gate
   if (!status.ok()) return status;
   settings->gates = gates;
   settings->calibrate.firmware = FirmwareOptionsForSensor(settings->chain);
+  settings->calibrate.fit.num_threads = ParallelThreads();
   SamplesCsvOptions csv;
   csv.columns = SplitList(parameters.columns);
   csv.imu_column = parameters.imu_column;

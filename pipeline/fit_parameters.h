@@ -16,7 +16,7 @@
 
 namespace ironfit {
 
-// Each member is named and typed as the flag of the same name (interface.md).
+// Each member is named and typed as the flag of the same name (docs/cli.md).
 struct FitParameters {
   std::string sensor = "generic";
   std::string asa = "128,128,128";
@@ -42,7 +42,8 @@ Status SetFitParameter(const std::string& name, const std::string& value,
 const std::vector<std::string>& FitParameterNames();
 
 // Everything a calibration run needs, checked: the sensor chain, the calibration options (with
-// the firmware formula for a counts sensor), how to read the CSV, and the quality gates.
+// the firmware formula for a counts sensor, and the solver on ParallelThreads() threads), how
+// to read the CSV, and the quality gates.
 struct FitSettings {
   SensorChain chain;
   CalibrateOptions calibrate;

@@ -6,12 +6,6 @@
 #include "common/parallel_for.h"
 
 namespace ironfit {
-namespace {
-
-// Threads for the per-row conversion: as many as the reader parses on (samples_csv.cc).
-constexpr int kThreads = 2;
-
-}  // namespace
 
 std::optional<FirmwareOptions> FirmwareOptionsForSensor(const SensorChain& chain) {
   if (!chain.reads_counts()) return std::nullopt;
@@ -90,9 +84,10 @@ std::vector<ImuSamples> SplitByImu(SampleTable&& table, const SensorChain& chain
   // Converted in place on all threads, the saturated ones marked; closed up after, on one
   // thread and only when some are saturated.
   std::vector<uint8_t> saturated(imu.read, 0);
-  const int workers = ParallelForThreads(imu.read, kThreads);
+  const int threads = ParallelThreads();
+  const int workers = ParallelForThreads(imu.read, threads);
   std::vector<std::size_t> saturated_counts(workers, 0);
-  ParallelFor(imu.read, kThreads, [&](int t, std::size_t begin, std::size_t end) {
+  ParallelFor(imu.read, threads, [&](int t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       Eigen::Vector3d& m = imu.field_ut[i];
       saturated[i] = (flags && table.overflow[i]) || chain.IsSaturated(m);

@@ -33,7 +33,7 @@ struct ImuSamples {
 // Column choices are left as they are.
 SamplesCsvOptions CsvOptionsForSensor(const SensorChain& chain, SamplesCsvOptions options = {});
 
-// How the seed's firmware formula sees this sensor's counts, for CalibrateOptions::firmware:
+// How the legacy firmware formula sees this sensor's counts, for CalibrateOptions::firmware:
 // the two counts sensors it names (AK8963 as MPU9250, LIS2MDL); none for generic input.
 std::optional<FirmwareOptions> FirmwareOptionsForSensor(const SensorChain& chain);
 

@@ -7,9 +7,12 @@ target_link_libraries(ironfit_store PUBLIC ironfit_common PRIVATE SQLite::SQLite
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 add_library(ironfit_service
+  calibration_reads.cc
   calibration_service.cc
   serve.cc
   service_metrics.cc
+  service_responses.cc
+  service_routes.cc
 )
 target_link_libraries(ironfit_service PUBLIC ironfit_pipeline ironfit_store PkgConfig::HTTPLIB
   Threads::Threads PRIVATE glog::glog)

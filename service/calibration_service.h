@@ -1,17 +1,19 @@
-// The routes of `ironfit serve` (interface.md, README "Calibration service"):
+// The routes of `ironfit serve` (docs/cli.md, README "Calibration service"):
 //   POST /v1/calibrations?device=SERIAL&sensor=...   body: samples CSV  -> 201 calibration
 //   GET  /v1/devices/SERIAL/calibration    the latest     GET /v1/devices/SERIAL/calibrations
 //   GET  /v1/calibrations/ID[?format=json|header|csv]     GET /healthz    GET /metrics
 // A request goes through the same parameters, reader, calibration and quality gates as
-// `ironfit fit` (io/fit_parameters.h, io/calibration_run.h), so a mistake gets the command
-// line's message, with the status the command line's exit status maps to: 2 -> 400,
-// 3 -> 422 (not stored), 4 -> 201 with verdict "fail".
+// `ironfit fit` (pipeline/fit_parameters.h, pipeline/calibration_run.h) and its outputs are
+// made by the same function (pipeline/run_outputs.h), so a mistake gets the command line's
+// message, with the HTTP status of the same outcome (common/outcome.h): bad input 400,
+// undetermined 422 (not stored), a failed gate 201 with verdict "fail".
 #ifndef IRONFIT_SERVICE_CALIBRATION_SERVICE_H_
 #define IRONFIT_SERVICE_CALIBRATION_SERVICE_H_
 
 #include <condition_variable>
 #include <cstddef>
 #include <mutex>
+#include <string>
 
 #include "common/status.h"
 #include "service/calibration_store.h"
@@ -28,12 +30,16 @@ struct Response;
 
 namespace ironfit {
 
+struct CalibrationRun;
+struct FitSettings;
+
 struct ServiceOptions {
   // 16 MiB holds ~600,000 samples of CSV; a handheld turn is a few thousand.
   std::size_t max_body_bytes = 16u << 20;
   std::size_t max_samples = 500000;
-  // Calibrations computed at once: CPU-bound, so one per core. Connections beyond this wait for
-  // a slot (at most request_timeout_s) instead of slowing every fit down.
+  // Calibrations computed at once: CPU-bound, so one per core, each fit on ParallelThreads()
+  // threads (`ironfit serve` sets 1). Connections beyond this wait for a slot (at most
+  // request_timeout_s) instead of slowing every fit down.
   int fit_threads = 2;
   // Connections served at once; each holds a thread while it is open, mostly waiting.
   int max_connections = 64;
@@ -56,6 +62,9 @@ class CalibrationService {
  private:
   void PostCalibration(const httplib::Request& request, std::string body,
                        httplib::Response& response);
+  // Reads the body and calibrates it in a fit slot; false when it answered a refusal.
+  bool Calibrate(const std::string& body_text, const FitSettings& settings, CalibrationRun* run,
+                 httplib::Response& response);
   void GetLatest(const httplib::Request& request, httplib::Response& response);
   void GetHistory(const httplib::Request& request, httplib::Response& response);
   void GetCalibration(const httplib::Request& request, httplib::Response& response);

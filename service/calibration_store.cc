@@ -23,8 +23,6 @@ namespace {
 // a station gets an answer (Unavailable) rather than a hung request when the file stays locked.
 constexpr int kBusyTimeoutMs = 5000;
 
-constexpr int kCurrentSchemaVersion = 2;
-
 // Level 6 is zlib's default: nearly the ratio of 9 for CSV text, at a fraction of the time.
 constexpr int kCompressionLevel = 6;
 
@@ -166,6 +164,9 @@ struct Migration {
   int version;
   Status (*step)(sqlite3* db, const std::string& path);
 };
+
+// The schema this build writes: the last migration's version.
+constexpr int kCurrentSchemaVersion = 2;
 
 constexpr Migration kMigrations[] = {
     {1, &CreateVersion1},

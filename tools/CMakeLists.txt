@@ -3,6 +3,7 @@
 add_executable(ironfit
   apply_command.cc
   command_line.cc
+  commands.cc
   fit_command.cc
   sensor_flags.cc
   serve_command.cc

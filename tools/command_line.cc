@@ -4,12 +4,16 @@
 
 #include <iostream>
 
+#include "common/outcome.h"
+
 namespace ironfit {
 
 int ReportFailure(const Status& status) {
   std::cerr << "ironfit: " << status.message() << "\n";
-  return status.exit_status();
+  return ExitStatus(OutcomeOf(status));
 }
+
+bool FlagGiven(const char* name) { return !gflags::GetCommandLineFlagInfoOrDie(name).is_default; }
 
 Status ParseCommandLine(int argc, char** argv, CommandLine* command_line) {
   *command_line = CommandLine();

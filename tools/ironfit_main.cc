@@ -1,44 +1,71 @@
 // ironfit: calibrates magnetometers from raw samples recorded while the device is turned
-// through many orientations. This file only dispatches to the commands; see interface.md.
+// through many orientations. This file only dispatches to the commands of the table
+// (tools/commands.h); docs/cli.md describes them.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 #include <malloc.h>
 
+#include <cstring>
 #include <iostream>
 #include <string>
 
 #include "common/atomic_file.h"
-#include "tools/apply_command.h"
+#include "common/outcome.h"
 #include "tools/command_line.h"
-#include "tools/fit_command.h"
-#include "tools/serve_command.h"
-#include "tools/synth_command.h"
+#include "tools/commands.h"
+#include "tools/sensor_flags.h"
 
+namespace ironfit {
 namespace {
 
+// The column where a command's description starts in the usage lines.
+constexpr std::size_t kDescriptionColumn = 36;
+
 void PrintUsage(std::ostream& out) {
-  out << "ironfit " IRONFIT_VERSION
-         " - magnetometer hard- and soft-iron calibration\n\n"
-         "usage:\n"
-         "  ironfit fit [flags] SAMPLES.csv   calibrate, print a report, write the outputs\n"
-         "  ironfit apply --calibration=CAL.json [--output=OUT.csv] SAMPLES.csv\n"
-         "                                    add calibrated µT, |B| and a flag to every row\n"
-         "  ironfit synth [flags] --output=SAMPLES.csv [--truth=TRUTH.json]\n"
-         "  ironfit serve [--bind=127.0.0.1] [--port=8080] [--db=ironfit.db]\n"
-         "                                    the calibration service (HTTP, SQLite)\n"
-         "  ironfit help | ironfit --version\n\n"
-         "fit flags:\n"
-      << ironfit::FitUsage() << "\napply flags:\n"
-      << ironfit::ApplyUsage() << "\nsynth flags:\n"
-      << ironfit::SynthUsage() << "\nserve flags:\n"
-      << ironfit::ServeUsage()
-      << "\nexit status: 0 calibrated; 2 bad input or usage; 3 the data cannot determine the\n"
+  out << "ironfit " IRONFIT_VERSION " - magnetometer hard- and soft-iron calibration\n\nusage:\n";
+  for (const Command& command : CommandTable()) {
+    std::string line = std::string("  ironfit ") + command.usage;
+    if (*command.description != '\0') {
+      line += line.size() + 2 < kDescriptionColumn
+                  ? std::string(kDescriptionColumn - line.size(), ' ')
+                  : "\n" + std::string(kDescriptionColumn, ' ');
+      line += command.description;
+    }
+    out << line << "\n";
+  }
+  out << "  ironfit help | ironfit --version\n";
+  for (const Command& command : CommandTable()) {
+    out << "\n" << command.name << " flags:\n" << command.flags_usage;
+  }
+  out << "\nexit status: 0 calibrated; 2 bad input or usage; 3 the data cannot determine the\n"
          "calibration (the message says why and what to do); 4 a calibration fails a\n"
          "quality gate.\n"
          "Diagnostics: --minloglevel=0 shows glog's INFO lines on stderr.\n";
 }
 
+int Run(const CommandLine& command_line) {
+  if (command_line.version) {
+    std::cout << "ironfit " IRONFIT_VERSION "\n";
+    return ExitStatus(Outcome::kCalibrated);
+  }
+  if (command_line.help || command_line.command == "help") {
+    PrintUsage(std::cout);
+    return ExitStatus(Outcome::kCalibrated);
+  }
+  for (const Command& command : CommandTable()) {
+    if (command_line.command != command.name) continue;
+    const Status status = ApplyThreadsFlag();
+    if (!status.ok()) return ReportFailure(status);
+    return command.run(command_line.positional);
+  }
+  return ReportFailure(Status::BadInput(command_line.command.empty()
+                                            ? "no command given (see 'ironfit help')"
+                                            : "unknown command '" + command_line.command +
+                                                  "' (see 'ironfit help')"));
+}
+
 }  // namespace
+}  // namespace ironfit
 
 int main(int argc, char** argv) {
   // The run allocates and frees arrays of tens of MB (text, samples, residuals). glibc would map
@@ -47,7 +74,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
 
-  // An interrupted run removes the output it was writing (io/atomic_file.h).
+  // An interrupted run removes the output it was writing (common/atomic_file.h).
   ironfit::InstallOutputCleanup();
 
   // Diagnostics go to stderr; the report owns stdout. INFO lines only when asked for.
@@ -63,22 +90,5 @@ int main(int argc, char** argv) {
   ironfit::CommandLine command_line;
   const ironfit::Status status = ironfit::ParseCommandLine(argc, argv, &command_line);
   if (!status.ok()) return ironfit::ReportFailure(status);
-  if (command_line.version) {
-    std::cout << "ironfit " IRONFIT_VERSION "\n";
-    return 0;
-  }
-  if (command_line.help || command_line.command == "help") {
-    PrintUsage(std::cout);
-    return 0;
-  }
-  if (command_line.command == "fit") return ironfit::RunFitCommand(command_line.positional);
-  if (command_line.command == "apply") return ironfit::RunApplyCommand(command_line.positional);
-  if (command_line.command == "synth") return ironfit::RunSynthCommand(command_line.positional);
-  if (command_line.command == "serve") return ironfit::RunServeCommand(command_line.positional);
-  if (command_line.command.empty()) {
-    std::cerr << "ironfit: no command given (see 'ironfit help')\n";
-  } else {
-    std::cerr << "ironfit: unknown command '" << command_line.command << "' (see 'ironfit help')\n";
-  }
-  return 2;
+  return ironfit::Run(command_line);
 }

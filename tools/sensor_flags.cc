@@ -1,5 +1,12 @@
 #include "tools/sensor_flags.h"
 
+#include <glog/logging.h>
+
+#include <string>
+
+#include "common/parallel_for.h"
+#include "tools/command_line.h"
+
 DEFINE_string(sensor, "generic",
               "generic: values already in a unit of field (see --input_scale); ak8963, lis2mdl: "
               "raw int16 counts");
@@ -16,33 +23,62 @@ DEFINE_string(imu_column, "", "a column naming the sensor of each row; each is f
 DEFINE_string(hofl_column, "",
               "AK8963 overflow column: 0/1, or the ST2 status byte if named st2 (default: a "
               "column named hofl or st2)");
-DEFINE_string(truth, "", "fit: report errors against this synthetic truth file; synth: write it");
+DEFINE_string(truth, "", "fit: report errors against this synthetic truth file");
+DEFINE_int32(threads, 0,
+             "fit, apply: threads for one run; serve: calibrations computed at once (0: one per "
+             "core)");
 
-DECLARE_string(model);
-DECLARE_string(loss);
+DEFINE_double(max_rms_percent, ironfit::QualityGates().max_rms_percent,
+              "quality gate: largest fit residual rms, % of the radius (0: off)");
+DEFINE_double(min_coverage, ironfit::QualityGates().min_coverage,
+              "quality gate: smallest fraction of the 100 direction cells hit (0: off)");
+DEFINE_double(max_direction_error_deg, ironfit::QualityGates().max_direction_error_deg,
+              "quality gate: largest 1σ direction uncertainty of the fit, degrees (0: off)");
+DEFINE_string(field_range_ut, "20,70", "quality gate: the measured field's range in µT (0,0: off)");
+DEFINE_double(max_offset_ut, ironfit::QualityGates().max_offset_ut,
+              "quality gate: largest |hard-iron offset| in µT (0: off)");
 
 namespace ironfit {
 
 FitParameters FitParametersFromFlags() {
+  // Through SetFitParameter, as the service sets a query's parameters: one way to read each.
+  // gflags gives back a value it parsed as text that parses again to the same value.
   FitParameters parameters;
-  parameters.sensor = FLAGS_sensor;
-  parameters.asa = FLAGS_asa;
-  parameters.ak8963_bits = FLAGS_ak8963_bits;
-  parameters.sensitivity_ut = FLAGS_sensitivity_ut;
-  parameters.input_scale = FLAGS_input_scale;
-  parameters.field_ut = FLAGS_field_ut;
-  parameters.field_ut_given = !gflags::GetCommandLineFlagInfoOrDie("field_ut").is_default;
-  parameters.columns = FLAGS_columns;
-  parameters.imu_column = FLAGS_imu_column;
-  parameters.hofl_column = FLAGS_hofl_column;
-  parameters.model = FLAGS_model;
-  parameters.loss = FLAGS_loss;
+  for (const std::string& name : FitParameterNames()) {
+    if (!FlagGiven(name.c_str())) continue;
+    std::string value;
+    CHECK(gflags::GetCommandLineOption(name.c_str(), &value)) << name;
+    const Status status = SetFitParameter(name, value, &parameters);
+    CHECK(status.ok()) << status.message();
+  }
   parameters.truth = FLAGS_truth;
   return parameters;
 }
 
-Status SensorFromFlags(SensorChain* chain) {
-  return SensorChainFor(FitParametersFromFlags(), chain);
+bool SensorFlagsGiven() {
+  for (const char* name : {"sensor", "asa", "ak8963_bits", "sensitivity_ut", "input_scale"}) {
+    if (FlagGiven(name)) return true;
+  }
+  return false;
+}
+
+Status GatesFromFlags(QualityGates* gates) {
+  gates->max_rms_percent = FLAGS_max_rms_percent;
+  gates->min_coverage = FLAGS_min_coverage;
+  gates->max_direction_error_deg = FLAGS_max_direction_error_deg;
+  gates->max_offset_ut = FLAGS_max_offset_ut;
+  std::vector<double> range;
+  Status status = ParseNumberList("field_range_ut", FLAGS_field_range_ut, 2, &range);
+  if (!status.ok()) return status;
+  gates->min_field_ut = range[0];
+  gates->max_field_ut = range[1];
+  return gates->Check();
+}
+
+Status ApplyThreadsFlag() {
+  if (FLAGS_threads < 0) return Status::BadInput("--threads must be 0 or more");
+  SetParallelThreads(FLAGS_threads);
+  return Status::Ok();
 }
 
 }  // namespace ironfit

@@ -1,5 +1,6 @@
-// Flags that several commands share: the sensor chain, the local field, the truth file, the
-// CSV columns.
+// Flags that several commands share, each with one meaning in all of them: the sensor chain and
+// the local field (fit, apply, synth), the CSV columns (fit, apply), the truth file fit reads,
+// the quality gates (fit, serve) and --threads.
 #ifndef IRONFIT_TOOLS_SENSOR_FLAGS_H_
 #define IRONFIT_TOOLS_SENSOR_FLAGS_H_
 
@@ -8,6 +9,7 @@
 #include "common/status.h"
 #include "pipeline/fit_parameters.h"
 #include "sensors/sensor_chain.h"
+#include "solver/quality_gates.h"
 
 DECLARE_string(sensor);
 DECLARE_string(asa);
@@ -19,14 +21,23 @@ DECLARE_string(truth);
 DECLARE_string(columns);
 DECLARE_string(imu_column);
 DECLARE_string(hofl_column);
+DECLARE_int32(threads);
 
 namespace ironfit {
 
 // The parameters of a calibration as these flags (and fit's --model, --loss) give them.
 FitParameters FitParametersFromFlags();
 
-// The sensor chain the flags describe.
-Status SensorFromFlags(SensorChain* chain);
+// Whether any flag that describes the sensor was given.
+bool SensorFlagsGiven();
+
+// The quality gates the flags give.
+Status GatesFromFlags(QualityGates* gates);
+
+// --threads: the cores a command keeps busy (0: one per core). fit and apply spread one run
+// over them (common/parallel_for.h: the process's one setting); serve runs that many fits side
+// by side, each on one thread.
+Status ApplyThreadsFlag();
 
 }  // namespace ironfit
 

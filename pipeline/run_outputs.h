@@ -1,0 +1,50 @@
+// Every output of a calibration run, made once for the command line and the service alike: the
+// calibration file (docs/calibration-format.md), the firmware header, the HTML report and the
+// SVG plots. `ironfit fit` writes the ones asked for to files; `ironfit serve` stores the
+// calibration and the header.
+#ifndef IRONFIT_PIPELINE_RUN_OUTPUTS_H_
+#define IRONFIT_PIPELINE_RUN_OUTPUTS_H_
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/status.h"
+#include "pipeline/calibration_run.h"
+#include "pipeline/output_paths.h"
+#include "sensors/sensor_chain.h"
+
+namespace ironfit {
+
+// Which outputs to make besides the calibration file, and how they name the run.
+struct OutputRequest {
+  bool header = false;
+  bool html_report = false;
+  bool plots = false;
+  std::string source;  // How the header and the report name the samples: a path, "device SN".
+  std::string date;    // When they were made (FormatUtcDate).
+};
+
+struct RunOutputs {
+  nlohmann::ordered_json calibration;  // The calibration file's document.
+  std::string header;                  // The C header for firmware, when asked for.
+  std::string html_report;             // When asked for.
+  // Each IMU's plots as (file name, SVG): imu<k>_<plot>.svg, by index, not by the IMU's name,
+  // so that a name from the file cannot make a path.
+  std::vector<std::pair<std::string, std::string>> plots;
+};
+
+// The calibration file always; fails only when an asked-for header cannot be made (a generic
+// sensor, no IMU: report/firmware_header.h), with the calibration made and the header empty.
+Status FormatRunOutputs(const CalibrationRun& run, const SensorChain& chain,
+                        const OutputRequest& request, RunOutputs* outputs);
+
+// What `ironfit fit` writes for one input: each output that `paths` names, each written whole
+// or not at all (common/atomic_file.h); json "-" goes to stdout. `date` as in OutputRequest.
+Status WriteRunOutputs(const CalibrationRun& run, const SensorChain& chain,
+                       const OutputPaths& paths, const std::string& date);
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_PIPELINE_RUN_OUTPUTS_H_

@@ -1,0 +1,69 @@
+#include "tools/commands.h"
+
+namespace ironfit {
+
+const std::vector<Command>& CommandTable() {
+  static const std::vector<Command> table = {
+      {"fit", "fit [flags] SAMPLES.csv", "calibrate, print a report, write the outputs",
+       "  --sensor=generic|ak8963|lis2mdl   how to read the values (default generic)\n"
+       "  --asa=X,Y,Z          AK8963 fuse-ROM sensitivity adjustment (0..255 each)\n"
+       "  --ak8963_bits=16|14  AK8963 output bit depth (default 16)\n"
+       "  --sensitivity_ut=S   µT per LSB instead of the datasheet's 0.15\n"
+       "  --input_scale=U      generic: µT per input unit (100 for gauss)\n"
+       "  --columns=X,Y,Z      field columns (default x,y,z, or mx,my,mz, mag_x,...)\n"
+       "  --imu_column=NAME    a column naming each row's sensor; each is fitted on its own\n"
+       "  --hofl_column=NAME   AK8963 overflow flag column (default: hofl or st2 if present)\n"
+       "  --field_ut=F         local field in µT (radius of the reference sphere)\n"
+       "  --model=M            full (default), diagonal, sphere, or auto\n"
+       "  --loss=L             cauchy (default), huber, or none\n"
+       "  --truth=PATH         synthetic truth file (synth --truth_output): also report errors\n"
+       "                       against it\n"
+       "  --json=PATH          write the calibration file ('-': stdout)\n"
+       "  --header=PATH        write a C header for firmware (ak8963, lis2mdl)\n"
+       "  --report=PATH        write a self-contained HTML report with plots\n"
+       "  --plots=DIR          write each IMU's SVG plots (imu0_raw.svg, ...) into DIR\n"
+       "  --threads=N          threads for the run (default 0: one per core)\n"
+       "  quality gates (exit 4 when one fails; 0 turns a gate off):\n"
+       "  --max_rms_percent=3  --min_coverage=0.5  --max_direction_error_deg=0.5\n"
+       "  --field_range_ut=20,70  --max_offset_ut=400\n"
+       "  several files, or a directory of .csv files: one summary line each; output\n"
+       "  paths then name a directory or contain {name} (the input's name)\n",
+       RunFitCommand},
+
+      {"apply", "apply --calibration=CAL.json [--output=OUT.csv] SAMPLES.csv",
+       "add calibrated µT, |B| and a flag to every row",
+       "  --calibration=PATH   the calibration file of `ironfit fit --json` (required)\n"
+       "  --output=PATH        the CSV to write (default: stdout)\n"
+       "  --columns, --imu_column, --hofl_column   as for fit (default: as in the calibration)\n"
+       "  --threads=N          threads for the run (default 0: one per core)\n",
+       RunApplyCommand},
+
+      {"synth", "synth [flags] --output=SAMPLES.csv [--truth_output=TRUTH.json]", "",
+       "  --samples=N  --field_ut=F (48)  --offset_ut=X,Y,Z  --noise_ut=S (0.3)\n"
+       "  --random_state=N     the pseudo-random draw (default 1): the same N, the same samples\n"
+       "  --axis_scales=A,B,C --rotation_deg=X,Y,Z   or   --soft_iron_matrix=9 numbers (A)\n"
+       "  --coverage=full|hemisphere|band|cap|plane  --band_deg=35  --cap_deg=30\n"
+       "  --outlier_fraction=F --outlier_min_ut=10 --outlier_max_ut=50\n"
+       "  --sensor=ak8963|lis2mdl --asa=X,Y,Z --saturated_fraction=F   (raw counts)\n"
+       "  --output=SAMPLES.csv (required)  --truth_output=TRUTH.json (for fit --truth)\n",
+       RunSynthCommand},
+
+      {"serve", "serve [--bind=127.0.0.1] [--port=8080] [--db=ironfit.db]",
+       "the calibration service (HTTP, SQLite)",
+       "  --bind=127.0.0.1     address to listen on (loopback by default)\n"
+       "  --port=8080          TCP port (0: any free port, printed on stdout)\n"
+       "  --db=ironfit.db      SQLite database of calibrations (WAL; made if missing)\n"
+       "  --threads=N          calibrations computed at once, each on one thread (default 0:\n"
+       "                       one per core)\n"
+       "  --max_connections=64 --max_body_bytes=16777216 --max_samples=500000\n"
+       "  --request_timeout_s=30  limits (413 beyond the body and sample limits)\n"
+       "  the quality gates of fit apply to every request (a failing one: verdict fail)\n"
+       "  routes: POST /v1/calibrations?device=SERIAL&<fit flags>  (body: samples CSV)\n"
+       "          GET /v1/devices/SERIAL/calibration[s], /v1/calibrations/ID[?format=header]\n"
+       "          GET /healthz, /metrics; the access log goes to stderr (glog)\n",
+       RunServeCommand},
+  };
+  return table;
+}
+
+}  // namespace ironfit
