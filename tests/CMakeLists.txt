@@ -6,6 +6,7 @@ add_executable(ironfit_tests
   bad_input_cases.cc
   bad_input_test.cc
   outcome_test.cc
+  pipeline_test.cc
   utf8_test.cc
   calibration_json_test.cc
   calibration_store_test.cc

@@ -46,7 +46,7 @@ std::string MakeSamples(const std::string& name, int seed) {
   const std::string path = TempPath(name);
   const CliRun run = Ironfit(std::string("synth ") + kSensor +
                              " --samples=6000 --axis_scales=1.1,1,0.92 --rotation_deg=20,-30,45 "
-                             "--outlier_fraction=0.03 --saturated_fraction=0.02 --seed=" +
+                             "--outlier_fraction=0.03 --saturated_fraction=0.02 --random_state=" +
                              std::to_string(seed) + " --output=" + path);
   EXPECT_EQ(run.exit_status, 0) << run.err;
   return path;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -170,8 +171,8 @@ TEST(IronfitCliTest, SynthThenFitAgainstTheTruth) {
   const CliRun synth = Ironfit(
       "synth --samples=5000 --axis_scales=1.2,1,0.9 --rotation_deg=20,-30,45 "
       "--outlier_fraction=0.03 --sensor=ak8963 --asa=176,178,165 --saturated_fraction=0.02 "
-      "--seed=7 --output=" +
-      csv + " --truth=" + truth);
+      "--random_state=7 --output=" +
+      csv + " --truth_output=" + truth);
   ASSERT_EQ(synth.exit_status, 0) << synth.err;
   const nlohmann::json truth_file = nlohmann::json::parse(Slurp(truth));
   EXPECT_EQ(truth_file["radius_ut"], 48.0);
@@ -231,6 +232,65 @@ TEST(IronfitCliTest, BadFitAndSynthFlagsExit2) {
     EXPECT_EQ(run.exit_status, 2) << arguments << "\n" << run.err;
     EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << arguments << "\n" << run.err;
   }
+}
+
+// --truth is the truth file fit reads; synth writes one with --truth_output. Each refuses the
+// other's flag with a message naming the right one, and writes nothing.
+TEST(IronfitCliTest, SynthRefusesTruthAndNamesTruthOutput) {
+  const std::string csv = TempPath("refused_synth.csv");
+  const std::string truth = TempPath("refused_truth.json");
+  std::remove(csv.c_str());
+  std::remove(truth.c_str());
+  const CliRun synth = Ironfit("synth --output=" + csv + " --truth=" + truth);
+  EXPECT_EQ(synth.exit_status, 2) << synth.err;
+  EXPECT_NE(synth.err.find("--truth_output=PATH"), std::string::npos) << synth.err;
+  EXPECT_EQ(std::count(synth.err.begin(), synth.err.end(), '\n'), 1) << synth.err;
+  EXPECT_FALSE(std::ifstream(csv).good()) << "a refused run writes nothing";
+  EXPECT_FALSE(std::ifstream(truth).good()) << "a refused run writes nothing";
+
+  const CliRun fit = Ironfit("fit --truth_output=" + truth + " " + kWwr);
+  EXPECT_EQ(fit.exit_status, 2) << fit.err;
+  EXPECT_NE(fit.err.find("--truth=PATH"), std::string::npos) << fit.err;
+  EXPECT_FALSE(std::ifstream(truth).good());
+}
+
+// --threads=N (0: one per core) is a flag of every command; a negative count is a usage error.
+TEST(IronfitCliTest, ThreadsFlagIsCheckedAndTheFitDoesNotDependOnIt) {
+  const CliRun negative = Ironfit("fit --threads=-1 " + kWwr);
+  EXPECT_EQ(negative.exit_status, 2);
+  EXPECT_NE(negative.err.find("--threads must be 0 or more"), std::string::npos) << negative.err;
+  const std::string one = TempPath("threads1.json");
+  const std::string two = TempPath("threads2.json");
+  ASSERT_EQ(Ironfit("fit --sensor=ak8963 --threads=1 --json=" + one + " " + kWwr).exit_status, 0);
+  ASSERT_EQ(Ironfit("fit --sensor=ak8963 --threads=2 --json=" + two + " " + kWwr).exit_status, 0);
+  const nlohmann::json a = nlohmann::json::parse(Slurp(one))["imus"][0];
+  const nlohmann::json b = nlohmann::json::parse(Slurp(two))["imus"][0];
+  EXPECT_EQ(a["samples"], b["samples"]);
+  EXPECT_EQ(a["minmax"], b["minmax"]) << "min/max takes no sums: the same bits on any threads";
+  // On two threads the fit's sums are added in another order, so the solver may stop at a
+  // slightly different point; the difference must be far inside the offset's own 1σ (1 % of it).
+  for (int axis = 0; axis < 3; ++axis) {
+    const double stddev_ut = a["fit"]["offset_stddev_ut"][axis].get<double>();
+    EXPECT_NEAR(a["fit"]["offset_ut"][axis].get<double>(),
+                b["fit"]["offset_ut"][axis].get<double>(), 0.01 * stddev_ut)
+        << "axis " << axis;
+  }
+}
+
+// `ironfit help` is made from the command table: every command with its usage line and its
+// flags, and none of the words the house style keeps out of user-facing text.
+TEST(IronfitCliTest, HelpListsEveryCommandAndItsFlags) {
+  const CliRun help = Ironfit("help");
+  ASSERT_EQ(help.exit_status, 0);
+  for (const char* command : {"fit", "apply", "synth", "serve"}) {
+    EXPECT_NE(help.out.find(std::string("  ironfit ") + command + " "), std::string::npos)
+        << command;
+    EXPECT_NE(help.out.find(std::string("\n") + command + " flags:\n"), std::string::npos)
+        << command;
+  }
+  EXPECT_NE(help.out.find("--truth_output=TRUTH.json"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--threads=N"), std::string::npos) << help.out;
+  EXPECT_EQ(help.out.find("interface.md"), std::string::npos) << help.out;
 }
 
 TEST(IronfitCliTest, HelpAndVersion) {
