@@ -156,11 +156,12 @@ DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& the
 }
 
 // Replaces S by its positive-definite form (positive_definite.h), which gives the same
-// residuals; true when S was not positive definite.
+// residuals; true when S was not positive definite. A non-finite S is left as it is, for
+// LeastSquaresOrOneStep to refuse.
 bool MakePositiveDefinite(EllipsoidModel model, Vector* theta) {
   const EllipsoidParameters p = ToParameters(model, *theta);
   const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
-  if (IsPositiveDefinite(S)) return false;
+  if (!S.allFinite() || IsPositiveDefinite(S)) return false;
   theta->tail(SoftIronParameterCount(model)) = SoftIronToParameters(model, PositiveDefiniteForm(S));
   return true;
 }

@@ -5,6 +5,8 @@
 namespace ironfit {
 
 bool IsPositiveDefinite(const Eigen::Matrix3d& S) {
+  // Eigen's minCoeff can pass over a NaN eigenvalue: a non-finite S is refused before.
+  if (!S.allFinite()) return false;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(S, Eigen::EigenvaluesOnly);
   return eigen.eigenvalues().minCoeff() > 0.0;
 }

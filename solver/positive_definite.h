@@ -14,7 +14,7 @@
 
 namespace ironfit {
 
-// Whether the symmetric S has only positive eigenvalues (false for NaN).
+// Whether the symmetric S is finite and has only positive eigenvalues.
 bool IsPositiveDefinite(const Eigen::Matrix3d& S);
 
 // √(S²) for a symmetric S, symmetric to the last bit (the file's reader checks symmetry); S

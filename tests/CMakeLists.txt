@@ -26,6 +26,7 @@ add_executable(ironfit_tests
   method_summaries_test.cc
   ironfit_cli_test.cc
   minmax_test.cc
+  positive_definite_test.cc
   quality_gates_test.cc
   real_data_test.cc
   residual_stats_test.cc
