@@ -1,7 +1,8 @@
 // The firmware header compiled as firmware would compile it (cc -std=c99, warnings as errors)
 // and run on every raw sample: ironfit_calibrate must give the library's calibrated µT to float
-// precision, and the seed's own line, compiled unchanged against the header's constants, must
-// give ApplyFirmwareFormula's int16 exactly.
+// precision, and the legacy firmware formula's line, compiled against the header's
+// ironfit_legacy_ constants and, with IRONFIT_LEGACY_NAMES, unchanged under its own short names,
+// must give ApplyFirmwareFormula's int16 exactly.
 //
 // The reference for ironfit_calibrate is LibraryReference below (Calibration::Apply of
 // chain.ToMicrotesla(raw), in double). Once `ironfit apply` exists, its calibrated x,y,z per
@@ -12,6 +13,7 @@
 #include <stdlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cfloat>
 #include <cmath>
 #include <cstdlib>
@@ -38,9 +40,9 @@ constexpr char kCFlags[] =
     "-std=c99 -O2 -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow";
 
 // The firmware side. Each input line is "k x y z sx sy sz": the raw counts as recorded (for
-// ironfit_calibrate) and the counts the seed's formula sees (LIS2MDL: after the chip subtracted
-// its offset registers). Prints "sample k ok cx cy cz seed_x seed_y seed_z saturated" per line,
-// then the constants as the compiler read them.
+// ironfit_calibrate) and the counts the legacy formula sees (LIS2MDL: after the chip subtracted
+// its offset registers). Prints "sample k ok cx cy cz legacy_x legacy_y legacy_z saturated" per
+// line, then the constants as the compiler read them ("legacy"; "alias" for the short names).
 constexpr char kDriver[] = R"(#include <stdio.h>
 #include "cal.h"
 
@@ -59,19 +61,32 @@ int main(void) {
     gimuNew[k_imu].magvalue[1] = (int16)sy;
     gimuNew[k_imu].magvalue[2] = (int16)sz;
     for (int i = 0; i < 3; ++i) {
-      /* The seed notes' line, verbatim. */
+#ifdef IRONFIT_LEGACY_NAMES
+      /* The legacy firmware's line, verbatim. */
       gimuNew[k_imu].magvalue[i] = (int16)((((float)gimuNew[k_imu].magvalue[i] - offset[k_imu][i]) / scale[k_imu][i]) * sensitivity * factor[k_imu][i] * avg[k_imu]);
+#else
+      gimuNew[k_imu].magvalue[i] = (int16)((((float)gimuNew[k_imu].magvalue[i] - ironfit_legacy_offset[k_imu][i]) / ironfit_legacy_scale[k_imu][i]) * ironfit_legacy_sensitivity * ironfit_legacy_factor[k_imu][i] * ironfit_legacy_avg[k_imu]);
+#endif
     }
     printf("sample %d %d %.9g %.9g %.9g %d %d %d %d\n", k_imu, ok, (double)calibrated_ut[0],
            (double)calibrated_ut[1], (double)calibrated_ut[2], gimuNew[k_imu].magvalue[0],
            gimuNew[k_imu].magvalue[1], gimuNew[k_imu].magvalue[2], ironfit_saturated(raw));
   }
   for (int k = 0; k < IRONFIT_NUM_IMUS; ++k) {
-    printf("seed %d %d", k, ironfit_seed_ok[k]);
+    printf("legacy %d %d", k, ironfit_legacy_ok[k]);
+    for (int i = 0; i < 3; ++i) {
+      printf(" %.9g %.9g %.9g", (double)ironfit_legacy_offset[k][i],
+             (double)ironfit_legacy_scale[k][i], (double)ironfit_legacy_factor[k][i]);
+    }
+    printf(" %.9g %.9g %.9g\n", (double)ironfit_legacy_avg[k],
+           (double)ironfit_legacy_avg_adjusted[k], (double)ironfit_legacy_sensitivity);
+#ifdef IRONFIT_LEGACY_NAMES
+    printf("alias %d %d", k, ironfit_legacy_ok[k]);
     for (int i = 0; i < 3; ++i) {
       printf(" %.9g %.9g %.9g", (double)offset[k][i], (double)scale[k][i], (double)factor[k][i]);
     }
     printf(" %.9g %.9g %.9g\n", (double)avg[k], (double)avg_adjusted[k], (double)sensitivity);
+#endif
     printf("fit %d %d %.9g", k, ironfit_fit_ok[k], (double)ironfit_radius_ut[k]);
     for (int i = 0; i < 3; ++i) {
       printf(" %.9g %.9g", (double)ironfit_offset_ut[k][i], (double)ironfit_offset_counts[k][i]);
@@ -95,9 +110,8 @@ int main(void) {
 }
 )";
 
-// Firmware that has its own `offset`, `scale`, ... must still compile with the header.
-constexpr char kCollidingDriver[] = R"(#define IRONFIT_NO_SEED_NAMES
-#include "cal.h"
+// Firmware that has its own `offset`, `scale`, ... must compile with the header as it comes.
+constexpr char kCollidingDriver[] = R"(#include "cal.h"
 
 static const double offset = 1.0, scale = 2.0, factor = 3.0, avg = 4.0, sensitivity = 5.0,
                     avg_adjusted = 6.0;
@@ -110,10 +124,38 @@ int main(void) {
 }
 )";
 
-// A C++ firmware including the header.
-constexpr char kCxxDriver[] = R"(#include "cal.h"
-int main() { return ironfit_seed_ok[0] + static_cast<int>(offset[0][0] + sensitivity) == -1; }
+// The file of the issue: firmware with its own file-scope `scale` and `offset` (which the
+// short legacy names of ironfit 0.3's headers broke).
+constexpr char kUserNamesDriver[] = R"(#include "cal.h"
+static float scale;
+static float offset;
+
+int main(void) {
+  const int16_t raw[3] = {1, 2, 3};
+  float calibrated_ut[3];
+  scale = 2.0f;
+  offset = 1.0f;
+  return ironfit_calibrate(0, raw, calibrated_ut) + (int)(scale + offset) == 0;
+}
 )";
+
+// A C++ firmware including the header, with the short names.
+constexpr char kCxxDriver[] = R"(#define IRONFIT_LEGACY_NAMES
+#include "cal.h"
+int main() {
+  return ironfit_legacy_ok[0] + static_cast<int>(offset[0][0] + sensitivity + avg[0]) == -1;
+}
+)";
+
+// No user-facing text of the header says "seed" or "ESEMPIO" (the words of the notes the
+// legacy formula came from).
+void ExpectLegacyWording(const std::string& header) {
+  std::string lower = header;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  EXPECT_EQ(lower.find("seed"), std::string::npos);
+  EXPECT_EQ(lower.find("esempio"), std::string::npos);
+  EXPECT_NE(header.find("legacy firmware formula"), std::string::npos);
+}
 
 bool HaveCommand(const std::string& name) {
   return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0;
@@ -210,9 +252,9 @@ int16_t ClampToInt16(double counts) {
   return static_cast<int16_t>(std::clamp(counts, -32768.0, 32767.0));
 }
 
-// The counts the seed's formula sees: LIS2MDL's output after the chip subtracted the offset
+// The counts the legacy formula sees: LIS2MDL's output after the chip subtracted the offset
 // registers (its datasheet), the register as recorded otherwise.
-std::array<int16_t, 3> SeedInput(const ImuCalibration& imu, const Eigen::Vector3d& raw) {
+std::array<int16_t, 3> LegacyInput(const ImuCalibration& imu, const Eigen::Vector3d& raw) {
   std::array<int16_t, 3> counts;
   for (int i = 0; i < 3; ++i) {
     const double registers = imu.firmware ? imu.firmware->offset_registers[i] : 0;
@@ -225,7 +267,7 @@ struct DriverSample {
   int k = 0;
   int ok = 0;
   Eigen::Vector3d calibrated_ut;
-  std::array<int, 3> seed{};
+  std::array<int, 3> legacy{};
   int saturated = 0;
 };
 
@@ -245,7 +287,7 @@ DriverOutput ParseDriverOutput(const std::string& text) {
     if (tag == "sample") {
       DriverSample s;
       in >> s.k >> s.ok >> s.calibrated_ut[0] >> s.calibrated_ut[1] >> s.calibrated_ut[2] >>
-          s.seed[0] >> s.seed[1] >> s.seed[2] >> s.saturated;
+          s.legacy[0] >> s.legacy[1] >> s.legacy[2] >> s.saturated;
       output.samples.push_back(s);
     } else {
       std::vector<double> values;
@@ -268,9 +310,9 @@ bool CompileAndRun(const std::string& dir, const std::string& header, const std:
   std::ostringstream input;
   for (const Row& row : rows) {
     const Eigen::Vector3d raw = raw_for_driver(row);
-    const std::array<int16_t, 3> seed = SeedInput(results[row.k], row.raw);
-    input << row.k << " " << raw[0] << " " << raw[1] << " " << raw[2] << " " << seed[0] << " "
-          << seed[1] << " " << seed[2] << "\n";
+    const std::array<int16_t, 3> legacy = LegacyInput(results[row.k], row.raw);
+    input << row.k << " " << raw[0] << " " << raw[1] << " " << raw[2] << " " << legacy[0] << " "
+          << legacy[1] << " " << legacy[2] << "\n";
   }
   WriteFile(dir + "/input.txt", input.str());
   const std::string compile = std::string("cc ") + kCFlags + " " + defines + " -o '" + dir +
@@ -332,20 +374,25 @@ Deviation CheckSamples(const SensorChain& chain, const std::vector<ImuCalibratio
       EXPECT_EQ(s.ok, 0) << "row " << r;
       EXPECT_EQ(s.calibrated_ut, Eigen::Vector3d::Zero()) << "row " << r;
     }
-    // The seed's line against the formula as ironfit implements it, to the last bit.
-    std::array<int16_t, 3> expected_seed = {0, 0, 0};
+    // The legacy line against the formula as ironfit implements it, to the last bit.
+    std::array<int16_t, 3> expected_legacy = {0, 0, 0};
     if (imu.firmware) {
-      expected_seed = ApplyFirmwareFormula(imu.firmware->constants, SeedInput(imu, row.raw));
+      expected_legacy = ApplyFirmwareFormula(imu.firmware->constants, LegacyInput(imu, row.raw));
     }
-    for (int i = 0; i < 3; ++i) EXPECT_EQ(s.seed[i], expected_seed[i]) << "row " << r;
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(s.legacy[i], expected_legacy[i]) << "row " << r;
   }
   return worst;
 }
 
 // The constants as the C compiler read them are exactly the floats of the library's values.
+// With IRONFIT_LEGACY_NAMES (legacy_names), the short names hold the same values.
 void CheckConstants(const SensorChain& chain, const std::vector<ImuCalibration>& results,
-                    const DriverOutput& output) {
-  const auto& seeds = output.lines.at("seed");
+                    const DriverOutput& output, bool legacy_names) {
+  const auto& seeds = output.lines.at("legacy");
+  EXPECT_EQ(output.lines.count("alias"), legacy_names ? 1u : 0u);
+  if (legacy_names && output.lines.count("alias")) {
+    EXPECT_EQ(output.lines.at("alias"), seeds);
+  }
   const auto& fits = output.lines.at("fit");
   ASSERT_EQ(seeds.size(), results.size());
   ASSERT_EQ(fits.size(), results.size());
@@ -434,16 +481,26 @@ TEST(FirmwareHeaderTest, WwrRecordingCompilesAndMatchesTheLibrary) {
   std::string header;
   ASSERT_TRUE(FormatFirmwareHeader(path, chain, results, "2025-01-31", &header).ok());
   EXPECT_TRUE(IsAscii(header));
-  for (const char* text :
-       {"#define IRONFIT_NUM_IMUS 1", "#include <stdint.h>", "#ifndef IRONFIT_NO_SEED_NAMES",
-        "static const float sensitivity = 0.150000006f;",
-        "static const float offset[IRONFIT_NUM_IMUS][3]",
-        "static const float scale[IRONFIT_NUM_IMUS][3]",
-        "static const float factor[IRONFIT_NUM_IMUS][3]",
-        "static const float avg[IRONFIT_NUM_IMUS]",
-        "static const float avg_adjusted[IRONFIT_NUM_IMUS]", "static inline int ironfit_calibrate(",
-        "ironfit " IRONFIT_VERSION, "ak8963, 16-bit, 0.15 uT/LSB", "2025-01-31",
-        "wwr-magcal/samples.csv"}) {
+  for (const char* text : {"#define IRONFIT_NUM_IMUS 1",
+                           "#include <stdint.h>",
+                           "#ifdef IRONFIT_LEGACY_NAMES",
+                           "static const float sensitivity = 0.150000006f;",
+                           "static const float ironfit_legacy_sensitivity = 0.150000006f;",
+                           "static const float ironfit_legacy_offset[IRONFIT_NUM_IMUS][3]",
+                           "static const float ironfit_legacy_scale[IRONFIT_NUM_IMUS][3]",
+                           "static const float ironfit_legacy_factor[IRONFIT_NUM_IMUS][3]",
+                           "static const float ironfit_legacy_avg[IRONFIT_NUM_IMUS]",
+                           "static const float ironfit_legacy_avg_adjusted[IRONFIT_NUM_IMUS]",
+                           "static const float (*const offset)[3] = ironfit_legacy_offset;",
+                           "static const float (*const scale)[3] = ironfit_legacy_scale;",
+                           "static const float (*const factor)[3] = ironfit_legacy_factor;",
+                           "static const float* const avg = ironfit_legacy_avg;",
+                           "static const float* const avg_adjusted = ironfit_legacy_avg_adjusted;",
+                           "static inline int ironfit_calibrate(",
+                           "ironfit " IRONFIT_VERSION,
+                           "ak8963, 16-bit, 0.15 uT/LSB",
+                           "2025-01-31",
+                           "wwr-magcal/samples.csv"}) {
     EXPECT_NE(header.find(text), std::string::npos) << text;
   }
   // The residual rms in the comment is the report's.
@@ -451,6 +508,13 @@ TEST(FirmwareHeaderTest, WwrRecordingCompilesAndMatchesTheLibrary) {
   std::snprintf(rms, sizeof(rms), "fit %.3f uT", results[0].fit_residuals.rms_ut);
   EXPECT_NE(header.find(rms), std::string::npos) << rms;
   EXPECT_EQ(header.find("LIS2MDL_OFFSET"), std::string::npos);
+  ExpectLegacyWording(header);
+  // The short names come only after the #ifdef.
+  const std::size_t guard = header.find("#ifdef IRONFIT_LEGACY_NAMES");
+  for (const char* name : {"float sensitivity =", "(*const offset)", "(*const scale)",
+                           "(*const factor)", "* const avg =", "* const avg_adjusted ="}) {
+    EXPECT_GT(header.find(name), guard) << name;
+  }
 
   if (!HaveCommand("cc")) GTEST_SKIP() << "no C compiler 'cc' on PATH (CI installs gcc)";
   TempDirectory dir;
@@ -460,9 +524,17 @@ TEST(FirmwareHeaderTest, WwrRecordingCompilesAndMatchesTheLibrary) {
   DriverOutput output;
   ASSERT_TRUE(CompileAndRun(dir.path(), header, "", rows, results, AsRecorded, &output));
   const Deviation worst = CheckSamples(chain, results, rows, output);
-  CheckConstants(chain, results, output);
+  CheckConstants(chain, results, output, false);
   std::printf("wwr: largest deviation from the library %.3g uT, %.3f of the float bound\n",
               worst.ut, worst.of_tolerance);
+  // The legacy firmware's own line under its short names: the same numbers.
+  TempDirectory legacy_dir;
+  ASSERT_FALSE(legacy_dir.path().empty());
+  DriverOutput legacy;
+  ASSERT_TRUE(CompileAndRun(legacy_dir.path(), header, "-DIRONFIT_LEGACY_NAMES", rows, results,
+                            AsRecorded, &legacy));
+  CheckSamples(chain, results, rows, legacy);
+  CheckConstants(chain, results, legacy, true);
 }
 
 // Two calibrated IMUs with realistic ASA values, one whose fit fails (samples on a plane: min/max
@@ -505,20 +577,22 @@ TEST(FirmwareHeaderTest, SeveralImusWithFailuresAndAwkwardNames) {
   EXPECT_NE(header.find("#define IRONFIT_NUM_IMUS 4"), std::string::npos);
   EXPECT_NE(header.find("static const int ironfit_fit_ok[IRONFIT_NUM_IMUS] = {1, 1, 0, 0};"),
             std::string::npos);
-  EXPECT_NE(header.find("static const int ironfit_seed_ok[IRONFIT_NUM_IMUS] = {1, 1, 1, 0};"),
+  EXPECT_NE(header.find("static const int ironfit_legacy_ok[IRONFIT_NUM_IMUS] = {1, 1, 1, 0};"),
             std::string::npos);
   EXPECT_NE(header.find("NO FULL FIT: " + results[2].status.message().substr(0, 20)),
             std::string::npos);
-  EXPECT_NE(header.find("NO SEED CONSTANTS"), std::string::npos);
+  EXPECT_NE(header.find("NO LEGACY FORMULA CONSTANTS"), std::string::npos);
+  ExpectLegacyWording(header);
 
   if (!HaveCommand("cc")) GTEST_SKIP() << "no C compiler 'cc' on PATH (CI installs gcc)";
   TempDirectory dir;
   ASSERT_FALSE(dir.path().empty());
   const std::vector<Row> rows = RowsOf(table, results);
   DriverOutput output;
-  ASSERT_TRUE(CompileAndRun(dir.path(), header, "", rows, results, AsRecorded, &output));
+  ASSERT_TRUE(CompileAndRun(dir.path(), header, "-DIRONFIT_LEGACY_NAMES", rows, results, AsRecorded,
+                            &output));
   const Deviation worst = CheckSamples(chain, results, rows, output);
-  CheckConstants(chain, results, output);
+  CheckConstants(chain, results, output, true);
   std::printf("4 IMUs: largest deviation from the library %.3g uT, %.3f of the float bound\n",
               worst.ut, worst.of_tolerance);
 
@@ -535,12 +609,21 @@ TEST(FirmwareHeaderTest, SeveralImusWithFailuresAndAwkwardNames) {
   for (const std::string& name : names) expected_names += name + "|";
   EXPECT_EQ(ReadFile(dir.path() + "/names.txt"), expected_names);
 
-  // Firmware with its own short names compiles with IRONFIT_NO_SEED_NAMES; C++ firmware too.
+  // Firmware with its own short names compiles with the header as it comes; C++ firmware too.
   WriteFile(dir.path() + "/colliding.c", kCollidingDriver);
   EXPECT_TRUE(RunShell(std::string("cc ") + kCFlags + " -c -o '" + dir.path() + "/colliding.o' '" +
                            dir.path() + "/colliding.c'",
                        dir.path() + "/colliding.log"))
       << ReadFile(dir.path() + "/colliding.log");
+  WriteFile(dir.path() + "/user_names.c", kUserNamesDriver);
+  const std::string issue_flags =
+      " -std=c99 -Wall -Wextra -Werror -pedantic -c -o /dev/null '" + dir.path() + "/user_names.c'";
+  EXPECT_TRUE(RunShell("cc" + issue_flags, dir.path() + "/user_names.log"))
+      << ReadFile(dir.path() + "/user_names.log");
+  // The check can fail: with the short names asked for, `scale` and `offset` collide.
+  EXPECT_FALSE(
+      RunShell("cc -DIRONFIT_LEGACY_NAMES" + issue_flags, dir.path() + "/user_names_legacy.log"));
+  EXPECT_NE(ReadFile(dir.path() + "/user_names_legacy.log").find("scale"), std::string::npos);
   if (HaveCommand("c++")) {
     WriteFile(dir.path() + "/driver.cc", kCxxDriver);
     EXPECT_TRUE(RunShell("c++ -std=c++11 -Wall -Wextra -Werror -pedantic -fsyntax-only '" +
@@ -586,7 +669,8 @@ TEST(FirmwareHeaderTest, Lis2mdlOffsetRegisters) {
   DriverOutput output;
   ASSERT_TRUE(CompileAndRun(dir.path(), header, "", rows, results, AsRecorded, &output));
   const Deviation worst = CheckSamples(chain, results, rows, output);
-  CheckConstants(chain, results, output);
+  CheckConstants(chain, results, output, false);
+  ExpectLegacyWording(header);
   std::printf("LIS2MDL: largest deviation from the library %.3g uT, %.3f of the float bound\n",
               worst.ut, worst.of_tolerance);
 

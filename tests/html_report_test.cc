@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <cctype>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
+#include "report/report_model.h"
 #include "report/svg_plots.h"
 #include "report/text_report.h"
 #include "report/text_table.h"
@@ -215,6 +217,73 @@ TEST_F(HtmlReportTest, RendersInChromium) {
   // A blank 1200×2400 page compresses to a few kB; tables and plots do not.
   EXPECT_GT(bytes.size(), 50000u);
   std::filesystem::remove_all(profile);
+}
+
+// The one model behind both reports: every caption, row label and number of every table of
+// every IMU appears in the text and in the HTML (escaped), so that neither view drops a row
+// the other shows.
+TEST_F(HtmlReportTest, TextAndHtmlShowEveryRowOfTheModel) {
+  const ReportModel model = BuildReportModel("samples.csv", chain_, results_);
+  const std::string html = Report();
+  const std::string text = FormatTextReport("samples.csv", chain_, results_);
+  ASSERT_EQ(model.imus.size(), results_.size());
+  std::size_t rows = 0;
+  for (const ImuReport& imu : model.imus) {
+    std::size_t cursor = text.find("\nIMU " + imu.name + ": ");
+    ASSERT_NE(cursor, std::string::npos) << imu.name;
+    for (const ReportTable* table : imu.Tables()) {
+      EXPECT_NE(text.find(table->caption), std::string::npos) << table->caption;
+      // HTML capitalises the caption.
+      EXPECT_NE(html.find(XmlEscape(table->caption.substr(1))), std::string::npos)
+          << table->caption;
+      for (const ReportTable::Row& row : table->rows) {
+        ++rows;
+        const std::string label =
+            row.label.unit.empty() ? row.label.text : row.label.text + " " + row.label.unit;
+        EXPECT_NE(text.find(label), std::string::npos) << table->kind << ": " << label;
+        EXPECT_NE(html.find("<th>" + XmlEscape(row.label.text)), std::string::npos)
+            << table->kind << ": " << label;
+        // The row's cells, in order, on one line of the text and in one row of the HTML.
+        std::string html_cells;
+        for (std::size_t c = 0; c < row.cells.size(); ++c) {
+          const std::string& cell = row.cells[c];
+          html_cells +=
+              static_cast<int>(c) == table->uncertainty_cell ? "<td class=\"sd\">" : "<td>";
+          html_cells += (cell == "FAIL" ? "<strong>FAIL</strong>" : cell) + "</td>";
+        }
+        EXPECT_NE(html.find(html_cells), std::string::npos) << table->kind << ": " << label;
+        // Rows come in the model's order, each on a line of its own after the one before.
+        const std::size_t line = text.find("\n  " + label + " ", cursor);
+        ASSERT_NE(line, std::string::npos) << table->kind << ": " << label;
+        cursor = line + 1;
+        std::size_t at = line + 3 + label.size();
+        const std::size_t end = text.find('\n', line + 1);
+        for (const std::string& cell : row.cells) {
+          at = text.find(cell, at);
+          EXPECT_LT(at, end) << table->kind << ": " << label << " " << cell;
+        }
+      }
+    }
+    for (const std::string& note : imu.firmware_notes) {
+      EXPECT_NE(html.find(XmlEscape(note)), std::string::npos) << note;
+      EXPECT_NE(text.find(note.substr(0, 40)), std::string::npos) << note;
+    }
+  }
+  // Parameters, residuals, directions, constants of the calibrated IMU; more than a handful.
+  EXPECT_GT(rows, 25u);
+}
+
+// The words for users: the classic min/max method and the legacy firmware formula, never the
+// names of the notes they came from.
+TEST_F(HtmlReportTest, SaysLegacyFirmwareFormulaNotSeed) {
+  for (const std::string& report : {Report(), FormatTextReport("samples.csv", chain_, results_)}) {
+    std::string lower = report;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    EXPECT_EQ(lower.find("seed"), std::string::npos);
+    EXPECT_EQ(lower.find("esempio"), std::string::npos);
+    EXPECT_NE(lower.find("legacy firmware formula"), std::string::npos);
+  }
+  EXPECT_NE(Report().find("classic min/max method"), std::string::npos);
 }
 
 }  // namespace

@@ -15,6 +15,8 @@
 #include <regex>
 #include <set>
 
+#include "common/utf8.h"
+#include "report/xml_writer.h"
 #include "solver/imu_calibration.h"
 #include "solver/sphere_directions.h"
 #include "solver/synthetic.h"
@@ -327,6 +329,35 @@ TEST(SvgPlotsTest, ImuPlotsAreWellFormed) {
     ASSERT_FALSE(svg->empty());
     EXPECT_TRUE(WellFormedXml(*svg, "partial" + std::to_string(k++)));
   }
+}
+
+// The one XML writer: markup in text and attributes escaped, invalid UTF-8 never written raw
+// (each bad byte a visible U+FFFD), valid UTF-8 kept, end tags where there is content.
+TEST(SvgPlotsTest, XmlWriterEscapesTextAndAttributes) {
+  const std::string markup = "<&>\"'";
+  const std::string escaped = "&lt;&amp;&gt;&quot;&#39;";
+  EXPECT_EQ(XmlElement("t").Attr("a", markup).Text(markup).Str(),
+            "<t a=\"" + escaped + "\">" + escaped + "</t>");
+  EXPECT_EQ(XmlElement("rect").Attr("x", "1.0").Str(), "<rect x=\"1.0\"/>");
+  EXPECT_EQ(XmlElement("th").Text("").Str(), "<th></th>");
+  EXPECT_EQ(XmlElement("p").Text("µT").Add(XmlElement("b").Text("1 < 2")).Str(),
+            "<p>µT<b>1 &lt; 2</b></p>");
+  const std::string bad = "a\xFF\xC3(\xED\xA0\x80\xF4\x90\x80\x80\xEF\xBF\xBEz";
+  for (const std::string& out :
+       {XmlElement("t").Attr("name", bad).Str(), XmlElement("t").Text(bad).Str()}) {
+    EXPECT_TRUE(IsUtf8(out)) << out;
+    EXPECT_EQ(out.find("\xFF"), std::string::npos);
+    EXPECT_NE(out.find("a\xEF\xBF\xBD\xEF\xBF\xBD("), std::string::npos) << out;
+    EXPECT_NE(out.find("z"), std::string::npos) << out;
+  }
+  // 1 + 1 + 3 + 4 bad bytes and one non-character: ten replacement characters.
+  const std::string text = XmlEscape(bad);
+  std::size_t replacements = 0;
+  for (std::size_t at = text.find("\xEF\xBF\xBD"); at != std::string::npos;
+       at = text.find("\xEF\xBF\xBD", at + 1)) {
+    ++replacements;
+  }
+  EXPECT_EQ(replacements, 10u) << text;
 }
 
 }  // namespace

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <string>
+
+#include "tests/cli_run.h"
+
 namespace ironfit {
 namespace {
 
@@ -17,6 +22,33 @@ TEST(TextTableTest, FormatsWithoutNegativeZero) {
   EXPECT_EQ(FormatFixed(-0.0001, 3), "0.000");
   EXPECT_EQ(FormatFixed(-1.25, 1), "-1.2");
   EXPECT_EQ(FormatFixed(3.14159, 2), "3.14");
+}
+
+// `ironfit fit` on the bundled recordings, as a user runs it: the report says "the legacy
+// firmware formula" and "the classic min/max method", never "seed" or "ESEMPIO", and the HTML
+// report and the C header written beside it neither.
+TEST(TextReportTest, FitOnBundledRecordingsSaysNoSeed) {
+  const std::string datasets = std::string(IRONFIT_SOURCE_DIR) + "/datasets/";
+  const std::string html = testing::TempDir() + "/text_report_test.html";
+  const std::string header = testing::TempDir() + "/text_report_test.h";
+  for (const std::string& arguments :
+       {"fit --sensor=ak8963 --report=" + html + " --header=" + header + " " + datasets +
+            "wwr-magcal/samples.csv",
+        "fit --input_scale=100 " + datasets + "ckexplorer-lsm9ds1/samples.csv"}) {
+    const CliRun run = RunIronfit(arguments, "text_report");
+    ASSERT_EQ(run.exit_status, 0) << arguments << "\n" << run.err;
+    std::string all = run.out + run.err;
+    if (arguments.find("--report") != std::string::npos) {
+      EXPECT_NE(run.out.find("the legacy firmware formula (MPU9250)"), std::string::npos)
+          << run.out;
+      all += Slurp(html) + Slurp(header);
+      EXPECT_NE(Slurp(header).find("ironfit_legacy_offset"), std::string::npos);
+    }
+    for (char& c : all) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    EXPECT_EQ(all.find("seed"), std::string::npos) << arguments;
+    EXPECT_EQ(all.find("esempio"), std::string::npos) << arguments;
+    EXPECT_NE(all.find("min/max"), std::string::npos) << arguments;
+  }
 }
 
 }  // namespace
