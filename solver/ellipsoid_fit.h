@@ -1,7 +1,8 @@
 // The full ellipsoid fit: hard-iron offset b and symmetric positive-definite soft iron S such
 // that S·(m − b) lies on a sphere, by Ceres Levenberg–Marquardt from the min/max start
 // (docs/method.md). FitEllipsoid runs these stages of ellipsoid_fit.cc in order; each is there
-// for a reason, and the first that fails ends the fit with kUndetermined and what to do:
+// for a reason, and the first that fails ends the fit with kUndetermined and what to do.
+// Before them, options.Check() and CheckEnoughSamples (twice as many samples as parameters).
 //  1. PlaneCheck: samples near one plane or one line leave every model free across it; said
 //     before a fit wanders along that freedom. On an even subsample of warm_start_samples.
 //  2. RobustStage: on that subsample, so that the iterations over a million samples are only

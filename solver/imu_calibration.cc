@@ -1,3 +1,6 @@
+// CalibrateImu as the named stages of imu_calibration.h, in that order: each stage is a function
+// here, and CalibrateImu itself only their sequence, what a failed stage leaves filled in, and
+// the stage timer (--v=1).
 #include "solver/imu_calibration.h"
 
 #include <glog/logging.h>
