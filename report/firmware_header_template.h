@@ -112,9 +112,10 @@ static inline int ironfit_saturated(const int16_t raw[3]) {
 }
 
 /* The calibrated field in uT of one raw sample of IMU k (0 .. IRONFIT_NUM_IMUS - 1), from
-@calibrate_input_comment@ * Returns 1; or 0, writing 0, 0, 0, when k is out of range or IMU k has no full fit.
- * Float arithmetic only, no libm. */
-@calibrate_guard@static inline int ironfit_calibrate(int k, const int16_t raw[3], float calibrated_ut[3]) {
+@calibrate_input_comment@
+ * Returns 1; or 0, writing 0, 0, 0, when k is out of range or IMU k has no full fit.
+ * Float arithmetic only, no libm. */@calibrate_guard@
+static inline int ironfit_calibrate(int k, const int16_t raw[3], float calibrated_ut[3]) {
   float d[3];
   if (k < 0 || k >= IRONFIT_NUM_IMUS || !ironfit_fit_ok[k]) {
     calibrated_ut[0] = calibrated_ut[1] = calibrated_ut[2] = 0.0f;
@@ -147,12 +148,11 @@ inline constexpr SensorPieces kAk8963Pieces = {
     R"( *   offset[k][i] = (Magmaxval[k][i] + Magminval[k][i]) / 2      (MPU9250)
  *   factor[k][i] = (MagCal[k][i] + 128) / 256, MagCal = ASA      (MPU9250)
 )",
-    R"( * the counts as the register holds them.
-)",
-    R"(#ifdef IRONFIT_OFFSET_REGISTERS_WRITTEN
+    " * the counts as the register holds them.",
+    R"(
+#ifdef IRONFIT_OFFSET_REGISTERS_WRITTEN
 #error "IRONFIT_OFFSET_REGISTERS_WRITTEN: only the LIS2MDL has offset registers"
-#endif
-)",
+#endif)",
     R"(    const float counts = (float)raw[i];
 )"};
 
@@ -167,8 +167,7 @@ inline constexpr SensorPieces kLis2mdlPieces = {
     R"( * the counts as the register holds them with the offset registers at 0, as when the samples
  * were recorded. Define IRONFIT_OFFSET_REGISTERS_WRITTEN before the include when the
  * firmware writes ironfit_lis2mdl_offset_register[k] into the chip: the registers are
- * then added back, so the result is the same.
-)",
+ * then added back, so the result is the same.)",
     "",
     R"(#ifdef IRONFIT_OFFSET_REGISTERS_WRITTEN
     /* Exact: whole counts below 2^24 add without rounding in float. */
