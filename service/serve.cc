@@ -93,14 +93,21 @@ Status Serve(const ServeOptions& options) {
   std::thread signal_waiter([&] {
     const timespec tick = {0, 50 * 1000 * 1000};
     bool stopping = false;
+    bool stop_sent = false;
     while (!listening_done.load()) {
+      // httplib's stop() does nothing before listen_after_bind has begun: a signal in that
+      // moment (a supervisor's stop right after the start) would leave the server running.
+      // The stop is sent once the server runs.
+      if (stopping && !stop_sent && server.is_running()) {
+        server.stop();
+        stop_sent = true;
+      }
       const int signal_number = sigtimedwait(&stop_signals, nullptr, &tick);
       if (signal_number != SIGTERM && signal_number != SIGINT) continue;
       if (!stopping) {
         LOG(INFO) << "signal " << signal_number << ": finishing the requests in flight";
         std::cout << "ironfit serve: stopping (signal " << signal_number
                   << "; a second one stops at once)" << std::endl;
-        server.stop();
         stopping = true;
         continue;
       }

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -291,6 +292,11 @@ TEST(IronfitCliTest, HelpListsEveryCommandAndItsFlags) {
   EXPECT_NE(help.out.find("--truth_output=TRUTH.json"), std::string::npos) << help.out;
   EXPECT_NE(help.out.find("--threads=N"), std::string::npos) << help.out;
   EXPECT_EQ(help.out.find("interface.md"), std::string::npos) << help.out;
+  std::string lower = help.out;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) {
+    return static_cast<char>(std::tolower(c));
+  });
+  EXPECT_EQ(lower.find("seed"), std::string::npos) << help.out;
 }
 
 TEST(IronfitCliTest, HelpAndVersion) {

@@ -667,6 +667,16 @@ TEST_F(ServiceTest, ASecondServerOnTheSamePortIsRefused) {
       << Slurp(dir_ + "/second.log");
 }
 
+// A SIGTERM as soon as the server says it listens (a supervisor's quick stop) stops it:
+// httplib ignores a stop that comes before its accept loop has begun, so the service sends the
+// stop once the loop runs (before, a test's stop right after SetUp once waited 30 s in vain).
+TEST_F(ServiceTest, ASigtermRightAfterTheStartStopsTheServer) {
+  for (int start = 0; start < 20; ++start) {
+    if (start > 0) StartServer({});
+    ASSERT_EQ(server_.Stop(10.0), 0) << "start " << start;
+  }
+}
+
 TEST_F(ServiceTest, ASecondSigtermStopsAtOnce) {
   // A client that sends half a request keeps the first stop waiting for it.
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
