@@ -170,20 +170,9 @@ const CalibrationFileImu* CalibrationFile::Find(const std::string& imu) const {
 Status ParseCalibrationFile(const std::string& text, const std::string& given_source,
                             CalibrationFile* file) {
   const std::string source = PrintableUtf8(given_source);
-  // Before the parser, which would refuse such bytes too, but with a message that shows the
-  // bytes it read rather than the line they are on.
-  Status status = CheckUtf8Text(text, source);
-  if (!status.ok()) return status;
   Json document;
-  try {
-    document = Json::parse(text);
-  } catch (const Json::exception& error) {
-    // parse_error for what is not JSON; out_of_range for a number beyond a double (1e400),
-    // which is no more usable. The parser's message quotes what it read, which may end in
-    // the middle of a character.
-    return Status::BadInput(source + ": not a calibration file: not JSON (" +
-                            PrintableUtf8(error.what(), 300) + ")");
-  }
+  Status status = ParseJsonText(text, source, "not a calibration file: ", &document);
+  if (!status.ok()) return status;
   if (!document.is_object() || !document.contains("format") || !document["format"].is_string()) {
     return Status::BadInput(source + ": not a calibration file: no \"format\" member");
   }

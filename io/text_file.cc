@@ -36,4 +36,18 @@ Status CheckUtf8Text(std::string_view text, const std::string& source) {
                           ": save the file as UTF-8");
 }
 
+Status ParseJsonText(const std::string& text, const std::string& source, const std::string& what,
+                     nlohmann::json* document) {
+  const Status status = CheckUtf8Text(text, source);
+  if (!status.ok()) return status;
+  try {
+    *document = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& error) {
+    // The parser's message quotes what it read, which may end in the middle of a character.
+    return Status::BadInput(source + ": " + what + "not JSON (" + PrintableUtf8(error.what(), 300) +
+                            ")");
+  }
+  return Status::Ok();
+}
+
 }  // namespace ironfit

@@ -30,15 +30,9 @@ bool JsonToMatrix3(const nlohmann::json& value, Eigen::Matrix3d* matrix) {
 Status ParseTruthJson(const std::string& text, const std::string& given_source,
                       Calibration* truth) {
   const std::string source = PrintableUtf8(given_source);
-  Status status = CheckUtf8Text(text, source);
-  if (!status.ok()) return status;
   nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& error) {  // Also a number beyond a double.
-    // The parser quotes what it read, which may end in the middle of a character.
-    return Status::BadInput(source + ": not JSON: " + PrintableUtf8(error.what(), 300));
-  }
+  Status status = ParseJsonText(text, source, "", &document);
+  if (!status.ok()) return status;
   if (!document.is_object()) return Status::BadInput(source + ": not a JSON object");
   Calibration result;
   if (!document.contains("offset_ut") || !JsonToVector3(document["offset_ut"], &result.offset_ut)) {

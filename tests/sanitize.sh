@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The sanitizer job: builds everything (library, command line, test suite, fuzz targets) with
 # clang under AddressSanitizer and UndefinedBehaviorSanitizer into its own build directory,
-# runs the whole test suite there, runs every saved fuzz regression once, then each fuzz target
-# for a bounded time on a scratch copy of its seed corpus. Any sanitizer report, test failure,
-# regression or new fuzzer finding fails the job; known open findings (fuzz/open/) are listed.
+# runs the whole test suite there (it replays every saved fuzz regression), then each fuzz
+# target for a bounded time on a scratch copy of its seed corpus. Any sanitizer report, test
+# failure, regression or new fuzzer finding fails the job; known open findings (fuzz/open/) are
+# listed.
 #
 #   tests/sanitize.sh [BUILD_DIR]       default build-asan (ignored by git: /build*/)
 #   FUZZ_SECONDS=300 tests/sanitize.sh  fuzz longer (default 60 s a target; 0 skips fuzzing)
@@ -14,7 +15,8 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 build=${1:-build-asan}
 fuzz_seconds=${FUZZ_SECONDS:-60}
-fuzzers=(samples_csv_fuzzer calibration_file_fuzzer fit_pipeline_fuzzer)
+# As fuzz/targets.cmake names them.
+fuzzers=($(sed -n 's/^set(IRONFIT_FUZZ_TARGETS \(.*\))$/\1/p' fuzz/targets.cmake))
 # Input size limits: samples files of a few hundred rows keep a fit at milliseconds; the
 # calibration files that `fit --json` writes are 4-8 KB.
 declare -A max_len=([samples_csv_fuzzer]=4096 [calibration_file_fuzzer]=16384
@@ -57,18 +59,8 @@ echo "sanitize: test suite took $((SECONDS - start)) s"
 unset TEST_TMPDIR
 rm -rf "$test_tmp"
 
-# Saved reproducers of past findings, each once through its target: they stay fixed.
-for fuzzer in "${fuzzers[@]}"; do
-  regressions=("$root/fuzz/regressions/$fuzzer"/*)
-  [ -e "${regressions[0]}" ] || continue
-  echo "sanitize: $fuzzer on ${#regressions[@]} regression inputs"
-  log="$build/$fuzzer.regressions.log"
-  "$build/fuzz/$fuzzer" -runs=1 "${regressions[@]}" >"$log" 2>&1 || {
-    cat "$log"
-    echo "sanitize: $fuzzer fails on a saved regression (above)" >&2
-    exit 1
-  }
-done
+# Saved reproducers of past findings (fuzz/regressions/) ran in the test suite above, each
+# through its target's checks under the sanitizers (ctest's fuzz_regressions.<target>).
 
 # Reproducers of findings not fixed yet (fuzz/open/README.md: what, and whose file): reported
 # on every run, not failed on, so that the job stays a gate for everything else. Once one
