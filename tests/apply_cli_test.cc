@@ -18,8 +18,6 @@
 namespace ironfit {
 namespace {
 
-std::string TempPath(const std::string& name) { return testing::TempDir() + "/apply_" + name; }
-
 CliRun Ironfit(const std::string& arguments) { return RunIronfit(arguments, "apply"); }
 
 std::vector<std::string> Lines(const std::string& text) {
@@ -46,7 +44,7 @@ std::string MakeSamples(const std::string& name, int seed) {
   const std::string path = TempPath(name);
   const CliRun run = Ironfit(std::string("synth ") + kSensor +
                              " --samples=6000 --axis_scales=1.1,1,0.92 --rotation_deg=20,-30,45 "
-                             "--outlier_fraction=0.03 --saturated_fraction=0.02 --random_state=" +
+                             "--outlier_fraction=0.03 --saturated_fraction=0.02 --seed=" +
                              std::to_string(seed) + " --output=" + path);
   EXPECT_EQ(run.exit_status, 0) << run.err;
   return path;

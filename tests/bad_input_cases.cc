@@ -27,10 +27,6 @@ std::string ReplaceAll(std::string text, const std::string& from, const std::str
   return text;
 }
 
-void WriteBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
-
 Bytes Text(std::string bytes) {
   return [bytes] { return bytes; };
 }
@@ -157,7 +153,7 @@ const Json& GoodCalibration() {
     const std::string dir =
         testing::TempDir() + "/bad_input_calibration." + std::to_string(getpid());
     fs::create_directories(dir);
-    WriteBytes(dir + "/samples.csv", Good());
+    WriteFile(dir + "/samples.csv", Good());
     const std::string command = std::string(IRONFIT_BINARY) + " fit --json=" + dir + "/cal.json " +
                                 dir + "/samples.csv >/dev/null 2>&1 </dev/null";
     EXPECT_EQ(std::system(command.c_str()), 0) << command;
@@ -172,7 +168,7 @@ const Json& GoodCalibration() {
 std::string FitJson(const std::string& samples, const std::string& flags) {
   const std::string dir = testing::TempDir() + "/bad_input_fit." + std::to_string(getpid());
   fs::create_directories(dir);
-  WriteBytes(dir + "/samples.csv", samples);
+  WriteFile(dir + "/samples.csv", samples);
   const std::string command = std::string(IRONFIT_BINARY) + " fit " + flags + " --json=" + dir +
                               "/cal.json " + dir + "/samples.csv >/dev/null 2>&1 </dev/null";
   EXPECT_EQ(std::system(command.c_str()), 0) << command;

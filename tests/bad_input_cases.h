@@ -23,7 +23,6 @@ struct Outcome {
 };
 
 std::string ReplaceAll(std::string text, const std::string& from, const std::string& to);
-void WriteBytes(const std::string& path, const std::string& bytes);
 
 // ---------------------------------------------------------------------------------------------
 // The table's rows.
@@ -47,16 +46,9 @@ struct BadInputCase {
   // same placeholders as args.
   std::vector<std::string> fragments;
   std::function<void(const Outcome&)> check;  // More checks of the outcome; null: none.
-  // The current behaviour lets a library's log line (glog: "E20240101 12:00:00.000 ...") reach
-  // stderr; the row says where the fix belongs. Otherwise stderr holds only ironfit's lines.
-  bool known_log_lines = false;
   // A shell command whose output is the run's stdin (an endless stream); empty: /dev/null or
   // what the arguments redirect.
   std::string stdin_from;
-  // Not empty: the case states the right behaviour, but the fix belongs in a file this test's
-  // author may not edit ("FILE: what"), and the case is skipped with this note: running it
-  // as the code stands would do harm (fill memory, replace /dev/null) or fail.
-  std::string needs_fix;
 
   BadInputCase Aux(Bytes bytes) const {
     BadInputCase c = *this;
@@ -77,16 +69,6 @@ struct BadInputCase {
   BadInputCase StdinFrom(std::string command) const {
     BadInputCase c = *this;
     c.stdin_from = std::move(command);
-    return c;
-  }
-  BadInputCase NeedsFix(std::string where_and_what) const {
-    BadInputCase c = *this;
-    c.needs_fix = std::move(where_and_what);
-    return c;
-  }
-  BadInputCase KnownLogLines() const {
-    BadInputCase c = *this;
-    c.known_log_lines = true;
     return c;
   }
   BadInputCase Check(std::function<void(const Outcome&)> more) const {

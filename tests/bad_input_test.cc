@@ -50,7 +50,6 @@ class BadInputTest : public testing::TestWithParam<BadInputCase> {};
 
 TEST_P(BadInputTest, Exits) {
   const BadInputCase& c = GetParam();
-  if (!c.needs_fix.empty()) GTEST_SKIP() << "NEEDS FIX in " << c.needs_fix;
   const std::string root = testing::TempDir() + "/bad_input";
   const std::string dir = root + "/" + c.name;
   fs::remove_all(dir);
@@ -67,12 +66,12 @@ TEST_P(BadInputTest, Exits) {
   std::set<std::string> inputs;
   if (c.input) {
     in_bytes = c.input();
-    WriteBytes(in, in_bytes);
+    WriteFile(in, in_bytes);
     inputs.insert(c.input_name);
   }
   if (c.aux) {
     aux_bytes = c.aux();
-    WriteBytes(aux, aux_bytes);
+    WriteFile(aux, aux_bytes);
     inputs.insert("aux.json");
   }
 
@@ -107,11 +106,10 @@ TEST_P(BadInputTest, Exits) {
   EXPECT_EQ(FirstBinaryByte(run.err), std::string::npos) << "raw bytes in stderr: " << run.err;
   EXPECT_EQ(FirstBinaryByte(run.out), std::string::npos) << "raw bytes in stdout";
   EXPECT_LT(run.err.size(), 4096u) << "a message echoes too much of the input";
-  if (!c.known_log_lines) {
-    std::istringstream lines(run.err);
-    for (std::string line; std::getline(lines, line);) {
-      EXPECT_EQ(line.rfind("ironfit: ", 0), 0u) << "not ironfit's line on stderr: " << line;
-    }
+  // Only ironfit's lines on stderr: no library's log line (glog: "E20240101 12:00:00.000 ...").
+  std::istringstream lines(run.err);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_EQ(line.rfind("ironfit: ", 0), 0u) << "not ironfit's line on stderr: " << line;
   }
   if (c.exit_status == 2) {
     // One line, the program's: not a glog dump, an exception's what() or a usage page.

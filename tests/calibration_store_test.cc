@@ -23,20 +23,12 @@
 #include <thread>
 #include <vector>
 
+#include "tests/testing.h"
+
 namespace ironfit {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-void WriteBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out << bytes;
-}
 
 std::string Compress(const std::string& text) {
   uLongf size = compressBound(text.size());
@@ -519,24 +511,24 @@ TEST_F(CalibrationStoreTest, RefusesNewerSchemaUnchanged) {
     raw.Exec("CREATE TABLE calibrations(id INTEGER PRIMARY KEY, hologram BLOB)");
     raw.Exec("PRAGMA user_version = 99");
   }
-  const std::string before = ReadBytes(path);
+  const std::string before = Slurp(path);
   ASSERT_FALSE(before.empty());
   const std::string message = ExpectOpenRefused(path);
   EXPECT_NE(message.find("99"), std::string::npos) << message;
   std::printf("%s\n", message.c_str());
   EXPECT_NE(message.find("newer ironfit"), std::string::npos) << message;
   EXPECT_NE(message.find(path), std::string::npos) << message;
-  EXPECT_TRUE(ReadBytes(path) == before);
+  EXPECT_TRUE(Slurp(path) == before);
   EXPECT_FALSE(fs::exists(path + "-wal"));
 }
 
 TEST_F(CalibrationStoreTest, RefusesTextFileUnchanged) {
   for (const std::string& text : {std::string("x,y,z\n1.00,2.00,3.00\n"), RealisticCsv(1000)}) {
     const std::string path = PathOf("x.db");
-    WriteBytes(path, text);
+    WriteFile(path, text);
     const std::string message = ExpectOpenRefused(path);
     EXPECT_NE(message.find("not an SQLite database"), std::string::npos) << message;
-    EXPECT_TRUE(ReadBytes(path) == text);
+    EXPECT_TRUE(Slurp(path) == text);
     EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1)
         << "no -wal, -shm or -journal beside it";
   }
@@ -548,13 +540,13 @@ TEST_F(CalibrationStoreTest, RefusesAnotherProgramsDatabase) {
     RawDb raw(path);
     raw.Exec("CREATE TABLE contacts(name TEXT)");
   }
-  const std::string before = ReadBytes(path);
+  const std::string before = Slurp(path);
   std::unique_ptr<CalibrationStore> store;
   const Status status = CalibrationStore::Open(path, &store);
   EXPECT_EQ(status.code(), Status::Code::kBadInput);
   EXPECT_NE(status.message().find(path), std::string::npos) << status.message();
   std::printf("%s\n", status.message().c_str());
-  EXPECT_TRUE(ReadBytes(path) == before);
+  EXPECT_TRUE(Slurp(path) == before);
 }
 
 TEST_F(CalibrationStoreTest, MissingDirectoryIsBadInput) {

@@ -3,17 +3,14 @@
 // the truth, through the whole per-IMU pipeline (CalibrateImu) and, for counts, through the
 // command line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <string>
 
 #include "solver/calibration_error.h"
 #include "solver/imu_calibration.h"
 #include "solver/synthetic.h"
-#include "tests/cli_run.h"
+#include "tests/testing.h"
 
 namespace ironfit {
 namespace {
@@ -73,21 +70,17 @@ INSTANTIATE_TEST_SUITE_P(
 // Counts at 4000 µT (26,667 of the AK8963's 32,760) through the sensor chain and the CLI.
 // (Not Earth's field: the field-range gate is turned off.)
 TEST(ExtremesCliTest, FourThousandMicroteslaInAk8963Counts) {
-  const std::string samples = testing::TempDir() + "/extreme_4000.csv";
-  const std::string json = testing::TempDir() + "/extreme_4000.json";
+  const std::string samples = TempPath("extreme_4000.csv");
+  const std::string json = TempPath("extreme_4000.json");
   const std::string binary = IRONFIT_BINARY;
-  ASSERT_EQ(std::system((binary +
-                         " synth --sensor=ak8963 --field_ut=4000 --noise_ut=25 "
-                         "--offset_ut=300,-200,100 --samples=5000 --output=" +
-                         samples + " >/dev/null")
-                            .c_str()),
+  ASSERT_EQ(RunShell(binary +
+                     " synth --sensor=ak8963 --field_ut=4000 --noise_ut=25 "
+                     "--offset_ut=300,-200,100 --samples=5000 --output=" +
+                     samples + " >/dev/null"),
             0);
-  // Not Earth's field: the field-range gate is off.
-  const int status =
-      std::system((binary + " fit --sensor=ak8963 --field_range_ut=0,0 --json=" + json + " " +
-                   samples + " >/dev/null")
-                      .c_str());
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  ASSERT_EQ(RunShell(binary + " fit --sensor=ak8963 --field_range_ut=0,0 --json=" + json + " " +
+                     samples + " >/dev/null"),
+            0);
   const nlohmann::json cal = nlohmann::json::parse(Slurp(json));
   const nlohmann::json& fit = cal["imus"][0]["fit"];
   const double offset[3] = {300, -200, 100};

@@ -30,6 +30,7 @@
 #include "solver/imu_calibration.h"
 #include "solver/synthetic.h"
 #include "tests/test_chain.h"
+#include "tests/testing.h"
 
 namespace ironfit {
 namespace {
@@ -155,23 +156,6 @@ void ExpectLegacyWording(const std::string& header) {
   EXPECT_EQ(lower.find("seed"), std::string::npos);
   EXPECT_EQ(lower.find("esempio"), std::string::npos);
   EXPECT_NE(header.find("legacy firmware formula"), std::string::npos);
-}
-
-bool HaveCommand(const std::string& name) {
-  return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void WriteFile(const std::string& path, const std::string& contents) {
-  std::ofstream out(path);
-  out << contents;
-  ASSERT_TRUE(out.good()) << path;
 }
 
 // A fresh directory under the test's temporary directory, removed when the test passed (kept
@@ -318,14 +302,14 @@ bool CompileAndRun(const std::string& dir, const std::string& header, const std:
   const std::string compile = std::string("cc ") + kCFlags + " " + defines + " -o '" + dir +
                               "/driver' '" + dir + "/driver.c'";
   if (!RunShell(compile, dir + "/compile.log")) {
-    ADD_FAILURE() << compile << "\n" << ReadFile(dir + "/compile.log");
+    ADD_FAILURE() << compile << "\n" << Slurp(dir + "/compile.log");
     return false;
   }
   if (!RunShell("'" + dir + "/driver' < '" + dir + "/input.txt'", dir + "/output.txt")) {
-    ADD_FAILURE() << "the driver failed:\n" << ReadFile(dir + "/output.txt");
+    ADD_FAILURE() << "the driver failed:\n" << Slurp(dir + "/output.txt");
     return false;
   }
-  *output = ParseDriverOutput(ReadFile(dir + "/output.txt"));
+  *output = ParseDriverOutput(Slurp(dir + "/output.txt"));
   return true;
 }
 
@@ -603,33 +587,33 @@ TEST(FirmwareHeaderTest, SeveralImusWithFailuresAndAwkwardNames) {
   ASSERT_TRUE(RunShell(
       std::string("cc ") + kCFlags + " -o '" + dir.path() + "/names' '" + dir.path() + "/names.c'",
       dir.path() + "/names.log"))
-      << ReadFile(dir.path() + "/names.log");
+      << Slurp(dir.path() + "/names.log");
   ASSERT_TRUE(RunShell("'" + dir.path() + "/names'", dir.path() + "/names.txt"));
   std::string expected_names;
   for (const std::string& name : names) expected_names += name + "|";
-  EXPECT_EQ(ReadFile(dir.path() + "/names.txt"), expected_names);
+  EXPECT_EQ(Slurp(dir.path() + "/names.txt"), expected_names);
 
   // Firmware with its own short names compiles with the header as it comes; C++ firmware too.
   WriteFile(dir.path() + "/colliding.c", kCollidingDriver);
   EXPECT_TRUE(RunShell(std::string("cc ") + kCFlags + " -c -o '" + dir.path() + "/colliding.o' '" +
                            dir.path() + "/colliding.c'",
                        dir.path() + "/colliding.log"))
-      << ReadFile(dir.path() + "/colliding.log");
+      << Slurp(dir.path() + "/colliding.log");
   WriteFile(dir.path() + "/user_names.c", kUserNamesDriver);
   const std::string issue_flags =
       " -std=c99 -Wall -Wextra -Werror -pedantic -c -o /dev/null '" + dir.path() + "/user_names.c'";
   EXPECT_TRUE(RunShell("cc" + issue_flags, dir.path() + "/user_names.log"))
-      << ReadFile(dir.path() + "/user_names.log");
+      << Slurp(dir.path() + "/user_names.log");
   // The check can fail: with the short names asked for, `scale` and `offset` collide.
   EXPECT_FALSE(
       RunShell("cc -DIRONFIT_LEGACY_NAMES" + issue_flags, dir.path() + "/user_names_legacy.log"));
-  EXPECT_NE(ReadFile(dir.path() + "/user_names_legacy.log").find("scale"), std::string::npos);
+  EXPECT_NE(Slurp(dir.path() + "/user_names_legacy.log").find("scale"), std::string::npos);
   if (HaveCommand("c++")) {
     WriteFile(dir.path() + "/driver.cc", kCxxDriver);
     EXPECT_TRUE(RunShell("c++ -std=c++11 -Wall -Wextra -Werror -pedantic -fsyntax-only '" +
                              dir.path() + "/driver.cc'",
                          dir.path() + "/cxx.log"))
-        << ReadFile(dir.path() + "/cxx.log");
+        << Slurp(dir.path() + "/cxx.log");
   }
 }
 
@@ -721,7 +705,7 @@ TEST(FirmwareHeaderTest, Ak8963HeaderRefusesTheLis2mdlRegisterMacro) {
                             " -DIRONFIT_OFFSET_REGISTERS_WRITTEN -c -o " + "/dev/null '" +
                             dir.path() + "/m.c'",
                         dir.path() + "/error.log"));
-  EXPECT_NE(ReadFile(dir.path() + "/error.log").find("only the LIS2MDL"), std::string::npos);
+  EXPECT_NE(Slurp(dir.path() + "/error.log").find("only the LIS2MDL"), std::string::npos);
 }
 
 TEST(FirmwareHeaderTest, GenericSensorAndNoImuAreRefused) {

@@ -17,23 +17,11 @@
 #include "report/text_table.h"
 #include "solver/synthetic.h"
 #include "tests/test_chain.h"
+#include "tests/testing.h"
 #include "tests/xml_check.h"
 
 namespace ironfit {
 namespace {
-
-bool HaveCommand(const std::string& name) {
-  return std::system(("command -v " + name + " > /dev/null 2>&1").c_str()) == 0;
-}
-
-std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "/html_report_test_" + name;
-}
-
-void WriteFile(const std::string& path, const std::string& contents) {
-  std::ofstream out(path);
-  out << contents;
-}
 
 std::size_t Occurrences(const std::string& text, const std::string& what) {
   std::size_t n = 0;
@@ -192,13 +180,13 @@ TEST_F(HtmlReportTest, SurvivesNonFiniteSamples) {
   }
 }
 
-// Headless Chromium renders the page into a picture (not needed in CI; skipped without it).
+// Headless Chromium renders the page into a picture (CI installs it; skipped elsewhere without it).
 TEST_F(HtmlReportTest, RendersInChromium) {
   std::string browser;
   for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
     if (HaveCommand(name)) browser = name;
   }
-  if (browser.empty()) GTEST_SKIP() << "no chromium on PATH";
+  if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
   const std::string html = TempPath("render.html");
   const std::string png = TempPath("render.png");
   const std::string profile = TempPath("chromium_profile");

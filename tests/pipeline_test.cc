@@ -60,10 +60,6 @@ class Server {
   std::unique_ptr<httplib::Client> client_;
 };
 
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
-
 Json Parse(const std::string& text) {
   Json json = Json::parse(text, nullptr, /*allow_exceptions=*/false);
   EXPECT_FALSE(json.is_discarded()) << "not JSON: " << text.substr(0, 400);

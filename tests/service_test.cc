@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -196,7 +197,7 @@ TEST_F(ServiceTest, PostAnswersWhatFitJsonWritesAndStoresIt) {
   EXPECT_EQ(answer["exit_status"], 0);
 
   // The same samples and flags through `ironfit fit --json`.
-  WriteBytes(dir_ + "/samples.csv", GoodBody());
+  WriteFile(dir_ + "/samples.csv", GoodBody());
   const CliRun fit = RunIronfit(
       "fit --sensor=ak8963 --asa=176,178,165 --json=" + dir_ + "/cli.json " + dir_ + "/samples.csv",
       "service_fit");
@@ -208,7 +209,7 @@ TEST_F(ServiceTest, PostAnswersWhatFitJsonWritesAndStoresIt) {
   EXPECT_EQ(answer["input"]["source"], "request body");
 
   // The answer is a calibration file: `ironfit apply` takes it as it is.
-  WriteBytes(dir_ + "/served.json", reply->body);
+  WriteFile(dir_ + "/served.json", reply->body);
   const CliRun apply = RunIronfit("apply --calibration=" + dir_ + "/served.json --output=" + dir_ +
                                       "/applied.csv " + dir_ + "/samples.csv",
                                   "service_apply");
@@ -473,7 +474,7 @@ TEST_F(ServiceTest, TheCommandLinesBadInputTable) {
     std::vector<std::string> args;
     for (std::string word; words >> word;) args.push_back(word);
     // A row about the file's name or path has no request to be.
-    bool applicable = c.needs_fix.empty() && c.stdin_from.empty() && c.input && !c.aux &&
+    bool applicable = c.stdin_from.empty() && c.input && !c.aux &&
                       c.input_name == "samples.csv" && !args.empty() && args[0] == "fit" &&
                       args.back() == "{in}";
     // --json={out}: the answer is the calibration file.
@@ -514,7 +515,7 @@ TEST_F(ServiceTest, TheCommandLinesBadInputTable) {
         Outcome outcome;
         outcome.exit_status = c.exit_status;
         outcome.dir = dir_;
-        WriteBytes(dir_ + "/out", reply->body);
+        WriteFile(dir_ + "/out", reply->body);
         SCOPED_TRACE(c.name);
         c.check(outcome);
       }

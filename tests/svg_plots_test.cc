@@ -27,7 +27,7 @@ namespace ironfit {
 namespace {
 
 #define REQUIRE_XMLLINT() \
-  if (!HaveXmllint()) GTEST_SKIP() << "xmllint is not installed (Debian: libxml2-utils)"
+  if (!HaveCommand("xmllint")) GTEST_SKIP() << "xmllint is not installed (Debian: libxml2-utils)"
 
 struct Point {
   double x;

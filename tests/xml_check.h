@@ -9,20 +9,17 @@
 #include <fstream>
 #include <string>
 
+#include "tests/testing.h"
+
 namespace ironfit {
 
-inline bool HaveXmllint() { return std::system("command -v xmllint > /dev/null 2>&1") == 0; }
-
 // Whether text is well-formed XML; on failure the message holds xmllint's first complaint.
-// name must be unique within the test binary (it names the temporary file).
+// name must be unique within the test (it names the temporary file).
 inline ::testing::AssertionResult WellFormedXml(const std::string& text, const std::string& name) {
-  const std::string path = ::testing::TempDir() + "/xml_check_" + name + ".xml";
-  {
-    std::ofstream out(path);
-    out << text;
-  }
+  const std::string path = TempPath("xml_check_" + name + ".xml");
+  WriteFile(path, text);
   const std::string log = path + ".log";
-  const int status = std::system(("xmllint --noout '" + path + "' 2> '" + log + "'").c_str());
+  const int status = RunShell("xmllint --noout '" + path + "' 2> '" + log + "'");
   std::ifstream messages(log);
   std::string first_line;
   std::getline(messages, first_line);
