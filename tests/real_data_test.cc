@@ -39,11 +39,6 @@ struct IndependentFunctor {
   }
 };
 
-struct Recording {
-  const char* path;
-  SensorOptions sensor;
-};
-
 void CheckRecording(const std::string& path, const SensorOptions& sensor_options) {
   SensorChain chain;
   ASSERT_TRUE(SensorChain::Create(sensor_options, &chain).ok());
@@ -70,7 +65,13 @@ void CheckRecording(const std::string& path, const SensorOptions& sensor_options
   Eigen::VectorXd x(9);
   const Eigen::Vector3d d = minmax.AsCalibration().soft_iron.diagonal();
   x << minmax.offset_ut, d[0], 0, 0, d[1], 0, d[2];
-  lm.minimize(x);
+  // MINPACK's statuses 1 to 4 are its convergence tests; any other (the evaluation limit, a
+  // tolerance below machine precision, bad input) is a stop short of the minimum, against which
+  // comparing ironfit's minimum would prove nothing.
+  const Eigen::LevenbergMarquardtSpace::Status stop = lm.minimize(x);
+  ASSERT_GE(stop, Eigen::LevenbergMarquardtSpace::RelativeReductionTooSmall)
+      << path << ": status " << stop;
+  ASSERT_LE(stop, Eigen::LevenbergMarquardtSpace::CosinusTooSmall) << path << ": status " << stop;
   Eigen::VectorXd f(samples.size());
   functor(x, f);
   const double independent_rss = f.squaredNorm();
