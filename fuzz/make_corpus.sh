@@ -55,17 +55,17 @@ printf 'x,y,z\n1,2,1e999\n' | seed "$csv/out_of_range.csv" 000
 printf '1,2,3\n4,5,6\n' | seed "$csv/no_header.csv" 000
 
 # The pipeline: small files that calibrate, with each sensor, and ones that cannot.
-"$ironfit" synth --samples=150 --random_state=1 --output="$scratch/generic_full.csv"
+"$ironfit" synth --samples=150 --seed=1 --output="$scratch/generic_full.csv"
 round2 "$scratch/generic_full.csv" >"$scratch/generic.csv"
 seed "$fit/generic.csv" 000 <"$scratch/generic.csv"
-"$ironfit" synth --samples=120 --random_state=2 --sensor=ak8963 --ak8963_bits=14 --asa=176,178,165 \
+"$ironfit" synth --samples=120 --seed=2 --sensor=ak8963 --ak8963_bits=14 --asa=176,178,165 \
   --saturated_fraction=0.05 --outlier_fraction=0.05 --output="$scratch/ak8963.csv"
 seed "$fit/ak8963_asa.csv" 002 <"$scratch/ak8963.csv"
-"$ironfit" synth --samples=120 --random_state=3 --sensor=lis2mdl --coverage=hemisphere \
+"$ironfit" synth --samples=120 --seed=3 --sensor=lis2mdl --coverage=hemisphere \
   --output="$scratch/lis2mdl.csv"
 seed "$fit/lis2mdl_hemisphere.csv" 003 <"$scratch/lis2mdl.csv"
-"$ironfit" synth --samples=60 --random_state=4 --coverage=plane --output="$scratch/plane.csv"
-"$ironfit" synth --samples=60 --random_state=5 --output="$scratch/second.csv"
+"$ironfit" synth --samples=60 --seed=4 --coverage=plane --output="$scratch/plane.csv"
+"$ironfit" synth --samples=60 --seed=5 --output="$scratch/second.csv"
 {
   echo "imu,x,y,z"
   round2 "$scratch/plane.csv" | tail -n +2 | sed 's/^/flat,/'

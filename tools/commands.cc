@@ -39,8 +39,7 @@ const std::vector<Command>& CommandTable() {
        RunApplyCommand},
 
       {"synth", "synth [flags] --output=SAMPLES.csv [--truth_output=TRUTH.json]", "",
-       "  --samples=N  --field_ut=F (48)  --offset_ut=X,Y,Z  --noise_ut=S (0.3)\n"
-       "  --random_state=N     the pseudo-random draw (default 1): the same N, the same samples\n"
+       "  --samples=N  --field_ut=F (48)  --offset_ut=X,Y,Z  --noise_ut=S (0.3)  --seed=N\n"
        "  --axis_scales=A,B,C --rotation_deg=X,Y,Z   or   --soft_iron_matrix=9 numbers (A)\n"
        "  --coverage=full|hemisphere|band|cap|plane  --band_deg=35  --cap_deg=30\n"
        "  --outlier_fraction=F --outlier_min_ut=10 --outlier_max_ut=50\n"

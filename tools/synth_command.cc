@@ -26,9 +26,7 @@ DEFINE_double(outlier_min_ut, 10.0, "synth: smallest spike, µT");
 DEFINE_double(outlier_max_ut, 50.0, "synth: largest spike, µT");
 DEFINE_double(saturated_fraction, 0.0,
               "synth, counts sensors: share of samples with one axis at the output limit");
-// The draw of the pseudo-random generator (named so rather than "seed", a word the help and
-// messages keep for nothing).
-DEFINE_uint64(random_state, 1, "synth: the pseudo-random draw: the same number, the same samples");
+DEFINE_uint64(seed, 1, "synth: random seed");
 DEFINE_string(output, "",
               "synth: the samples CSV to write; apply: the CSV to write (default stdout)");
 DEFINE_string(truth_output, "", "synth: write the truth file here (fit reads it with --truth)");
@@ -76,7 +74,7 @@ Status OptionsFromFlags(SyntheticOptions* options) {
   options->outlier_fraction = FLAGS_outlier_fraction;
   options->outlier_min_ut = FLAGS_outlier_min_ut;
   options->outlier_max_ut = FLAGS_outlier_max_ut;
-  options->seed = FLAGS_random_state;
+  options->seed = FLAGS_seed;
   return Status::Ok();
 }
 
