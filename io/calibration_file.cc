@@ -158,6 +158,50 @@ Status ReadSensor(const Json& document, const std::string& source, CalibrationFi
   return Status::Ok();
 }
 
+// The "input" member: where the samples came from and the names of their columns.
+Status ReadInput(const Json& value, const std::string& source, CalibrationInput* input) {
+  Status status;
+  Members members(value, source + ": input", &status);
+  input->source = members.OptionalString("source");  // Only shown: any text.
+  const Json* columns = members.Get("columns");
+  if (columns != nullptr) {
+    if (!columns->is_array() || columns->size() != 3) {
+      members.Fail("columns", "must name 3 columns");
+    } else {
+      for (int i = 0; i < 3; ++i) {
+        if (!(*columns)[i].is_string()) members.Fail("columns", "must name 3 columns");
+        if (status.ok()) input->columns[i] = (*columns)[i].get<std::string>();
+        if (status.ok()) members.CheckName("columns", input->columns[i]);
+      }
+    }
+  }
+  input->imu_column = members.Name("imu_column", /*optional=*/true);
+  input->overflow_column = members.Name("overflow_column", /*optional=*/true);
+  return status;
+}
+
+// A fit's "outlier_rule": the robust calibration, its residual space and threshold. The first
+// problem goes to *status, which `members` reports to as well.
+void ReadOutlierRule(const Json& rule, Members* members, Status* status, CalibrationFileImu* imu) {
+  const Json* robust = members->Get("calibration");
+  if (robust != nullptr) {
+    Members robust_members(*robust, members->path() + ".calibration", status);
+    imu->robust = ReadCalibration(&robust_members);
+  }
+  const std::string space = members->String("residual_space");
+  if (status->ok() && space != "measurement" && space != "calibrated") {
+    members->Fail("residual_space", "must be measurement or calibrated");
+  }
+  imu->residual_space =
+      space == "calibrated" ? ResidualSpace::kCalibrated : ResidualSpace::kMeasurement;
+  if (rule.is_object() && rule.contains("threshold_ut") && !rule["threshold_ut"].is_null()) {
+    imu->outlier_threshold_ut = members->Number("threshold_ut");
+    if (!(imu->outlier_threshold_ut > 0.0)) {
+      members->Fail("threshold_ut", "must be positive (or null for no rule)");
+    }
+  }
+}
+
 }  // namespace
 
 const CalibrationFileImu* CalibrationFile::Find(const std::string& imu) const {
@@ -187,22 +231,7 @@ Status ParseCalibrationFile(const std::string& text, const std::string& given_so
   if (!status.ok()) return status;
 
   if (document.contains("input")) {
-    Members input(document["input"], source + ": input", &status);
-    result.input.source = input.OptionalString("source");  // Only shown: any text.
-    const Json* columns = input.Get("columns");
-    if (columns != nullptr) {
-      if (!columns->is_array() || columns->size() != 3) {
-        input.Fail("columns", "must name 3 columns");
-      } else {
-        for (int i = 0; i < 3; ++i) {
-          if (!(*columns)[i].is_string()) input.Fail("columns", "must name 3 columns");
-          if (status.ok()) result.input.columns[i] = (*columns)[i].get<std::string>();
-          if (status.ok()) input.CheckName("columns", result.input.columns[i]);
-        }
-      }
-    }
-    result.input.imu_column = input.Name("imu_column", /*optional=*/true);
-    result.input.overflow_column = input.Name("overflow_column", /*optional=*/true);
+    status = ReadInput(document["input"], source, &result.input);
     if (!status.ok()) return status;
   }
 
@@ -224,24 +253,7 @@ Status ParseCalibrationFile(const std::string& text, const std::string& given_so
         const Json* rule = fit_members.Get("outlier_rule");
         if (rule != nullptr) {
           Members rule_members(*rule, fit_members.path() + ".outlier_rule", &status);
-          const Json* robust = rule_members.Get("calibration");
-          if (robust != nullptr) {
-            Members robust_members(*robust, rule_members.path() + ".calibration", &status);
-            parsed.robust = ReadCalibration(&robust_members);
-          }
-          const std::string space = rule_members.String("residual_space");
-          if (status.ok() && space != "measurement" && space != "calibrated") {
-            rule_members.Fail("residual_space", "must be measurement or calibrated");
-          }
-          parsed.residual_space =
-              space == "calibrated" ? ResidualSpace::kCalibrated : ResidualSpace::kMeasurement;
-          if (rule->is_object() && rule->contains("threshold_ut") &&
-              !(*rule)["threshold_ut"].is_null()) {
-            parsed.outlier_threshold_ut = rule_members.Number("threshold_ut");
-            if (!(parsed.outlier_threshold_ut > 0.0)) {
-              rule_members.Fail("threshold_ut", "must be positive (or null for no rule)");
-            }
-          }
+          ReadOutlierRule(*rule, &rule_members, &status, &parsed);
         }
       }
     }
