@@ -1,6 +1,7 @@
 #include "common/atomic_file.h"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -99,10 +100,17 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
   const std::string suffix = ".tmp.XXXXXX";
   temp_name.insert(temp_name.end(), suffix.begin(), suffix.end());
   temp_name.push_back('\0');
+  // The cleanup signals wait while the file is made and registered: one arriving between
+  // mkstemp and RegisterTemp would leave a temporary file that no handler knows of.
+  sigset_t cleanup_signals, previous_mask;
+  sigemptyset(&cleanup_signals);
+  for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&cleanup_signals, signal_number);
+  pthread_sigmask(SIG_BLOCK, &cleanup_signals, &previous_mask);
   const int fd = mkstemp(temp_name.data());
-  if (fd < 0) return Failure(path, "create");
   const std::string temp(temp_name.data());
-  RegisterTemp(temp);
+  if (fd >= 0) RegisterTemp(temp);
+  pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
+  if (fd < 0) return Failure(path, "create");
   // Unregistered once the temporary file is gone: unlinked on failure or renamed into place.
   struct Unregister {
     ~Unregister() { UnregisterTemp(); }
