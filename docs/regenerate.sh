@@ -98,12 +98,8 @@ sample several-files "mkdir out" \
   "build/ironfit fit --sensor=ak8963 --asa=176,178,165 --json=out recordings/" "ls out"
 
 # ---- docs/method.md --------------------------------------------------------------------------
-# synth names its truth output --truth_output from 0.4.0 on (--truth before).
-# TODO(0.4.0 merge): once every build has it, keep only the first spelling.
-truth_flag=--truth
-if build/ironfit help | grep -q -- '--truth_output'; then truth_flag=--truth_output; fi
 sample synth-truth \
-  "build/ironfit synth --samples=5000 --axis_scales=1.2,1,0.9 --rotation_deg=20,-30,45 --outlier_fraction=0.03 --sensor=ak8963 --asa=176,178,165 --saturated_fraction=0.02 --output=s.csv $truth_flag=t.json" \
+  "build/ironfit synth --samples=5000 --axis_scales=1.2,1,0.9 --rotation_deg=20,-30,45 --outlier_fraction=0.03 --sensor=ak8963 --asa=176,178,165 --saturated_fraction=0.02 --output=s.csv --truth_output=t.json" \
   "build/ironfit fit --sensor=ak8963 --asa=176,178,165 --truth=t.json s.csv"
 sample fit-auto "build/ironfit fit --input_scale=100 --model=auto datasets/ckexplorer-lsm9ds1/samples.csv"
 
