@@ -3,8 +3,20 @@
 namespace ironfit {
 namespace {
 
-// How bad each outcome is, for Worse: the order of the enum's declaration.
-int Rank(Outcome outcome) { return static_cast<int>(outcome); }
+// Each outcome's exit status and HTTP status, in the order of the enum (which is also how bad
+// each is, for Worse).
+struct OutcomeStatuses {
+  Outcome outcome;
+  int exit_status;
+  int http_status;
+};
+constexpr OutcomeStatuses kStatuses[] = {
+    {Outcome::kCalibrated, 0, 201},   {Outcome::kGateFailed, 4, 201},
+    {Outcome::kUndetermined, 3, 422}, {Outcome::kBadInput, 2, 400},
+    {Outcome::kUnavailable, 1, 503},
+};
+
+const OutcomeStatuses& StatusesOf(Outcome outcome) { return kStatuses[static_cast<int>(outcome)]; }
 
 }  // namespace
 
@@ -22,45 +34,17 @@ Outcome OutcomeOf(const Status& status) {
   return Outcome::kBadInput;
 }
 
-int ExitStatus(Outcome outcome) {
-  switch (outcome) {
-    case Outcome::kCalibrated:
-      return 0;
-    case Outcome::kGateFailed:
-      return 4;
-    case Outcome::kUndetermined:
-      return 3;
-    case Outcome::kBadInput:
-      return 2;
-    case Outcome::kUnavailable:
-      return 1;
-  }
-  return 2;
-}
+int ExitStatus(Outcome outcome) { return StatusesOf(outcome).exit_status; }
 
-int HttpStatus(Outcome outcome) {
-  switch (outcome) {
-    case Outcome::kCalibrated:
-    case Outcome::kGateFailed:
-      return 201;
-    case Outcome::kUndetermined:
-      return 422;
-    case Outcome::kBadInput:
-      return 400;
-    case Outcome::kUnavailable:
-      return 503;
-  }
-  return 400;
-}
+int HttpStatus(Outcome outcome) { return StatusesOf(outcome).http_status; }
 
 Outcome OutcomeOfExitStatus(int exit_status) {
-  for (Outcome outcome : {Outcome::kCalibrated, Outcome::kGateFailed, Outcome::kUndetermined,
-                          Outcome::kBadInput, Outcome::kUnavailable}) {
-    if (ExitStatus(outcome) == exit_status) return outcome;
+  for (const OutcomeStatuses& entry : kStatuses) {
+    if (entry.exit_status == exit_status) return entry.outcome;
   }
   return Outcome::kBadInput;
 }
 
-Outcome Worse(Outcome a, Outcome b) { return Rank(a) >= Rank(b) ? a : b; }
+Outcome Worse(Outcome a, Outcome b) { return static_cast<int>(a) >= static_cast<int>(b) ? a : b; }
 
 }  // namespace ironfit

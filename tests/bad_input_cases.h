@@ -50,30 +50,28 @@ struct BadInputCase {
   // what the arguments redirect.
   std::string stdin_from;
 
-  BadInputCase Aux(Bytes bytes) const {
-    BadInputCase c = *this;
-    c.aux = std::move(bytes);
-    return c;
-  }
+  // Copies of this case with one member changed, for the table's chained builders.
+  BadInputCase Aux(Bytes bytes) const { return With(&BadInputCase::aux, std::move(bytes)); }
   BadInputCase InputName(std::string name) const {
-    BadInputCase c = *this;
-    c.input_name = std::move(name);
-    return c;
+    return With(&BadInputCase::input_name, std::move(name));
   }
   BadInputCase Expect(int status, std::vector<std::string> messages) const {
-    BadInputCase c = *this;
-    c.exit_status = status;
+    BadInputCase c = With(&BadInputCase::exit_status, status);
     c.fragments = std::move(messages);
     return c;
   }
   BadInputCase StdinFrom(std::string command) const {
-    BadInputCase c = *this;
-    c.stdin_from = std::move(command);
-    return c;
+    return With(&BadInputCase::stdin_from, std::move(command));
   }
   BadInputCase Check(std::function<void(const Outcome&)> more) const {
+    return With(&BadInputCase::check, std::move(more));
+  }
+
+ private:
+  template <typename Member, typename Value>
+  BadInputCase With(Member BadInputCase::*member, Value value) const {
     BadInputCase c = *this;
-    c.check = std::move(more);
+    c.*member = std::move(value);
     return c;
   }
 };

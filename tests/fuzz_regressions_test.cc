@@ -26,10 +26,8 @@ namespace {
 // singular or not positive definite"). The file now holds the positive-definite root of S²,
 // which marks the same outliers.
 TEST(FuzzRegressionsTest, AnIndefiniteRobustSoftIronIsWrittenAsTheSameRule) {
-  Calibration truth;
-  truth.offset_ut = Eigen::Vector3d(20, -10, 35);
-  truth.soft_iron = Eigen::Vector3d(1.1, 0.95, 1.0).asDiagonal();
-  truth.radius_ut = 48.0;
+  const Calibration truth =
+      DiagonalTruth(Eigen::Vector3d(20, -10, 35), Eigen::Vector3d(1.1, 0.95, 1.0), 48.0);
   std::vector<Eigen::Vector3d> samples = Distort(FibonacciSphere(400), truth);
   // Every fifth sample pushed outwards by 0..4 µT: some beyond the threshold, some not.
   for (std::size_t i = 0; i < samples.size(); i += 5) {

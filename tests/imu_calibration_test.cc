@@ -8,10 +8,8 @@ namespace ironfit {
 namespace {
 
 Calibration AxisAlignedTruth() {
-  Calibration truth;
-  truth.offset_ut = Eigen::Vector3d(20, -10, 35);
-  truth.soft_iron = Eigen::Vector3d(1.15, 0.9, 1.0).asDiagonal();
-  truth.radius_ut = 48.0;
+  const Calibration truth =
+      DiagonalTruth(Eigen::Vector3d(20, -10, 35), Eigen::Vector3d(1.15, 0.9, 1.0), 48.0);
   return truth;
 }
 

@@ -289,9 +289,8 @@ TEST(IronfitCliTest, HelpListsEveryCommandAndItsFlags) {
   EXPECT_NE(help.out.find("--threads=N"), std::string::npos) << help.out;
   EXPECT_EQ(help.out.find("interface.md"), std::string::npos) << help.out;
   std::string lower = help.out;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) {
-    return static_cast<char>(std::tolower(c));
-  });
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   // synth's --seed is a random generator's starting value; no other text says the word.
   for (std::size_t flag = lower.find("--seed"); flag != std::string::npos;
        flag = lower.find("--seed")) {

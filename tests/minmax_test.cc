@@ -42,10 +42,8 @@ TEST(MinMaxTest, AppliesTheSeedFormula) {
 // An axis-aligned ellipsoid whose extremes are sampled: min/max is exact there, so the
 // recovered offset and relative axis scales equal the truth to rounding.
 TEST(MinMaxTest, RecoversAnAxisAlignedEllipsoid) {
-  Calibration truth;
-  truth.offset_ut = Eigen::Vector3d(12.0, -30.0, 7.5);
-  truth.soft_iron = Eigen::Vector3d(1.1, 0.9, 1.0).asDiagonal();
-  truth.radius_ut = 48.0;
+  const Calibration truth =
+      DiagonalTruth(Eigen::Vector3d(12.0, -30.0, 7.5), Eigen::Vector3d(1.1, 0.9, 1.0), 48.0);
   std::vector<Eigen::Vector3d> directions = FibonacciSphere(2000);
   for (int axis = 0; axis < 3; ++axis) {
     directions.push_back(Eigen::Vector3d::Unit(axis));

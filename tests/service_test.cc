@@ -157,6 +157,7 @@ class ServiceTest : public testing::Test {
     }
     fs::remove_all(dir_);
   }
+  int64_t RestartAndCountStored(const LoadResult& load);
   void StartServer(const std::vector<std::string>& flags) {
     std::string error;
     ASSERT_TRUE(server_.Start(db(), flags, dir_ + "/server.log", &error)) << error;
@@ -474,9 +475,8 @@ TEST_F(ServiceTest, TheCommandLinesBadInputTable) {
     std::vector<std::string> args;
     for (std::string word; words >> word;) args.push_back(word);
     // A row about the file's name or path has no request to be.
-    bool applicable = c.stdin_from.empty() && c.input && !c.aux &&
-                      c.input_name == "samples.csv" && !args.empty() && args[0] == "fit" &&
-                      args.back() == "{in}";
+    bool applicable = c.stdin_from.empty() && c.input && !c.aux && c.input_name == "samples.csv" &&
+                      !args.empty() && args[0] == "fit" && args.back() == "{in}";
     // --json={out}: the answer is the calibration file.
     const auto json_out = std::find(args.begin(), args.end(), "--json={out}");
     const bool answer_is_output = json_out != args.end();
@@ -786,6 +786,17 @@ void ExpectEveryAnsweredCalibrationStored(const LoadResult& load, httplib::Clien
   }
 }
 
+// After a load that was interrupted: every answer a 201 or no connection at all; then a
+// restarted server on the same database holds every answered calibration. Returns how many
+// calibrations are stored.
+int64_t ServiceTest::RestartAndCountStored(const LoadResult& load) {
+  ExpectCalibratedOrNotConnected(load);
+  StartServer({});
+  int64_t stored = 0;
+  ExpectEveryAnsweredCalibrationStored(load, client_.get(), &stored);
+  return stored;
+}
+
 TEST_F(ServiceTest, KillNineDuringLoadLosesNoStoredCalibration) {
   const LoadResult load = LoadInterruptedBy(server_.port(), 300, [this] { server_.Kill(); });
   const int answered = load.Count(201);
@@ -793,11 +804,8 @@ TEST_F(ServiceTest, KillNineDuringLoadLosesNoStoredCalibration) {
             << " sent)\n";
   // Killed once 300 were committed; some of those may not have reached their client.
   EXPECT_GT(answered, 0);
-  ExpectCalibratedOrNotConnected(load);
   // Restart on the same file: SQLite recovers from its write-ahead log.
-  StartServer({});
-  int64_t stored = 0;
-  ExpectEveryAnsweredCalibrationStored(load, client_.get(), &stored);
+  const int64_t stored = RestartAndCountStored(load);
   // A request killed after its commit but before its answer is stored and unanswered: so at
   // least, and at most the requests sent.
   EXPECT_GE(stored, answered);
@@ -814,10 +822,7 @@ TEST_F(ServiceTest, SigtermFinishesTheRequestsInFlight) {
   EXPECT_EQ(exit_status, 0);
   const int answered = load.Count(201);
   EXPECT_GE(answered, 200);
-  ExpectCalibratedOrNotConnected(load);
-  StartServer({});
-  int64_t stored = 0;
-  ExpectEveryAnsweredCalibrationStored(load, client_.get(), &stored);
+  const int64_t stored = RestartAndCountStored(load);
   // Nothing committed without its answer: a graceful stop answers what it stored.
   EXPECT_EQ(stored, answered);
 }

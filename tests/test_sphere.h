@@ -14,6 +14,16 @@
 
 namespace ironfit {
 
+// A truth of axis-aligned soft iron: offset, the diagonal of S, and the reference radius.
+inline Calibration DiagonalTruth(const Eigen::Vector3d& offset_ut, const Eigen::Vector3d& axes,
+                                 double radius_ut) {
+  Calibration truth;
+  truth.offset_ut = offset_ut;
+  truth.soft_iron = axes.asDiagonal();
+  truth.radius_ut = radius_ut;
+  return truth;
+}
+
 // The measurements that `truth` calibrates onto its reference sphere.
 inline std::vector<Eigen::Vector3d> Distort(const std::vector<Eigen::Vector3d>& directions,
                                             const Calibration& truth) {
