@@ -29,11 +29,6 @@ void CalibrateTable(SampleTable&& table, const FitSettings& settings, Calibratio
   }
 }
 
-Outcome ImuOutcome(const ImuCalibration& result) {
-  if (!result.status.ok()) return OutcomeOf(result.status);
-  return result.verdict && !result.verdict->pass ? Outcome::kGateFailed : Outcome::kCalibrated;
-}
-
 Status ReadAndCalibrateFile(const std::string& file, const FitSettings& settings,
                             const RunProgress& progress, CalibrationRun* run) {
   const auto show = [&](const std::string& doing) {

@@ -28,9 +28,6 @@ struct CalibrationRun {
   Outcome outcome = Outcome::kCalibrated;
 };
 
-// What one IMU's calibration came to: its status, or a failed gate.
-Outcome ImuOutcome(const ImuCalibration& result);
-
 // Called before each IMU is fitted (index, count), for a progress line.
 using ImuProgress =
     std::function<void(const ImuSamples& imu, std::size_t index, std::size_t count)>;

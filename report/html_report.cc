@@ -196,6 +196,7 @@ std::string ImuSection(std::size_t index, const ImuReport& imu, const ImuCalibra
 std::string PageHeader(const ReportModel& model, const std::string& generated_at) {
   Element meta("p");
   meta.Attr("class", "meta")
+      .Add(Element("span").Attr("class", "verdict").Text(model.verdict))
       .Add(Element("span").Text("sensor: " + model.sensor))
       .Add(Element("span").Text(std::to_string(model.imus.size()) +
                                 (model.imus.size() == 1 ? " IMU" : " IMUs")))

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "common/outcome.h"
 #include "report/text_table.h"
 
@@ -240,6 +242,50 @@ ImuReport BuildImu(const ImuCalibration& imu) {
   return report;
 }
 
+// One IMU's part of the verdict: what failed ("IMU 0 fails max_rms_percent"), or nothing.
+std::string ImuVerdict(const ImuCalibration& imu, Outcome outcome) {
+  const std::string name = "IMU " + imu.imu;
+  switch (outcome) {
+    case Outcome::kCalibrated:
+      return "";
+    case Outcome::kGateFailed: {
+      std::string failed;
+      for (const GateResult& gate : imu.verdict->gates) {
+        if (!gate.passed) failed += (failed.empty() ? "" : ", ") + gate.gate;
+      }
+      return name + " fails " + failed;
+    }
+    case Outcome::kUndetermined:
+      return name + " cannot be calibrated from these samples";
+    case Outcome::kBadInput:
+    case Outcome::kUnavailable:
+      return name + " was not calibrated";
+  }
+  return name + " was not calibrated";
+}
+
+std::string RunVerdict(const std::vector<ImuCalibration>& results) {
+  Outcome worst = Outcome::kCalibrated;
+  std::string failures;
+  for (const ImuCalibration& imu : results) {
+    const Outcome outcome = ImuOutcome(imu);
+    worst = Worse(worst, outcome);
+    const std::string part = ImuVerdict(imu, outcome);
+    if (!part.empty()) failures += (failures.empty() ? "" : "; ") + part;
+  }
+  const std::string exit_status = " (exit " + std::to_string(ExitStatus(worst)) + ")";
+  if (results.empty()) return "verdict: NOT CALIBRATED, no IMU" + exit_status;
+  if (worst == Outcome::kCalibrated) {
+    const bool gated = std::all_of(results.begin(), results.end(), [](const ImuCalibration& imu) {
+      return imu.verdict.has_value();
+    });
+    return std::string("verdict: calibrated") + (gated ? ", every quality gate passes" : "") +
+           exit_status;
+  }
+  const char* word = worst == Outcome::kGateFailed ? "FAIL" : "NOT CALIBRATED";
+  return std::string("verdict: ") + word + ", " + failures + exit_status;
+}
+
 }  // namespace
 
 std::vector<const ReportTable*> ImuReport::Tables() const {
@@ -269,7 +315,7 @@ std::string ExitMeaning(const Status& status) {
 
 ReportModel BuildReportModel(const std::string& source, const SensorChain& chain,
                              const std::vector<ImuCalibration>& results) {
-  ReportModel model{source, chain.Describe(), {}};
+  ReportModel model{source, chain.Describe(), RunVerdict(results), {}};
   for (const ImuCalibration& imu : results) model.imus.push_back(BuildImu(imu));
   return model;
 }

@@ -71,6 +71,9 @@ struct ImuReport {
 struct ReportModel {
   std::string source;
   std::string sensor;  // SensorChain::Describe().
+  // The run's verdict in one line, first in every view: "verdict: calibrated, every quality
+  // gate passes (exit 0)", or what failed, for which IMU, and the exit status.
+  std::string verdict;
   std::vector<ImuReport> imus;
 };
 

@@ -98,6 +98,7 @@ std::string FormatTextReport(const std::string& source, const SensorChain& chain
   const ReportModel model = BuildReportModel(source, chain, imus);
   std::string out = "ironfit " IRONFIT_VERSION "  " + model.source + "\n";
   out += "sensor: " + model.sensor + "\n";
+  out += model.verdict + "\n";
   for (const ImuReport& imu : model.imus) out += "\n" + RenderImu(imu);
   return out;
 }

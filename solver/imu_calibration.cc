@@ -220,4 +220,9 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   return result;
 }
 
+Outcome ImuOutcome(const ImuCalibration& result) {
+  if (!result.status.ok()) return OutcomeOf(result.status);
+  return result.verdict && !result.verdict->pass ? Outcome::kGateFailed : Outcome::kCalibrated;
+}
+
 }  // namespace ironfit

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "common/outcome.h"
 #include "common/status.h"
 #include "solver/calibration_error.h"
 #include "solver/coverage.h"
@@ -91,6 +92,10 @@ struct ImuCalibration {
 // describe the rows they came from.
 ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vector3d>& samples_ut,
                             const SampleCounts& counts, const CalibrateOptions& options);
+
+// What one IMU's calibration came to: its status, or a failed gate when the caller applied
+// them.
+Outcome ImuOutcome(const ImuCalibration& result);
 
 }  // namespace ironfit
 

@@ -228,7 +228,7 @@ const auto kUnchanged = [](Json*) {};
 // An awkward but valid file was read as the plain one: its calibration file ({out}) holds the
 // same min/max to the last bit (the same decimal digits give the same doubles), and so the
 // same fit.
-void SameNumbersAsGood(const Outcome& run) {
+void SameNumbersAsGood(const CaseRun& run) {
   const Json& good = GoodCalibration()["imus"][0];
   const Json imu = Json::parse(Slurp(run.dir + "/out"))["imus"][0];
   ASSERT_EQ(good["fit"]["offset_ut"].size(), 3u);  // Else null would equal null below.
@@ -398,7 +398,7 @@ std::vector<BadInputCase> Cases() {
       Case("FileNameNotUtf8", "fit --json={out} {in}", [] { return Good(); })
           .InputName("r\xe9sultat.csv")
           .Expect(0, {"r\\xe9sultat.csv"})
-          .Check([](const Outcome& run) {
+          .Check([](const CaseRun& run) {
             const Json json = Json::parse(Slurp(run.dir + "/out"));
             EXPECT_EQ(json["input"]["source"].get<std::string>(), run.dir + "/r\\xe9sultat.csv");
             SameNumbersAsGood(run);
@@ -526,7 +526,7 @@ std::vector<BadInputCase> Cases() {
                  .substr(1);
            })
           .Expect(0, {"IMU 0: 120 samples read, 118 used, 0 saturated, 2 outliers"})
-          .Check([](const Outcome& run) {
+          .Check([](const CaseRun& run) {
             const std::string command = std::string(IRONFIT_BINARY) + " apply --calibration='" +
                                         run.dir + "/out' --output=/dev/null '" + run.dir +
                                         "/samples.csv' 2>/dev/null";
@@ -548,7 +548,7 @@ std::vector<BadInputCase> Cases() {
       Case("OneImuWithTooFewSamples", "fit --imu_column=sensor --json={out} {in}",
            [] { return TwoImus(4); })
           .Expect(3, {"IMU b: only 4 usable samples"})
-          .Check([](const Outcome& run) {
+          .Check([](const CaseRun& run) {
             const Json json = Json::parse(Slurp(run.dir + "/out"));
             ASSERT_EQ(json["imus"].size(), 2u);
             const Json& a = json["imus"][0];
@@ -691,7 +691,7 @@ std::vector<BadInputCase> Cases() {
            [] { return NonAsciiNames(); })
           .Aux([] { return FitJson(NonAsciiNames(), kNonAsciiFlags); })
           .Expect(0, {"applied {aux} to 600 rows of {in}"})
-          .Check([](const Outcome& run) {
+          .Check([](const CaseRun& run) {
             const Json calibration = Json::parse(Slurp(run.dir + "/aux.json"));
             EXPECT_EQ(calibration["input"]["columns"], Json({"mé_x", "mé_y", "mé_z"}));
             EXPECT_EQ(calibration["input"]["imu_column"], "capteur_µ");
@@ -863,7 +863,7 @@ std::vector<BadInputCase> Cases() {
       // /dev/null, which becomes a regular file for every process on the machine.
       Case("JsonToDevNull", "fit --json=/dev/null {in}", [] { return Good(); })
           .Expect(0, {"IMU 0: 300 samples read"})
-          .Check([](const Outcome&) {
+          .Check([](const CaseRun&) {
             struct stat info = {};
             ASSERT_EQ(stat("/dev/null", &info), 0);
             EXPECT_TRUE(S_ISCHR(info.st_mode)) << "/dev/null was replaced";

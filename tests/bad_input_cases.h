@@ -15,7 +15,7 @@
 namespace ironfit {
 
 // What one run of the binary gave.
-struct Outcome {
+struct CaseRun {
   int exit_status = -1;  // The process's exit status; -1 when it did not exit normally.
   std::string out;       // stdout
   std::string err;       // stderr
@@ -45,7 +45,7 @@ struct BadInputCase {
   // Each must appear in stderr (the message), or for exit 0 in stdout (the report); with the
   // same placeholders as args.
   std::vector<std::string> fragments;
-  std::function<void(const Outcome&)> check;  // More checks of the outcome; null: none.
+  std::function<void(const CaseRun&)> check;  // More checks of the outcome; null: none.
   // A shell command whose output is the run's stdin (an endless stream); empty: /dev/null or
   // what the arguments redirect.
   std::string stdin_from;
@@ -63,7 +63,7 @@ struct BadInputCase {
   BadInputCase StdinFrom(std::string command) const {
     return With(&BadInputCase::stdin_from, std::move(command));
   }
-  BadInputCase Check(std::function<void(const Outcome&)> more) const {
+  BadInputCase Check(std::function<void(const CaseRun&)> more) const {
     return With(&BadInputCase::check, std::move(more));
   }
 

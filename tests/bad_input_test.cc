@@ -84,7 +84,7 @@ TEST_P(BadInputTest, Exits) {
                               " " + IRONFIT_BINARY + (c.stdin_from.empty() ? " </dev/null" : "") +
                               " >" + out_path + " 2>" + err_path + " " + expand(c.args);
   const int status = std::system(command.c_str());
-  Outcome run;
+  CaseRun run;
   run.dir = dir;
   run.out = Slurp(out_path);
   run.err = Slurp(err_path);

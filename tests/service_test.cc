@@ -512,7 +512,7 @@ TEST_F(ServiceTest, TheCommandLinesBadInputTable) {
       EXPECT_EQ(answer.value("exit_status", -1), c.exit_status) << c.name << ": " << reply->body;
       // The row's own check of the calibration file (the same numbers as the plain file).
       if (answer_is_output && c.check) {
-        Outcome outcome;
+        CaseRun outcome;
         outcome.exit_status = c.exit_status;
         outcome.dir = dir_;
         WriteFile(dir_ + "/out", reply->body);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <sstream>
 #include <string>
 
 #include "tests/cli_run.h"
@@ -48,6 +49,34 @@ TEST(TextReportTest, FitOnBundledRecordingsSaysNoSeed) {
     EXPECT_EQ(all.find("seed"), std::string::npos) << arguments;
     EXPECT_EQ(all.find("esempio"), std::string::npos) << arguments;
     EXPECT_NE(all.find("min/max"), std::string::npos) << arguments;
+  }
+}
+
+// The verdict is the report's first word on the run, after what was read and how, in the text
+// and in the HTML alike, and it agrees with the exit status.
+TEST(TextReportTest, VerdictComesFirstAndAgreesWithTheExitStatus) {
+  const std::string wwr = std::string(IRONFIT_SOURCE_DIR) + "/datasets/wwr-magcal/samples.csv";
+  const std::string html = testing::TempDir() + "/text_report_verdict.html";
+  struct Expected {
+    std::string gates;  // Extra flags.
+    int exit_status;
+    std::string verdict;
+  };
+  // The recording's fit rms is 2.4 % of the radius: a 1 % gate fails it.
+  for (const Expected& expected :
+       {Expected{"", 0, "verdict: calibrated, every quality gate passes (exit 0)"},
+        Expected{"--max_rms_percent=1", 4, "verdict: FAIL, IMU 0 fails max_rms_percent (exit 4)"},
+        Expected{"--max_rms_percent=1 --min_coverage=0.9", 4,
+                 "verdict: FAIL, IMU 0 fails max_rms_percent, min_coverage (exit 4)"}}) {
+    const CliRun run = RunIronfit(
+        "fit --sensor=ak8963 " + expected.gates + " --report=" + html + " " + wwr, "verdict");
+    ASSERT_EQ(run.exit_status, expected.exit_status) << run.err;
+    std::istringstream lines(run.out);
+    std::string line;
+    for (int k = 0; k < 3; ++k) std::getline(lines, line);
+    EXPECT_EQ(line, expected.verdict) << run.out;
+    EXPECT_NE(Slurp(html).find("<span class=\"verdict\">" + expected.verdict + "</span>"),
+              std::string::npos);
   }
 }
 
