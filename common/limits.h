@@ -9,6 +9,8 @@ namespace ironfit {
 // precision the fit needs, so samples, the calibration file's offset and radius, and
 // --field_ut are all refused above it.
 inline constexpr double kMaxFieldUt = 1e8;
+// The limit as messages print it.
+inline constexpr const char kMaxFieldText[] = "1e8 µT";
 
 }  // namespace ironfit
 

@@ -98,11 +98,13 @@ Calibration ReadCalibration(Members* members) {
   c.soft_iron = members->Matrix("soft_iron");
   c.radius_ut = members->Number("radius_ut");
   if (!(c.offset_ut.cwiseAbs().maxCoeff() <= kMaxFieldUt)) {
-    members->Fail("offset_ut", "is beyond any magnetometer (over 1e8 µT)");
+    members->Fail("offset_ut",
+                  std::string("is beyond any magnetometer (over ") + kMaxFieldText + ")");
   }
   if (!(c.radius_ut > 0.0)) members->Fail("radius_ut", "must be positive");
   if (!(c.radius_ut <= kMaxFieldUt)) {
-    members->Fail("radius_ut", "is beyond any magnetometer (over 1e8 µT)");
+    members->Fail("radius_ut",
+                  std::string("is beyond any magnetometer (over ") + kMaxFieldText + ")");
   }
   const double size = c.soft_iron.cwiseAbs().maxCoeff();
   if (!((c.soft_iron - c.soft_iron.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * size)) {

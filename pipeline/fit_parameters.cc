@@ -156,7 +156,7 @@ Status CalibrateOptionsFor(const FitParameters& parameters, CalibrateOptions* op
   }
   if (!(field_ut <= kMaxFieldUt)) {
     return Status::BadInput(std::string("--field_ut=") + value +
-                            " µT is beyond any magnetometer (at most 1e8 µT)");
+                            " µT is beyond any magnetometer (at most " + kMaxFieldText + ")");
   }
   options->fit.field_ut = field_ut;
   if (parameters.model == "auto") {
