@@ -176,8 +176,10 @@ std::string ImuSection(std::size_t index, const ImuReport& imu, const ImuCalibra
   Element heading("h2");
   heading.Text("IMU " + imu.name)
       .Add(Element("span")
-               .Attr("class", imu.calibrated ? "badge ok" : "badge fail")
-               .Text(imu.calibrated ? "calibrated" : "not calibrated"));
+               .Attr("class", imu.calibrated && !imu.gate_failed ? "badge ok" : "badge fail")
+               .Text(imu.gate_failed  ? "fails a quality gate"
+                     : imu.calibrated ? "calibrated"
+                                      : "not calibrated"));
   std::string body = "\n" + heading.Str() + "\n" + Counts(imu.samples);
   if (!imu.calibrated) body += ErrorBox(imu);
   body += WarningsBox(imu.warnings);

@@ -221,6 +221,7 @@ ImuReport BuildImu(const ImuCalibration& imu) {
   ImuReport report;
   report.name = imu.imu;
   report.calibrated = imu.status.ok();
+  report.gate_failed = ImuOutcome(imu) == Outcome::kGateFailed;
   report.samples = imu.samples;
   if (!imu.status.ok()) {
     report.failure = imu.status.message();

@@ -46,6 +46,7 @@ struct ReportTable {
 struct ImuReport {
   std::string name;
   bool calibrated = false;
+  bool gate_failed = false;  // Calibrated, but a quality gate fails (exit 4).
   SampleCounts samples;
   std::string failure;       // Why it is not calibrated (empty when it is).
   std::string exit_meaning;  // "exit status 3: the data cannot determine the calibration".

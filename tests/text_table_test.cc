@@ -75,7 +75,13 @@ TEST(TextReportTest, VerdictComesFirstAndAgreesWithTheExitStatus) {
     std::string line;
     for (int k = 0; k < 3; ++k) std::getline(lines, line);
     EXPECT_EQ(line, expected.verdict) << run.out;
-    EXPECT_NE(Slurp(html).find("<span class=\"verdict\">" + expected.verdict + "</span>"),
+    const std::string page = Slurp(html);
+    EXPECT_NE(page.find("<span class=\"verdict\">" + expected.verdict + "</span>"),
+              std::string::npos);
+    // The IMU's badge says the same: never "calibrated" in green over a failed gate.
+    EXPECT_NE(page.find(expected.exit_status == 0
+                            ? "<span class=\"badge ok\">calibrated</span>"
+                            : "<span class=\"badge fail\">fails a quality gate</span>"),
               std::string::npos);
   }
 }
