@@ -54,7 +54,10 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 test_tmp=$(mktemp -d "${TMPDIR:-/tmp}/ironfit-tests.XXXXXX")
 export TEST_TMPDIR=$test_tmp
 start=$SECONDS
-ctest --test-dir "$build" --output-on-failure
+# The docs test compares the documents' sample outputs with what this build prints; they are
+# the Release build's output (the README's test command checks them), and clang's code gives
+# other last digits in synth's noise and the fits after it, so it is left out here.
+ctest --test-dir "$build" --output-on-failure -E '^docs$'
 echo "sanitize: test suite took $((SECONDS - start)) s"
 unset TEST_TMPDIR
 rm -rf "$test_tmp"
