@@ -1,6 +1,7 @@
 #include "service/service_responses.h"
 
 #include "common/outcome.h"
+#include "common/utf8.h"
 #include "io/json_format.h"
 
 // Last: see calibration_service.h.
@@ -52,14 +53,9 @@ Status CheckDevice(const std::string& device) {
   return Status::Ok();
 }
 
-std::string Printable(const std::string& text) {
-  std::string out;
-  for (std::size_t i = 0; i < text.size() && i < 200; ++i) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    out += c >= 0x20 && c < 0x7f ? static_cast<char>(c) : '?';
-  }
-  return text.size() > 200 ? out + "..." : out;
-}
+// The one rule for showing outside text (common/utf8.h), bounded: a client's path or
+// parameter may be long, and answers and log lines echo at most 200 bytes of it.
+std::string Printable(const std::string& text) { return PrintableUtf8(text, 200); }
 
 std::string RouteTemplate(const std::string& path) {
   const auto starts = [&](const char* prefix) { return path.rfind(prefix, 0) == 0; };

@@ -34,8 +34,8 @@ void SendRefusal(httplib::Response& response, const Status& status);
 // that it needs no escaping anywhere (not '+', which a query decodes as a space).
 Status CheckDevice(const std::string& device);
 
-// Text from a client, made safe for a one-line log: control characters and non-ASCII bytes as
-// '?', and at most 200 bytes.
+// Text from a client, made safe for an answer or a one-line log: control characters and bytes
+// that are not UTF-8 as \xNN (common/utf8.h's PrintableUtf8), and at most 200 bytes.
 std::string Printable(const std::string& text);
 
 // The route a path belongs to, as a template ("/v1/calibrations/{id}"), or "" for none: one

@@ -27,6 +27,7 @@
 
 #include "pipeline/fit_parameters.h"
 #include "service/calibration_store.h"
+#include "service/service_responses.h"
 #include "solver/synthetic.h"
 #include "tests/bad_input_cases.h"
 #include "tests/cli_run.h"
@@ -825,6 +826,14 @@ TEST_F(ServiceTest, SigtermFinishesTheRequestsInFlight) {
   const int64_t stored = RestartAndCountStored(load);
   // Nothing committed without its answer: a graceful stop answers what it stored.
   EXPECT_EQ(stored, answered);
+}
+
+// Echoed client text follows the program's one UTF-8 rule: valid text as sent, control and
+// invalid bytes as \xNN (no line breaks in a log line), at most 200 bytes.
+TEST(ServicePrintableTest, ShowsClientTextByTheOneUtf8Rule) {
+  EXPECT_EQ(Printable("m\xc3\xa9x"), "m\xc3\xa9x");
+  EXPECT_EQ(Printable("a\nb\xed\xa0\x80"), "a\\x0ab\\xed\\xa0\\x80");
+  EXPECT_EQ(Printable(std::string(300, 'x')), std::string(200, 'x') + "...");
 }
 
 }  // namespace
