@@ -9,6 +9,7 @@
 
 #include "common/atomic_file.h"
 #include "common/parallel_for.h"
+#include "common/utf8.h"
 #include "io/applied_csv.h"
 #include "io/calibration_file.h"
 #include "io/samples_csv.h"
@@ -29,8 +30,9 @@ Status CheckSensor(const ApplyRequest& request, const CalibrationFile& file) {
   if (given.model() != chain.model() || (request.asa_given && given.asa() != chain.asa()) ||
       (request.ak8963_bits_given && given.ak8963_bits() != chain.ak8963_bits()) ||
       (request.scale_given && given.sensitivity_ut_per_lsb() != chain.sensitivity_ut_per_lsb())) {
-    return Status::BadInput(request.calibration + " is a calibration for " + chain.Describe() +
-                            ", not for the sensor the flags give (" + given.Describe() +
+    return Status::BadInput(PrintableUtf8(request.calibration) + " is a calibration for " +
+                            chain.Describe() + ", not for the sensor the flags give (" +
+                            given.Describe() +
                             "): apply it to samples of the sensor it was made for, or leave "
                             "the sensor flags out");
   }
@@ -68,11 +70,11 @@ Status FindCalibration(const CalibrationFile& file, const std::string& calibrati
     std::string known;
     for (const CalibrationFileImu& imu : file.imus) known += (known.empty() ? "" : ", ") + imu.imu;
     return Status::BadInput("IMU '" + name + "' of the samples has no calibration in " +
-                            calibration_path + " (it has IMU " + known + ")");
+                            PrintableUtf8(calibration_path) + " (it has IMU " + known + ")");
   }
   if (!(*entry)->error.empty()) {
-    return Status::BadInput("IMU '" + name + "' was not calibrated in " + calibration_path + ": " +
-                            (*entry)->error);
+    return Status::BadInput("IMU '" + name + "' was not calibrated in " +
+                            PrintableUtf8(calibration_path) + ": " + (*entry)->error);
   }
   return Status::Ok();
 }
@@ -116,7 +118,7 @@ Status ApplyCalibrationFile(const ApplyRequest& request, ApplySummary* summary) 
   *summary = ApplySummary();
   // Input files are never written: an output that names an input (by any path) is refused.
   if (SameFile(request.samples, request.output) || SameFile(request.calibration, request.output)) {
-    return Status::BadInput("--output=" + request.output +
+    return Status::BadInput("--output=" + PrintableUtf8(request.output) +
                             " names an input file; inputs are never written");
   }
   CalibrationFile file;
@@ -143,9 +145,9 @@ std::string FormatApplySummary(const ApplyRequest& request, const ApplySummary& 
   std::snprintf(line, sizeof(line),
                 "applied %s to %zu rows of %s (%zu saturated, %zu outliers); |B| - radius over "
                 "the rest: rms %.3f µT, max %.3f µT\n",
-                request.calibration.c_str(), summary.rows, request.samples.c_str(),
-                summary.saturated, summary.outliers, summary.stats.rms_ut,
-                summary.stats.max_abs_ut);
+                PrintableUtf8(request.calibration).c_str(), summary.rows,
+                PrintableUtf8(request.samples).c_str(), summary.saturated, summary.outliers,
+                summary.stats.rms_ut, summary.stats.max_abs_ut);
   return line;
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/utf8.h"
 #include "tests/cli_run.h"
 
 namespace ironfit {
@@ -185,6 +186,22 @@ TEST(ApplyCliTest, RefusesWhatItCannotApply) {
   EXPECT_EQ(onto_input.exit_status, 2);
   EXPECT_NE(onto_input.err.find("inputs are never written"), std::string::npos) << onto_input.err;
   EXPECT_EQ(Slurp(samples), before);
+}
+
+// A calibration file whose name is not UTF-8 (the file system's names are bytes) is read, and
+// the messages show that name with \xNN, never the raw bytes.
+TEST(ApplyCliTest, MessagesShowANameThatIsNotUtf8Escaped) {
+  const std::string samples = MakeSamples("latin1.csv", 9);
+  const std::string calibration = TempPath("cal\xe9.json");
+  ASSERT_EQ(Ironfit(std::string("fit ") + kSensor + " --json='" + calibration + "' " + samples)
+                .exit_status,
+            0);
+  const CliRun run =
+      Ironfit("apply '--calibration=" + calibration +
+              "' --sensor=lis2mdl --output=" + TempPath("never.csv") + " " + samples);
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find("cal\\xe9.json is a calibration for"), std::string::npos) << run.err;
+  EXPECT_TRUE(IsUtf8(run.err)) << run.err;
 }
 
 // The firmware header's ironfit_calibrate, compiled as C99, gives the numbers `ironfit apply`
