@@ -6,10 +6,14 @@ add_library(ironfit_io
   csv_header.cc
   csv_rows.cc
   csv_tokens.cc
+  file_bytes.cc
   json_format.cc
+  motioncal.cc
   samples_csv.cc
+  samples_reader.cc
   samples_writer.cc
   text_file.cc
   truth_json.cc
+  ulog_samples.cc
 )
 target_link_libraries(ironfit_io PUBLIC ironfit_sensors ironfit_solver nlohmann_json::nlohmann_json)

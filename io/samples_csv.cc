@@ -1,12 +1,8 @@
-// The reader's driver: the whole text at once (a mapped file or a stream read to its end), the
+// The reader's driver: the whole text at once (a file read whole, io/file_bytes.h, or a stream
+// read to its end), the
 // header (io/csv_header.h), the rows in ranges on ParallelThreads() threads (io/csv_rows.h),
 // and the ranges joined in order.
 #include "io/samples_csv.h"
-
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -22,6 +18,7 @@
 #include "io/csv_header.h"
 #include "io/csv_rows.h"
 #include "io/csv_tokens.h"
+#include "io/file_bytes.h"
 
 namespace ironfit {
 namespace {
@@ -266,42 +263,28 @@ Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
   return ReadSamplesCsv(in, source_name, options, &text, table);
 }
 
+Status ReadSamplesCsvText(std::string_view text, const std::string& source_name,
+                          const SamplesCsvOptions& options, SampleTable* table) {
+  const Status status = options.Check();
+  if (!status.ok()) return status;
+  *table = SampleTable();
+  Reader reader(source_name, options, table);
+  return reader.Read(text);
+}
+
 Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
                           SampleTable* table) {
   if (path == "-") return ReadSamplesCsv(std::cin, "stdin", options, table);
-  Status status = options.Check();
+  std::string bytes;
+  bool is_regular = false;
+  const Status status = ReadWholeFile(path, &bytes, &is_regular);
   if (!status.ok()) return status;
-  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
+  if (is_regular) return ReadSamplesCsvText(bytes, path, options, table);
+  // A pipe or a device: read as a stream.
+  std::ifstream file(path, std::ios::binary);
+  if (!file)
     return Status::BadInput(PrintableUtf8(path) + ": cannot open: " + std::strerror(errno));
-  }
-  struct stat info = {};
-  const bool stat_ok = fstat(fd, &info) == 0;
-  if (!stat_ok || !S_ISREG(info.st_mode) || info.st_size == 0) {
-    // A pipe, a device, or an empty file: read it as a stream.
-    close(fd);
-    if (stat_ok && S_ISDIR(info.st_mode)) {
-      return Status::BadInput(PrintableUtf8(path) + ": is a directory");
-    }
-    std::ifstream file(path, std::ios::binary);
-    if (!file) {
-      return Status::BadInput(PrintableUtf8(path) + ": cannot open: " + std::strerror(errno));
-    }
-    return ReadSamplesCsv(file, path, options, table);
-  }
-  // A regular file is mapped read-only instead of copied: no second copy of the text, and
-  // MAP_POPULATE maps it in one go rather than a page fault per 4 KB.
-  const std::size_t size = static_cast<std::size_t>(info.st_size);
-  void* mapping = mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-  close(fd);
-  if (mapping == MAP_FAILED) {
-    return Status::BadInput(PrintableUtf8(path) + ": cannot read: " + std::strerror(errno));
-  }
-  *table = SampleTable();
-  Reader reader(path, options, table);
-  status = reader.Read(std::string_view(static_cast<const char*>(mapping), size));
-  munmap(mapping, size);
-  return status;
+  return ReadSamplesCsv(file, path, options, table);
 }
 
 }  // namespace ironfit

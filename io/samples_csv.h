@@ -19,15 +19,30 @@
 #include <iosfwd>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/status.h"
 
 namespace ironfit {
 
+// Which reader reads a samples file (--format); kAuto decides by content (io/samples_reader.h).
+enum class SamplesFormat { kAuto, kCsv, kMotionCal, kUlog };
+
+// What a reader does with a row it cannot read (--bad_rows): stop with the row's message, or
+// skip it, counted and listed (SampleTable::skipped_rows).
+enum class BadRows { kStop, kSkip };
+
 struct SamplesCsvOptions {
+  SamplesFormat format = SamplesFormat::kAuto;
+  BadRows bad_rows = BadRows::kStop;
   // The three field columns; empty: x,y,z or an unambiguous alias set.
   std::vector<std::string> columns;
+  // Three accelerometer columns kept with the samples (SampleTable::accel); empty: none.
+  std::vector<std::string> accel_columns;
+  // ULog: the topic that holds the field ("sensor_mag", "sensor_combined"); empty: the first
+  // of those the log has.
+  std::string topic;
   // A column naming the sensor a row belongs to; empty: all rows are one IMU.
   std::string imu_column;
   // A column with the AK8963 overflow flag: "hofl" (0/1) or "st2" (the status byte, HOFL =
@@ -44,7 +59,21 @@ struct SamplesCsvOptions {
   Status Check() const;
 };
 
+// A row a reader skipped under BadRows::kSkip.
+struct SkippedRow {
+  int64_t line = 0;    // 1-based.
+  std::string reason;  // The message stop would have given, without "file:line: ".
+};
+
+// SampleTable::skipped_rows lists at most this many; skipped_row_count counts them all.
+inline constexpr std::size_t kListedSkippedRows = 5;
+
 struct SampleTable {
+  // The reader that read the file: "csv", "motioncal" or "ulog".
+  std::string format = "csv";
+  // µT per value as written, when the format itself says so (MotionCal: 0.1, ULog's gauss:
+  // 100, a CSV header naming "(µT)": 1); 0 when only the sensor flags can say.
+  double declared_ut_per_value = 0.0;
   // File name as given ("-" reads as "stdin"), with control characters and bytes that are not
   // UTF-8 shown as \xNN (PrintableUtf8): it goes into reports and the JSON file, which must be
   // UTF-8, and a file system's names are bytes.
@@ -60,8 +89,25 @@ struct SampleTable {
   std::vector<std::string> imu_names;  // In order of first appearance.
   std::vector<uint8_t> overflow;       // 1 where the overflow flag is set; empty without one.
   std::string overflow_column;         // The overflow column used, if any.
-  int64_t header_line = 0;             // 1-based line of the header.
-  char separator = ',';                // ',', ';', '\t', or ' ' for runs of spaces and tabs.
+  // Accelerometer and gyroscope values of each sample, when the file has them (MotionCal, ULog,
+  // --accel_columns); empty otherwise. accel_unit and gyro_unit say in what: "g", "m/s²",
+  // "°/s", "rad/s", or "" for a CSV column's unknown unit.
+  std::vector<Eigen::Vector3d> accel;
+  std::vector<Eigen::Vector3d> gyro;
+  std::string accel_unit;
+  std::string gyro_unit;
+  // Rows skipped under BadRows::kSkip: all counted, the first kListedSkippedRows listed.
+  int64_t skipped_row_count = 0;
+  std::vector<SkippedRow> skipped_rows;
+  // Lines that are not samples and not errors in their format, skipped and counted (MotionCal's
+  // Cal1:, Cal2: and text lines).
+  int64_t other_lines = 0;
+  // Without --imu_column: a column whose name and values look like a sensor id (I, instance,
+  // imu, id, sensor, device_id with 2..16 distinct values), for a warning; "" when none.
+  std::string suspected_imu_column;
+  std::size_t suspected_imu_values = 0;
+  int64_t header_line = 0;  // 1-based line of the header; 0 without one.
+  char separator = ',';     // ',', ';', '\t', or ' ' for runs of spaces and tabs.
 
   int64_t LineOf(std::size_t row) const {
     return lines.empty() ? first_line + static_cast<int64_t>(row) : lines[row];
@@ -75,6 +121,9 @@ Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
 // read only up to its first line too long for a row.
 Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
                       const SamplesCsvOptions& options, std::string* text, SampleTable* table);
+// The same, of a text already in memory (io/samples_reader.h reads files and streams).
+Status ReadSamplesCsvText(std::string_view text, const std::string& source_name,
+                          const SamplesCsvOptions& options, SampleTable* table);
 // "-" reads standard input.
 Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
                           SampleTable* table);

@@ -4,6 +4,7 @@
 
 #include <utility>
 
+#include "io/samples_reader.h"
 #include "solver/quality_gates.h"
 
 namespace ironfit {
@@ -37,7 +38,7 @@ Status ReadAndCalibrateFile(const std::string& file, const FitSettings& settings
   const auto start = std::chrono::steady_clock::now();
   show("reading " + file);
   SampleTable table;
-  const Status status = ReadSamplesCsvFile(file, settings.csv, &table);
+  const Status status = ReadSamplesFile(file, settings.csv, &table);
   show("");
   if (!status.ok()) return status;
   LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "

@@ -8,6 +8,7 @@
 
 #include "common/limits.h"
 #include "common/parallel_for.h"
+#include "io/samples_reader.h"
 #include "io/truth_json.h"
 #include "pipeline/imu_samples.h"
 
@@ -47,21 +48,26 @@ Status NotValid(const std::string& name, const std::string& value, const char* t
 
 const std::vector<std::string>& FitParameterNames() {
   static const std::vector<std::string> names = {
-      "sensor",  "asa",        "ak8963_bits", "sensitivity_ut", "input_scale", "field_ut",
-      "columns", "imu_column", "hofl_column", "model",          "loss"};
+      "sensor",   "sensor_range",  "asa",        "ak8963_bits", "sensitivity_ut", "input_scale",
+      "field_ut", "columns",       "imu_column", "hofl_column", "format",         "topic",
+      "bad_rows", "accel_columns", "model",      "loss"};
   return names;
 }
 
 Status SetFitParameter(const std::string& name, const std::string& value,
                        FitParameters* parameters) {
-  std::string* text = name == "sensor"        ? &parameters->sensor
-                      : name == "asa"         ? &parameters->asa
-                      : name == "columns"     ? &parameters->columns
-                      : name == "imu_column"  ? &parameters->imu_column
-                      : name == "hofl_column" ? &parameters->hofl_column
-                      : name == "model"       ? &parameters->model
-                      : name == "loss"        ? &parameters->loss
-                                              : nullptr;
+  std::string* text = name == "sensor"          ? &parameters->sensor
+                      : name == "asa"           ? &parameters->asa
+                      : name == "columns"       ? &parameters->columns
+                      : name == "imu_column"    ? &parameters->imu_column
+                      : name == "hofl_column"   ? &parameters->hofl_column
+                      : name == "format"        ? &parameters->format
+                      : name == "topic"         ? &parameters->topic
+                      : name == "bad_rows"      ? &parameters->bad_rows
+                      : name == "accel_columns" ? &parameters->accel_columns
+                      : name == "model"         ? &parameters->model
+                      : name == "loss"          ? &parameters->loss
+                                                : nullptr;
   if (text != nullptr) {
     *text = value;
     return Status::Ok();
@@ -71,6 +77,7 @@ Status SetFitParameter(const std::string& name, const std::string& value,
                                                        : NotValid(name, value, "int32");
   }
   double* number = name == "sensitivity_ut" ? &parameters->sensitivity_ut
+                   : name == "sensor_range" ? &parameters->sensor_range
                    : name == "input_scale"  ? &parameters->input_scale
                    : name == "field_ut"     ? &parameters->field_ut
                                             : nullptr;
@@ -136,6 +143,7 @@ Status SensorChainFor(const FitParameters& parameters, SensorChain* chain) {
     options.asa[i] = static_cast<int>(asa[i]);
   }
   options.ak8963_bits = parameters.ak8963_bits;
+  options.range_gauss = parameters.sensor_range;
   if (parameters.sensitivity_ut < 0.0) {
     return Status::BadInput("--sensitivity_ut must be a positive number of µT per LSB");
   }
@@ -177,6 +185,25 @@ Status CalibrateOptionsFor(const FitParameters& parameters, CalibrateOptions* op
   return Status::Ok();
 }
 
+// How to read the samples: the format and its choices.
+Status ReadOptionsFor(const FitParameters& parameters, SamplesCsvOptions* csv) {
+  if (!ParseSamplesFormat(parameters.format, &csv->format)) {
+    return Status::BadInput("--format: '" + parameters.format +
+                            "' is not a format (auto, csv, motioncal, ulog)");
+  }
+  if (parameters.bad_rows == "stop" || parameters.bad_rows == "skip") {
+    csv->bad_rows = parameters.bad_rows == "skip" ? BadRows::kSkip : BadRows::kStop;
+  } else {
+    return Status::BadInput("--bad_rows: '" + parameters.bad_rows + "' is neither stop nor skip");
+  }
+  csv->columns = SplitList(parameters.columns);
+  csv->accel_columns = SplitList(parameters.accel_columns);
+  csv->imu_column = parameters.imu_column;
+  csv->overflow_column = parameters.hofl_column;
+  csv->topic = parameters.topic;
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gates,
@@ -191,9 +218,8 @@ Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gate
   settings->calibrate.firmware = FirmwareOptionsForSensor(settings->chain);
   settings->calibrate.fit.num_threads = ParallelThreads();
   SamplesCsvOptions csv;
-  csv.columns = SplitList(parameters.columns);
-  csv.imu_column = parameters.imu_column;
-  csv.overflow_column = parameters.hofl_column;
+  status = ReadOptionsFor(parameters, &csv);
+  if (!status.ok()) return status;
   settings->csv = CsvOptionsForSensor(settings->chain, csv);
   return Status::Ok();
 }

@@ -19,6 +19,7 @@ namespace ironfit {
 // Each member is named and typed as the flag of the same name (docs/cli.md).
 struct FitParameters {
   std::string sensor = "generic";
+  double sensor_range = 0.0;  // Full scale in gauss; 0: the chip's power-on default.
   std::string asa = "128,128,128";
   int32_t ak8963_bits = 16;
   double sensitivity_ut = 0.0;  // 0: the datasheet's.
@@ -28,6 +29,10 @@ struct FitParameters {
   std::string columns;          // "x,y,z"; empty: the defaults and aliases.
   std::string imu_column;
   std::string hofl_column;
+  std::string format = "auto";
+  std::string topic;
+  std::string bad_rows = "stop";
+  std::string accel_columns;
   std::string model = "full";
   std::string loss = "cauchy";
   std::string truth;  // A truth file (command line only).

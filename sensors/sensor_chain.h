@@ -39,6 +39,9 @@ struct SensorOptions {
   // µT per LSB; 0 selects the datasheet value (0.15 for AK8963 16-bit and LIS2MDL, 0.6 for
   // AK8963 14-bit).
   double sensitivity_ut_per_lsb = 0.0;
+  // Full scale in gauss for a chip with selectable ranges (--sensor_range); 0: the chip's
+  // power-on default.
+  double range_gauss = 0.0;
   // generic only: µT per input unit (100 for gauss, 0.001 for nT).
   double input_scale = 1.0;
 

@@ -12,7 +12,7 @@
 
 #include "common/outcome.h"
 #include "io/json_format.h"
-#include "io/samples_csv.h"
+#include "io/samples_reader.h"
 #include "pipeline/calibration_run.h"
 #include "pipeline/fit_parameters.h"
 #include "pipeline/run_outputs.h"
@@ -137,9 +137,8 @@ bool CalibrationService::Calibrate(const std::string& body_text, const FitSettin
   const std::unique_ptr<CalibrationService, void (*)(CalibrationService*)> slot(
       this, [](CalibrationService* service) { service->ReleaseFitSlot(); });
   SampleTable table;
-  // The body read in place: an istringstream would copy it.
-  ViewStream body(body_text);
-  const Status status = ReadSamplesCsv(body, kBodyName, settings.csv, &table);
+  // The body read in place, in any format `fit` reads.
+  const Status status = ReadSamplesBytes(body_text, kBodyName, settings.csv, &table);
   if (status.ok() && table.values.size() > options_.max_samples) {
     SendError(response, 413,
               std::string(kBodyName) + ": " + std::to_string(table.values.size()) +

@@ -5,9 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <istream>
 #include <nlohmann/json.hpp>
-#include <streambuf>
 #include <string>
 
 #include "common/status.h"
@@ -49,22 +47,6 @@ std::string RouteOf(const httplib::Request& request);
 // itself (docs/calibration-format.md), which `ironfit apply` reads as it is.
 Status StoredToJson(const StoredCalibration& stored, Json* out);
 std::string LocationOf(int64_t id);
-
-// An istream over a string it does not own. Written here because the standard has none before
-// C++23's ispanstream.
-class ViewStream : public std::istream {
- public:
-  explicit ViewStream(const std::string& text) : std::istream(&buffer_) {
-    char* data = const_cast<char*>(text.data());  // Read only: the get area is never written.
-    buffer_.View(data, data + text.size());
-  }
-
- private:
-  struct Buffer : std::streambuf {
-    void View(char* begin, char* end) { setg(begin, begin, end); }
-  };
-  Buffer buffer_;
-};
 
 }  // namespace ironfit
 

@@ -10,6 +10,9 @@
 DEFINE_string(sensor, "generic",
               "generic: values already in a unit of field (see --input_scale); ak8963, lis2mdl: "
               "raw int16 counts");
+DEFINE_double(sensor_range, 0.0,
+              "full scale in gauss, for a chip with selectable ranges (0: its power-on default; "
+              "see `ironfit sensors`)");
 DEFINE_string(asa, "128,128,128", "AK8963 fuse-ROM sensitivity adjustment values ASAX,ASAY,ASAZ");
 DEFINE_int32(ak8963_bits, 16, "AK8963 output bit depth (CNTL1 BIT): 16 or 14");
 DEFINE_double(sensitivity_ut, 0.0,
@@ -23,6 +26,15 @@ DEFINE_string(imu_column, "", "a column naming the sensor of each row; each is f
 DEFINE_string(hofl_column, "",
               "AK8963 overflow column: 0/1, or the ST2 status byte if named st2 (default: a "
               "column named hofl or st2)");
+DEFINE_string(format, "auto", "samples file format: auto (by content), csv, motioncal, ulog");
+DEFINE_string(topic, "",
+              "ULog: the topic holding the field, sensor_mag or sensor_combined (default: the "
+              "first the log has)");
+DEFINE_string(bad_rows, "stop",
+              "a row that cannot be read: stop (the message names it) or skip (counted and "
+              "listed in the report)");
+DEFINE_string(accel_columns, "",
+              "three accelerometer columns kept with the samples, by name or number");
 DEFINE_string(truth, "", "fit: report errors against this synthetic truth file");
 DEFINE_int32(threads, 0,
              "fit, apply: threads for one run; serve: calibrations computed at once (0: one per "
@@ -56,7 +68,8 @@ FitParameters FitParametersFromFlags() {
 }
 
 bool SensorFlagsGiven() {
-  for (const char* name : {"sensor", "asa", "ak8963_bits", "sensitivity_ut", "input_scale"}) {
+  for (const char* name :
+       {"sensor", "sensor_range", "asa", "ak8963_bits", "sensitivity_ut", "input_scale"}) {
     if (FlagGiven(name)) return true;
   }
   return false;

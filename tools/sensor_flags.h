@@ -12,6 +12,7 @@
 #include "solver/quality_gates.h"
 
 DECLARE_string(sensor);
+DECLARE_double(sensor_range);
 DECLARE_string(asa);
 DECLARE_int32(ak8963_bits);
 DECLARE_double(sensitivity_ut);
@@ -21,6 +22,10 @@ DECLARE_string(truth);
 DECLARE_string(columns);
 DECLARE_string(imu_column);
 DECLARE_string(hofl_column);
+DECLARE_string(format);
+DECLARE_string(topic);
+DECLARE_string(bad_rows);
+DECLARE_string(accel_columns);
 DECLARE_int32(threads);
 
 namespace ironfit {
