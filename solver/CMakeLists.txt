@@ -15,6 +15,7 @@ add_library(ironfit_solver
   positive_definite.cc
   residual_stats.cc
   robust_loss.cc
+  robust_start.cc
   sphere_directions.cc
   synthetic.cc
 )

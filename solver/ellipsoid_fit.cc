@@ -18,6 +18,7 @@
 #include "common/stage_timer.h"
 #include "solver/ellipsoid_solve.h"
 #include "solver/positive_definite.h"
+#include "solver/robust_start.h"
 
 namespace ironfit {
 namespace {
@@ -39,6 +40,7 @@ struct FitInProgress {
         n_parameters(ParameterCount(fit_options.model)),
         model_name(EllipsoidModelName(fit_options.model)),
         radius(start.average_ut),
+        start_minmax(start),
         theta(n_parameters) {
     theta.head(3) = start.offset_ut;
     theta.tail(n_parameters - 3) = SoftIronToParameters(model, start.AsCalibration().soft_iron);
@@ -56,6 +58,7 @@ struct FitInProgress {
   const std::string model_name;
   // The parameters are fitted at the min/max radius; RadiusConvention rescales at the end.
   const double radius;
+  const MinMaxCalibration start_minmax;
   // An even subsample of at most warm_start_samples (PlaneCheck, RobustStage).
   std::vector<Eigen::Vector3d> subsample;
   Vector theta;
@@ -108,19 +111,6 @@ std::size_t MarkOutliers(const std::vector<Eigen::Vector3d>& samples, double rad
   return total;
 }
 
-// Every stride-th sample, for the warm start.
-std::vector<Eigen::Vector3d> Subsample(const std::vector<Eigen::Vector3d>& samples,
-                                       std::size_t target) {
-  if (samples.size() <= target) return samples;
-  std::vector<Eigen::Vector3d> subsample;
-  subsample.reserve(target);
-  const double stride = static_cast<double>(samples.size()) / target;
-  for (std::size_t i = 0; i < target; ++i) {
-    subsample.push_back(samples[static_cast<std::size_t>(i * stride)]);
-  }
-  return subsample;
-}
-
 // Smallest singular value of the Jacobian once its columns have unit norm.
 double Conditioning(const Eigen::MatrixXd& information) {
   const Eigen::VectorXd d = information.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
@@ -166,11 +156,16 @@ bool MakePositiveDefinite(EllipsoidModel model, Vector* theta) {
   return true;
 }
 
-std::string Advice(EllipsoidModel model) {
-  return model == EllipsoidModel::kSphere
-             ? "turn the device about more axes"
-             : "turn the device about another axis so that the field is seen from all sides, "
-               "or use --model=auto to fit only what the data determine";
+// What to do when the data do not determine the model; --model=auto only where the user did not
+// give it already (EllipsoidFitOptions::suggest_auto_model).
+std::string Advice(const FitInProgress& fit) {
+  if (fit.model == EllipsoidModel::kSphere) return "turn the device about more axes";
+  return std::string(
+             "turn the device about another axis so that the field is seen from all "
+             "sides") +
+         (fit.options.suggest_auto_model
+              ? ", or use --model=auto to fit only what the data determine"
+              : "");
 }
 
 // "(x, y, z)" of a unit vector, for a message.
@@ -198,8 +193,13 @@ Status CheckEnoughSamples(std::size_t samples, EllipsoidModel model) {
 Status PlaneCheck(FitInProgress* fit) {
   // The robust stage only has to find the outliers and the noise scale: a subsample of
   // warm_start_samples does, and the plane check takes the same one.
-  fit->subsample = Subsample(fit->samples, fit->options.warm_start_samples);
-  const std::vector<Eigen::Vector3d>& subsample = fit->subsample;
+  fit->subsample = EvenSubsample(fit->samples, fit->options.warm_start_samples);
+  // Judged on the samples near the start (NearStart), so that a few gross values, whose
+  // scatter is hundreds of times the field's, do not decide whether the field spans 3-D.
+  std::vector<Eigen::Vector3d> subsample = NearStart(fit->subsample, fit->start_minmax);
+  if (subsample.size() < static_cast<std::size_t>(2 * fit->n_parameters)) {
+    subsample = fit->subsample;
+  }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& m : subsample) mean += m;
   mean /= static_cast<double>(subsample.size());
@@ -237,7 +237,7 @@ Status DistinctReadings(const FitInProgress& fit, std::vector<Eigen::Vector3d>* 
   distinct->erase(std::unique(distinct->begin(), distinct->end()), distinct->end());
   if (distinct->size() >= static_cast<std::size_t>(2 * fit.n_parameters)) return Status::Ok();
   return Status::Undetermined("only " + std::to_string(distinct->size()) +
-                              " distinct readings: the device did not move; " + Advice(fit.model));
+                              " distinct readings: the device did not move; " + Advice(fit));
 }
 
 // Stage 2, the fits: from the min/max start on the subsample, with the loss scale from the
@@ -258,7 +258,7 @@ Status RobustFits(const std::vector<Eigen::Vector3d>& distinct, FitInProgress* f
     fit->iterations += solved.iterations;
     if (!solved.usable) {
       return Status::Undetermined("the robust " + fit->model_name + " fit failed (" +
-                                  solved.message + "): " + Advice(fit->model));
+                                  solved.message + "): " + Advice(*fit));
     }
   }
   fit->timer.Stage("robust fits");
@@ -289,9 +289,9 @@ Status RejectOutliers(double sigma_ut, FitInProgress* fit) {
         "supported by the samples; check the sensor chain and record again");
   }
   if (total - result.outliers < static_cast<std::size_t>(2 * fit->n_parameters)) {
-    return Status::Undetermined(
-        "only " + std::to_string(total - result.outliers) + " samples are left after rejecting " +
-        std::to_string(result.outliers) + " outliers: " + Advice(fit->model));
+    return Status::Undetermined("only " + std::to_string(total - result.outliers) +
+                                " samples are left after rejecting " +
+                                std::to_string(result.outliers) + " outliers: " + Advice(*fit));
   }
   return Status::Ok();
 }
@@ -383,7 +383,7 @@ Status LeastSquaresOrOneStep(FitInProgress* fit) {
   if (!one_step || !fit->solved.usable || !fit->solved.converged) LevenbergMarquardt(fit);
   if (!fit->solved.usable || !fit->theta.allFinite()) {
     return Status::Undetermined("the " + fit->model_name + " fit failed (" + fit->solved.message +
-                                "): " + Advice(fit->model));
+                                "): " + Advice(*fit));
   }
   fit->timer.Stage("final least squares with covariance");
   EllipsoidFit& result = fit->result;
@@ -408,7 +408,7 @@ Status Determinacy(FitInProgress* fit) {
     return Status::Undetermined(
         "the samples do not determine the " + name + " model (conditioning " + buffer + ", needs " +
         std::to_string(options.min_conditioning).substr(0, 6) +
-        "): they lie near a plane, a single circle or a small cap; " + Advice(fit->model));
+        "): they lie near a plane, a single circle or a small cap; " + Advice(*fit));
   }
   if (!result.converged) {
     return Status::Undetermined("the " + name + " fit did not converge (" + fit->solved.message +
@@ -417,7 +417,7 @@ Status Determinacy(FitInProgress* fit) {
   if (!fit->solved.covariance_ok) {
     return Status::Undetermined("the " + name +
                                 " fit's covariance is singular: the data do not determine it; " +
-                                Advice(fit->model));
+                                Advice(*fit));
   }
   result.parameters = fit->theta;
   result.covariance = fit->solved.covariance * (result.sigma_ut * result.sigma_ut);
@@ -430,8 +430,8 @@ Status Determinacy(FitInProgress* fit) {
                   "direction; the limit is %.2g°): ",
                   name.c_str(), result.direction_uncertainty.max_deg,
                   options.max_direction_uncertainty_deg);
-    return Status::Undetermined(buffer + std::string("record more samples over more "
-                                                     "orientations, or use --model=auto"));
+    return Status::Undetermined(buffer + std::string("record more samples over more orientations") +
+                                (options.suggest_auto_model ? ", or use --model=auto" : ""));
   }
   return Status::Ok();
 }
@@ -447,7 +447,7 @@ Status RadiusFactor(const FitInProgress& fit, const Eigen::Matrix3d& S, double* 
   }
   const double det = S.determinant();
   if (!(det > 0.0)) {
-    return Status::Undetermined("the fitted soft-iron matrix is singular: " + Advice(fit.model));
+    return Status::Undetermined("the fitted soft-iron matrix is singular: " + Advice(fit));
   }
   *c = std::cbrt(1.0 / det);
   // ∂det/∂s_j = det·tr(S⁻¹E_j), so ∂c/∂s_j = −c/3·tr(S⁻¹E_j).
@@ -505,12 +505,12 @@ Status Finiteness(FitInProgress* fit) {
       !std::isfinite(result.sigma_ut)) {
     return Status::Undetermined(
         "the " + fit->model_name +
-        " fit produced a value that is not a finite number: " + Advice(fit->model));
+        " fit produced a value that is not a finite number: " + Advice(*fit));
   }
   if (!IsPositiveDefinite(out.soft_iron)) {
     return Status::Undetermined(
         "the " + fit->model_name +
-        " fit's soft-iron matrix is not positive definite: " + Advice(fit->model));
+        " fit's soft-iron matrix is not positive definite: " + Advice(*fit));
   }
   return Status::Ok();
 }

@@ -4,7 +4,8 @@
 // for a reason, and the first that fails ends the fit with kUndetermined and what to do.
 // Before them, options.Check() and CheckEnoughSamples (twice as many samples as parameters).
 //  1. PlaneCheck: samples near one plane or one line leave every model free across it; said
-//     before a fit wanders along that freedom. On an even subsample of warm_start_samples.
+//     before a fit wanders along that freedom. On the samples of an even subsample of
+//     warm_start_samples that lie near the start (NearStart, robust_start.h).
 //  2. RobustStage: on that subsample, so that the iterations over a million samples are only
 //     the last one or two: a robust loss (Cauchy or Huber), its scale from the median absolute
 //     residual of the distinct readings, refitted once with the scale of the robust fit's own
@@ -65,6 +66,8 @@ struct EllipsoidFitOptions {
   // Above this 1σ direction uncertainty (max over the sphere, degrees) the data do not
   // determine the calibration well enough to use it.
   double max_direction_uncertainty_deg = 2.0;
+  // Whether a failure may advise --model=auto: not when the user gave it (FitAutoModel).
+  bool suggest_auto_model = true;
 
   Status Check() const;
 };
@@ -110,8 +113,9 @@ std::size_t OutliersByRule(const std::vector<Eigen::Vector3d>& samples_ut,
                            const Calibration& robust_calibration, ResidualSpace space,
                            double threshold_ut, int threads, std::vector<uint8_t>* outlier);
 
-// Fits options.model to the samples, starting from their min/max calibration. kUndetermined
-// with the reason and what to do when the data cannot determine the model.
+// Fits options.model to the samples, starting from a min/max calibration: their robust start
+// (robust_start.h) in CalibrateImu; the classic min/max of clean samples works as well.
+// kUndetermined with the reason and what to do when the data cannot determine the model.
 Status FitEllipsoid(const std::vector<Eigen::Vector3d>& samples_ut, const MinMaxCalibration& start,
                     const EllipsoidFitOptions& options, EllipsoidFit* fit);
 

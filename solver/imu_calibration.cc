@@ -13,6 +13,7 @@
 #include "common/parallel_for.h"
 #include "common/stage_timer.h"
 #include "solver/method_summaries.h"
+#include "solver/robust_start.h"
 
 namespace ironfit {
 namespace {
@@ -21,6 +22,10 @@ namespace {
 // unit is not µT.
 constexpr double kEarthFieldMinUt = 15.0;
 constexpr double kEarthFieldMaxUt = 100.0;
+// No magnetometer anyone calibrates against Earth's field reads below 1 nT in every sample:
+// below, the values are in another unit (tesla read as µT is 5e-5) or --input_scale is far too
+// small, and a fit would fail on its absolute tolerances with a message about planes.
+constexpr double kMinFieldUt = 1e-3;
 // Above this share of consecutive exact repeats, the logger sampled faster than the sensor.
 constexpr double kRepeatWarningFraction = 0.2;
 constexpr std::size_t kFewSamples = 100;
@@ -89,6 +94,15 @@ void AddFitWarnings(const CalibrateOptions& options, ImuCalibration* result) {
 // that the unit is wrong, and squares would overflow.
 Status CheckUsable(const std::vector<Eigen::Vector3d>& samples_ut, const SampleCounts& counts,
                    const CalibrateOptions& options, const SampleScan& scan) {
+  if (!samples_ut.empty() && scan.max_abs_ut < kMinFieldUt) {
+    const double factor = std::pow(10.0, std::round(std::log10(50.0 / scan.max_abs_ut)));
+    return Status::BadInput(
+        Format("the field is at most %.3g µT in every sample, far below Earth's 22-67 µT: the "
+               "values are not in the unit given. Are they in tesla? Then give "
+               "--input_scale=1e+06; otherwise multiply --input_scale (µT per input unit) by "
+               "about %.0e, or give the right --sensor",
+               scan.max_abs_ut, factor));
+  }
   if (!(scan.max_abs_ut <= kMaxFieldUt)) {
     return Status::BadInput(
         Format("a sample reads %.3g µT, beyond any magnetometer (limit %.0g µT): check "
@@ -105,11 +119,12 @@ Status CheckUsable(const std::vector<Eigen::Vector3d>& samples_ut, const SampleC
   return Status::Ok();
 }
 
-// Stage 3: what the samples and the min/max radius say before any fit: too few samples, a
-// logger faster than the sensor, a radius that is not the local field or not Earth's.
+// Stage 3: what the samples and their radius say before any fit: too few samples, a logger
+// faster than the sensor, a radius that is not the local field or not Earth's. The radius is
+// the fit's start's (min/max without gross values), so that a few sentinels do not make it.
 void AddSampleWarnings(std::size_t samples, const SampleScan& scan, const CalibrateOptions& options,
                        ImuCalibration* result) {
-  const MinMaxCalibration& minmax = result->minmax;
+  const MinMaxCalibration& minmax = result->fit_start;
   if (samples < kFewSamples) {
     result->warnings.push_back("only " + std::to_string(samples) +
                                " samples: a calibration from so few is fragile; record more");
@@ -124,29 +139,78 @@ void AddSampleWarnings(std::size_t samples, const SampleScan& scan, const Calibr
   if (field_ut > 0.0) {
     const double ratio = minmax.average_ut / field_ut;
     if (std::abs(ratio - 1.0) > 0.10) {
-      result->warnings.push_back(Format(
-          "the min/max radius %.3g µT is %.0f %% off --field_ut=%.4g µT: check the sensor chain "
-          "(--sensitivity_ut, --input_scale) or the local field",
-          minmax.average_ut, 100.0 * (ratio - 1.0), field_ut));
+      result->warnings.push_back(
+          Format("the samples' radius (min/max without gross values) %.3g µT is %.0f %% off "
+                 "--field_ut=%.4g µT: check the sensor chain "
+                 "(--sensitivity_ut, --input_scale) or the local field",
+                 minmax.average_ut, 100.0 * (ratio - 1.0), field_ut));
     }
   } else if (minmax.average_ut < kEarthFieldMinUt || minmax.average_ut > kEarthFieldMaxUt) {
     result->warnings.push_back(Format(
-        "the min/max radius is %.4g µT, but Earth's field is 22-67 µT: if the input is not in "
+        "the samples' radius (min/max without gross values) is %.4g µT, but Earth's field is 22-67 "
+        "µT: if the input is not in "
         "µT, give --input_scale (µT per unit: 100 for gauss, 0.1 for mG) or the right --sensor",
         minmax.average_ut));
   }
 }
 
-// Stage 4: the full fit, of the model --model names or of the one --model=auto selects.
-Status Fit(const std::vector<Eigen::Vector3d>& samples_ut, const CalibrateOptions& options,
-           ImuCalibration* result) {
-  if (!options.auto_model)
-    return FitEllipsoid(samples_ut, result->minmax, options.fit, &result->fit);
+// Stage 2b: where the fit starts, the min/max formulas on extremes that gross values cannot
+// own (robust_start.h); the classic min/max where no such start exists (then there are no
+// gross values to speak of, or too many for any start).
+void FindStart(const std::vector<Eigen::Vector3d>& samples_ut, const CalibrateOptions& options,
+               ImuCalibration* result, std::optional<RobustStart>* start) {
+  RobustStart found;
+  if (FindRobustStart(samples_ut, options.fit.warm_start_samples, &found).ok()) {
+    *start = found;
+    result->fit_start = found.minmax;
+  } else {
+    result->fit_start = result->minmax;
+  }
+}
+
+// Stage 4, one attempt: the model --model names, or the one --model=auto selects, from `from`.
+Status FitFrom(const std::vector<Eigen::Vector3d>& samples_ut, const MinMaxCalibration& from,
+               const CalibrateOptions& options, ImuCalibration* result) {
+  if (!options.auto_model) return FitEllipsoid(samples_ut, from, options.fit, &result->fit);
   ModelSelection selection;
-  const Status status =
-      FitAutoModel(samples_ut, result->minmax, options.fit, &result->fit, &selection);
+  const Status status = FitAutoModel(samples_ut, from, options.fit, &result->fit, &selection);
   result->model_selection = selection;
   return status;
+}
+
+// Stage 4: the full fit from the robust start; where the data do not lead from there to a fit,
+// once more from the algebraic fallback (AlgebraicStart), whose failure leaves the first reason.
+Status Fit(const std::vector<Eigen::Vector3d>& samples_ut, const CalibrateOptions& options,
+           const std::optional<RobustStart>& start, ImuCalibration* result) {
+  const Status status = FitFrom(samples_ut, result->fit_start, options, result);
+  MinMaxCalibration algebraic;
+  if (status.code() != Status::Code::kUndetermined || !start ||
+      !AlgebraicStart(samples_ut, *start, options.fit.warm_start_samples, &algebraic)) {
+    return status;
+  }
+  ImuCalibration retry = *result;
+  if (!FitFrom(samples_ut, algebraic, options, &retry).ok()) return status;
+  VLOG(1) << "the fit from the robust min/max start failed (" << status.message()
+          << "); the algebraic start succeeded";
+  result->fit = std::move(retry.fit);
+  result->model_selection = std::move(retry.model_selection);
+  result->fit_start = algebraic;
+  return Status::Ok();
+}
+
+// After a failed fit: the coverage and its warnings of the samples the start keeps, under the
+// start, so that gross values squeezing the classic min/max do not make them.
+void DescribeFailedFit(const std::vector<Eigen::Vector3d>& samples_ut,
+                       const std::optional<RobustStart>& start, ImuCalibration* result) {
+  if (start) {
+    const Calibration calibration = start->minmax.AsCalibration();
+    std::vector<Eigen::Vector3d> calibrated = KeptSamples(samples_ut, *start);
+    for (Eigen::Vector3d& m : calibrated) m = calibration.soft_iron * (m - calibration.offset_ut);
+    result->coverage = ComputeCoverage(calibrated);
+  } else {
+    result->coverage = result->minmax_coverage;
+  }
+  for (const std::string& missing : result->coverage.missing) result->warnings.push_back(missing);
 }
 
 // Stage 6, after a fit: its residuals and coverage, how far it points from min/max and from
@@ -187,10 +251,13 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   if (!result.status.ok()) return result;
   result.minmax_ok = true;
   const Calibration minmax_calibration = result.minmax.AsCalibration();
+  std::optional<RobustStart> start;
+  FindStart(samples_ut, options, &result, &start);
+  timer.Stage("robust start");
   AddSampleWarnings(samples_ut.size(), scan, options, &result);
   if (options.truth) result.minmax_truth_error = CompareToTruth(*options.truth, minmax_calibration);
   timer.Stage("warnings");
-  const Status fit_status = Fit(samples_ut, options, &result);
+  const Status fit_status = Fit(samples_ut, options, start, &result);
   timer.Stage("fit");
   // Residuals of the raw cloud, min/max and the fit over the samples used: without the fit's
   // outliers when there is a fit (docs/calibration-format.md), all unsaturated samples otherwise.
@@ -210,8 +277,7 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   }
   if (!fit_ok) {
     result.status = fit_status;
-    result.coverage = result.minmax_coverage;
-    for (const std::string& missing : result.coverage.missing) result.warnings.push_back(missing);
+    DescribeFailedFit(samples_ut, start, &result);
     return result;
   }
   CompareFit(summaries, options, minmax_calibration, &result);

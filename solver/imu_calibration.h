@@ -5,10 +5,15 @@
 // CalibrateImu runs these stages of imu_calibration.cc in order:
 //  1. CheckUsable: one scan of the samples (ScanSamples); a field beyond any magnetometer is
 //     bad input, fewer than min_samples cannot determine even min/max.
-//  2. ComputeMinMax: the classic min/max method, which also starts the fit.
-//  3. AddSampleWarnings: few samples, repeated readings, a min/max radius that is not the
+//  1. CheckUsable also diagnoses a field below 1 nT in every sample: a wrong unit or scale.
+//  2. ComputeMinMax: the classic min/max method, as it is written, for its own report row.
+//     FindStart: the min/max formulas on extremes that gross values cannot own
+//     (robust_start.h), where the fit starts.
+//  3. AddSampleWarnings: few samples, repeated readings, a radius of the start that is not the
 //     local field or not Earth's.
-//  4. Fit: FitEllipsoid, or FitAutoModel with --model=auto.
+//  4. Fit: FitEllipsoid, or FitAutoModel with --model=auto, from that start; where it fails,
+//     once more from the algebraic fallback (AlgebraicStart). A failed fit's coverage is that
+//     of the samples the start keeps.
 //  5. SummarizeMethods (and JudgeFirmwareFormula for a counts sensor): residuals and coverage
 //     of the raw cloud, min/max and the fit, over the fit's samples when there is one. A failed
 //     fit ends here, with min/max and its statistics filled in.
@@ -64,6 +69,8 @@ struct ImuCalibration {
   bool minmax_ok = false;
   SampleCounts samples;
   MinMaxCalibration minmax;
+  // Where the fit started (robust_start.h): the min/max formulas without gross values.
+  MinMaxCalibration fit_start;
   // Against the min/max reference sphere (radius = average): the samples with only the
   // offset removed, and the min/max calibrated samples.
   ResidualStats raw_residuals;

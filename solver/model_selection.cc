@@ -48,6 +48,7 @@ Status FitAutoModel(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   for (int i = 2; i >= 0; --i) {
     EllipsoidFitOptions reference_options = options;
     reference_options.model = models[i];
+    reference_options.suggest_auto_model = false;  // The user gave --model=auto.
     status = FitEllipsoid(samples_ut, start, reference_options, &reference);
     if (status.ok()) {
       reference_index = i;
@@ -70,6 +71,7 @@ Status FitAutoModel(const std::vector<Eigen::Vector3d>& samples_ut, const MinMax
   const double sigma2 = reference.sigma_ut * reference.sigma_ut;
   EllipsoidFitOptions plain = options;
   plain.loss = RobustLoss::kNone;
+  plain.suggest_auto_model = false;
 
   selection->chosen = models[reference_index];
   EllipsoidFit chosen_fit = reference;

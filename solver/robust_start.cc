@@ -1,0 +1,221 @@
+// The robust start of robust_start.h: the band, the iteration, the trimmed extremes and the
+// algebraic fallback. Written here rather than taken from a library: Ceres and Eigen offer the
+// pieces (the eigen-solver below is Eigen's), not a robust ellipsoid start.
+#include "solver/robust_start.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+#include "solver/robust_loss.h"
+
+namespace ironfit {
+namespace {
+
+// The band of kept norms, as a share of the median norm: kBandSigmas robust standard
+// deviations of the norms, at least kMinWidth (a noiseless sphere would otherwise keep only
+// itself, and a genuine ellipsoid's norms in the units of its half ranges vary by up to about
+// ±15 % for axis ratios up to 1.3), at most kMaxWidth (the coarse band: a first centre, the
+// per-axis median, can be off by half the radius on a partly covered sphere, and every gross
+// value of interest lies beyond 1.75 radii: a spike of 5× the field, a −4096 sentinel at a
+// field of a few hundred counts, a byte-swapped axis).
+constexpr double kBandSigmas = 5.0;
+constexpr double kMinWidth = 0.2;
+constexpr double kMaxWidth = 0.75;
+// The extremes are the (k+1)-th smallest and largest kept values, k = kTrimShare of them: a gross
+// value inside the band cannot own one, and on a fully covered sphere (each coordinate uniform
+// over its range, Archimedes) the half range shrinks by only 2·kTrimShare.
+constexpr double kTrimShare = 0.001;
+constexpr int kMaxIterations = 20;
+// Fewer kept samples than this share are not "a few gross values": no start is found.
+constexpr double kMinKeptShare = 0.5;
+constexpr int kReweightings = 10;
+
+double Median(std::vector<double> values) {
+  auto middle = values.begin() + values.size() / 2;
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+// |(m − offset) / scale| of every sample.
+std::vector<double> Norms(const std::vector<Eigen::Vector3d>& samples,
+                          const Eigen::Vector3d& offset, const Eigen::Vector3d& scale) {
+  std::vector<double> norms(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    norms[i] = (samples[i] - offset).cwiseQuotient(scale).norm();
+  }
+  return norms;
+}
+
+// The band about the median of the norms (adaptive: from their spread; else the coarse band),
+// and which norms it keeps.
+void Band(const std::vector<double>& norms, bool adaptive, RobustStart* start,
+          std::vector<uint8_t>* kept) {
+  start->median_norm = Median(norms);
+  const double spread = RobustSigma(norms, 0) / start->median_norm;
+  start->width =
+      adaptive ? std::min(std::max(kBandSigmas * spread, kMinWidth), kMaxWidth) : kMaxWidth;
+  kept->resize(norms.size());
+  start->kept = 0;
+  for (std::size_t i = 0; i < norms.size(); ++i) {
+    (*kept)[i] = std::abs(norms[i] / start->median_norm - 1.0) <= start->width;
+    start->kept += (*kept)[i];
+  }
+}
+
+// The min/max formulas (ComputeMinMax, on the two corners) over the trimmed extremes of the
+// kept samples.
+Status TrimmedMinMax(const std::vector<Eigen::Vector3d>& samples, const std::vector<uint8_t>& kept,
+                     std::size_t kept_count, MinMaxCalibration* minmax) {
+  const std::size_t trim = static_cast<std::size_t>(kTrimShare * kept_count);
+  Eigen::Vector3d lo, hi;
+  std::vector<double> values;
+  values.reserve(kept_count);
+  for (int axis = 0; axis < 3; ++axis) {
+    values.clear();
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (kept[i]) values.push_back(samples[i][axis]);
+    }
+    if (values.empty()) return Status::Undetermined("no samples kept for the start");
+    std::nth_element(values.begin(), values.begin() + trim, values.end());
+    lo[axis] = values[trim];
+    std::nth_element(values.begin(), values.end() - 1 - trim, values.end());
+    hi[axis] = values[values.size() - 1 - trim];
+  }
+  return ComputeMinMax({lo, hi}, minmax);
+}
+
+// The quadric xᵀAx + 2gᵀx + c = 0 of the smallest eigenvector of the weighted design, as the
+// ellipsoid (x − centre)ᵀ E (x − centre) = 1; false when it is not one.
+bool QuadricEllipsoid(const Eigen::Matrix<double, 10, 1>& v, Eigen::Vector3d* centre,
+                      Eigen::Matrix3d* E) {
+  Eigen::Matrix3d A;
+  A << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+  const Eigen::Vector3d g(v[6], v[7], v[8]);
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(A);
+  if (!lu.isInvertible()) return false;
+  *centre = -lu.solve(g);
+  const double k = centre->dot(A * *centre) - v[9];
+  if (!(std::abs(k) > 0.0)) return false;
+  *E = A / k;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(*E, Eigen::EigenvaluesOnly);
+  return E->allFinite() && eigen.eigenvalues().minCoeff() > 0.0;
+}
+
+// One row of the quadric's design: x², y², z², 2xy, 2xz, 2yz, 2x, 2y, 2z, 1.
+Eigen::Matrix<double, 10, 1> DesignRow(const Eigen::Vector3d& u) {
+  Eigen::Matrix<double, 10, 1> d;
+  d << u.x() * u.x(), u.y() * u.y(), u.z() * u.z(), 2 * u.x() * u.y(), 2 * u.x() * u.z(),
+      2 * u.y() * u.z(), 2 * u.x(), 2 * u.y(), 2 * u.z(), 1.0;
+  return d;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> EvenSubsample(const std::vector<Eigen::Vector3d>& samples_ut,
+                                           std::size_t target) {
+  if (samples_ut.size() <= target) return samples_ut;
+  std::vector<Eigen::Vector3d> subsample;
+  subsample.reserve(target);
+  const double stride = static_cast<double>(samples_ut.size()) / target;
+  for (std::size_t i = 0; i < target; ++i) {
+    subsample.push_back(samples_ut[static_cast<std::size_t>(i * stride)]);
+  }
+  return subsample;
+}
+
+Status FindRobustStart(const std::vector<Eigen::Vector3d>& samples_ut, std::size_t subsample_size,
+                       RobustStart* start) {
+  const std::vector<Eigen::Vector3d> subsample = EvenSubsample(samples_ut, subsample_size);
+  if (subsample.empty()) return Status::Undetermined("no samples for the start");
+  RobustStart found;
+  found.subsample = subsample.size();
+  // The first centre: the per-axis median, which gross values in under half the samples
+  // cannot move far; the first band the coarse one, in µT about it.
+  Eigen::Vector3d median;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> values(subsample.size());
+    for (std::size_t i = 0; i < subsample.size(); ++i) values[i] = subsample[i][axis];
+    median[axis] = Median(std::move(values));
+  }
+  std::vector<uint8_t> kept, next;
+  Band(Norms(subsample, median, Eigen::Vector3d::Ones()), false, &found, &kept);
+  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+    const Status status = TrimmedMinMax(subsample, kept, found.kept, &found.minmax);
+    if (!status.ok()) return status;
+    Band(Norms(subsample, found.minmax.offset_ut, found.minmax.scale_ut), true, &found, &next);
+    if (next == kept) break;
+    kept.swap(next);
+  }
+  if (found.kept < kMinKeptShare * subsample.size()) {
+    return Status::Undetermined("only " + std::to_string(found.kept) + " of " +
+                                std::to_string(subsample.size()) +
+                                " samples lie near the median field");
+  }
+  *start = found;
+  return Status::Ok();
+}
+
+std::vector<Eigen::Vector3d> NearStart(const std::vector<Eigen::Vector3d>& samples_ut,
+                                       const MinMaxCalibration& start) {
+  if (samples_ut.empty()) return {};
+  RobustStart band;
+  std::vector<uint8_t> kept;
+  Band(Norms(samples_ut, start.offset_ut, start.scale_ut), false, &band, &kept);
+  std::vector<Eigen::Vector3d> near;
+  near.reserve(band.kept);
+  for (std::size_t i = 0; i < samples_ut.size(); ++i) {
+    if (kept[i]) near.push_back(samples_ut[i]);
+  }
+  return near;
+}
+
+std::vector<Eigen::Vector3d> KeptSamples(const std::vector<Eigen::Vector3d>& samples_ut,
+                                         const RobustStart& start) {
+  std::vector<Eigen::Vector3d> kept;
+  kept.reserve(samples_ut.size());
+  for (const Eigen::Vector3d& m : samples_ut) {
+    if (start.Keeps(m)) kept.push_back(m);
+  }
+  return kept;
+}
+
+bool AlgebraicStart(const std::vector<Eigen::Vector3d>& samples_ut, const RobustStart& start,
+                    std::size_t subsample_size, MinMaxCalibration* algebraic) {
+  // About the start's centre in units of its radius, so that the design is well scaled.
+  const double unit = start.minmax.average_ut;
+  std::vector<Eigen::Vector3d> u;
+  for (const Eigen::Vector3d& m : KeptSamples(EvenSubsample(samples_ut, subsample_size), start)) {
+    u.push_back((m - start.minmax.offset_ut) / unit);
+  }
+  if (u.size() < 20) return false;
+  std::vector<double> weights(u.size(), 1.0), residuals(u.size());
+  Eigen::Vector3d centre;
+  Eigen::Matrix3d E;
+  for (int pass = 0; pass < kReweightings; ++pass) {
+    Eigen::Matrix<double, 10, 10> scatter = Eigen::Matrix<double, 10, 10>::Zero();
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      const Eigen::Matrix<double, 10, 1> d = DesignRow(u[i]);
+      scatter.noalias() += weights[i] * d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 10, 10>> eigen(scatter);
+    if (!QuadricEllipsoid(eigen.eigenvectors().col(0), &centre, &E)) return false;
+    // Cauchy weights of the algebraic residual (about twice the relative distance to the
+    // surface), at the scale of their robust standard deviation.
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      residuals[i] = (u[i] - centre).dot(E * (u[i] - centre)) - 1.0;
+    }
+    const double scale = std::max(2.385 * RobustSigma(residuals, 10), 1e-12);
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      weights[i] = 1.0 / (1.0 + (residuals[i] / scale) * (residuals[i] / scale));
+    }
+  }
+  // The ellipsoid's extents along the sensor's axes: √((E⁻¹)_ii).
+  const Eigen::Vector3d extent = E.inverse().diagonal().cwiseSqrt() * unit;
+  const Eigen::Vector3d offset = start.minmax.offset_ut + centre * unit;
+  if (!extent.allFinite() || !offset.allFinite()) return false;
+  return ComputeMinMax({offset - extent, offset + extent}, algebraic).ok();
+}
+
+}  // namespace ironfit
