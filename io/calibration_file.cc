@@ -129,9 +129,11 @@ Status ReadSensor(const Json& document, const std::string& source, CalibrationFi
   if (!status.ok()) return status;
   if (!ParseSensorModel(model, &file->sensor.model)) {
     return Status::BadInput(source + ": sensor.model " + QuoteForMessage(model) +
-                            " is not generic, ak8963 or lis2mdl");
+                            " is not a known sensor (" + KnownSensorNames() + ")");
   }
-  if (file->sensor.model == SensorModel::kAk8963) {
+  const SensorSpec& spec = SensorSpecFor(file->sensor.model);
+  if (spec.ranges_by_gauss) file->sensor.range_gauss = sensor.Number("range_gauss");
+  if (spec.has_asa) {
     // Checked before the casts: a double beyond int's range does not convert (undefined).
     const Eigen::Vector3d asa = sensor.Vector("asa");
     for (int i = 0; i < 3 && status.ok(); ++i) {
@@ -141,6 +143,8 @@ Status ReadSensor(const Json& document, const std::string& source, CalibrationFi
         file->sensor.asa[i] = static_cast<int>(asa[i]);
       }
     }
+  }
+  if (file->sensor.model == SensorModel::kAk8963) {
     // Named as the file's member, not as the flag SensorOptions::Check would name.
     const double bits = sensor.Number("bits");
     if (status.ok() && bits != 16 && bits != 14) {

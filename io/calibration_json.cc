@@ -20,11 +20,12 @@ Json MatrixToJson(const Eigen::Matrix3d& m) {
 Json SensorToJson(const SensorChain& chain) {
   Json sensor;
   sensor["model"] = SensorModelName(chain.model());
-  if (chain.model() == SensorModel::kAk8963) {
+  if (chain.spec().has_asa) {
     sensor["asa"] = Json::array({chain.asa()[0], chain.asa()[1], chain.asa()[2]});
     sensor["adjustment"] = VectorToJson(chain.adjustment());
-    sensor["bits"] = chain.ak8963_bits();
   }
+  if (chain.model() == SensorModel::kAk8963) sensor["bits"] = chain.ak8963_bits();
+  if (chain.spec().ranges_by_gauss) sensor["range_gauss"] = chain.range_gauss();
   if (chain.reads_counts()) {
     sensor["sensitivity_ut_per_lsb"] = chain.sensitivity_ut_per_lsb();
   } else {

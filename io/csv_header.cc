@@ -112,7 +112,7 @@ Status Columns::ChooseImuAndOverflow() {
   if (!options_.overflow_column.empty()) {
     candidates.push_back(options_.overflow_column);
   } else if (options_.find_overflow_column) {
-    candidates = {"hofl", "st2"};
+    candidates = {"hofl", "st2", "ovl"};  // ovl: the QMC5883L's OVL flag, 0/1.
   }
   for (const std::string& candidate : candidates) {
     const std::ptrdiff_t index = Find(candidate);

@@ -128,10 +128,17 @@ Status ParseNumberList(const std::string& flag, const std::string& text, int cou
 
 Status SensorChainFor(const FitParameters& parameters, SensorChain* chain) {
   SensorOptions options;
-  if (!ParseSensorModel(parameters.sensor, &options.model)) {
-    return Status::BadInput("--sensor: '" + parameters.sensor +
-                            "' is not generic, ak8963 or lis2mdl");
+  const SensorAlias* alias = nullptr;
+  const SensorSpec* spec = FindSensor(parameters.sensor, &alias);
+  if (spec == nullptr) {
+    const std::string suggestion = SuggestSensorName(parameters.sensor);
+    return Status::BadInput(
+        "--sensor: '" + parameters.sensor +
+        "' is not a known sensor (`ironfit sensors` lists them: " + KnownSensorNames() + ")" +
+        (suggestion.empty() ? "" : "; did you mean " + suggestion + "?"));
   }
+  options.model = spec->model;
+  if (alias != nullptr) options.alias = alias->name;
   std::vector<double> asa;
   Status status = ParseNumberList("asa", parameters.asa, 3, &asa);
   if (!status.ok()) return status;

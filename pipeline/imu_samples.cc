@@ -6,9 +6,36 @@
 #include "common/parallel_for.h"
 
 namespace ironfit {
+namespace {
+
+// "the AK8963's 16-bit output counts", "the HMC5883L's output counts at ±1.3 G (-4096 on
+// overflow)": what the reader's range check names when a value is outside the register.
+std::string RangeDescription(const SensorChain& chain) {
+  const SensorSpec& spec = chain.spec();
+  std::ostringstream out;
+  if (chain.model() == SensorModel::kAk8963) {
+    out << "the AK8963's " << chain.ak8963_bits() << "-bit output counts";
+  } else if (chain.model() == SensorModel::kLis2mdl) {
+    out << "the LIS2MDL's int16 output counts";
+  } else {
+    out << "the " << spec.chip << "'s ";
+    const SensorRange* range = chain.range();
+    if (range != nullptr && range->label[0] != '\0') out << range->label << " ";
+    out << "output counts";
+    if (spec.ranges_by_gauss) out << " at ±" << chain.range_gauss() << " G";
+    if (spec.overflow_value != 0) out << " (" << spec.overflow_value << " on overflow)";
+  }
+  return out.str();
+}
+
+}  // namespace
 
 std::optional<FirmwareOptions> FirmwareOptionsForSensor(const SensorChain& chain) {
-  if (!chain.reads_counts()) return std::nullopt;
+  // The legacy firmware formula exists for the AK8963 (as the MPU9250's) and the LIS2MDL only:
+  // for any other chip there is nothing to judge.
+  if (chain.model() != SensorModel::kAk8963 && chain.model() != SensorModel::kLis2mdl) {
+    return std::nullopt;
+  }
   FirmwareOptions options;
   options.variant = chain.model() == SensorModel::kLis2mdl ? FirmwareVariant::kLis2mdl
                                                            : FirmwareVariant::kMpu9250;
@@ -19,7 +46,8 @@ std::optional<FirmwareOptions> FirmwareOptionsForSensor(const SensorChain& chain
 }
 
 SamplesCsvOptions CsvOptionsForSensor(const SensorChain& chain, SamplesCsvOptions options) {
-  options.find_overflow_column = chain.model() == SensorModel::kAk8963;
+  const SensorSpec& spec = chain.spec();
+  options.find_overflow_column = spec.overflow_column != OverflowColumn::kNone;
   if (!chain.reads_counts()) {
     // No magnetometer reads 1e8 µT (the limit CalibrateImu applies too): beyond it the unit is
     // wrong. Refused here, the message names the line, and a run that writes files stops
@@ -36,10 +64,7 @@ SamplesCsvOptions CsvOptionsForSensor(const SensorChain& chain, SamplesCsvOption
     options.integers_only = true;
     options.min_value = chain.min_raw();
     options.max_value = chain.max_raw();
-    options.range_description =
-        chain.model() == SensorModel::kAk8963
-            ? "the AK8963's " + std::to_string(chain.ak8963_bits()) + "-bit output counts"
-            : "the LIS2MDL's int16 output counts";
+    options.range_description = RangeDescription(chain);
   }
   return options;
 }

@@ -248,6 +248,12 @@ Status CheckFirmwareHeaderSensor(const SensorChain& chain) {
         "--header needs raw int16 counts of a sensor with a firmware formula (--sensor=ak8963 "
         "or --sensor=lis2mdl); a generic sensor's calibration is in --json");
   }
+  if (chain.model() != SensorModel::kAk8963 && chain.model() != SensorModel::kLis2mdl) {
+    return Status::BadInput(
+        "--header is written for --sensor=ak8963 or --sensor=lis2mdl only, "
+        "not yet for the " +
+        SensorModelName(chain.model()) + "; its calibration is in --json");
+  }
   return Status::Ok();
 }
 

@@ -35,6 +35,7 @@ add_executable(ironfit_tests
   service_load.cc
   service_test.cc
   sensor_chain_test.cc
+  sensor_registry_test.cc
   svg_plots_test.cc
   text_table_test.cc
 )

@@ -612,7 +612,7 @@ std::vector<BadInputCase> Cases() {
           .Expect(2, {"--json needs a value"}),
       Case("NoInputFile", "fit").Expect(2, {"fit needs a samples file"}),
       Case("UnknownSensor", "fit --sensor=hmc5883 {in}", [] { return Good(); })
-          .Expect(2, {"--sensor: 'hmc5883' is not generic, ak8963 or lis2mdl"}),
+          .Expect(2, {"--sensor: 'hmc5883' is not a known sensor", "did you mean hmc5883l?"}),
       Case("UnknownModel", "fit --model=cubic {in}", [] { return Good(); })
           .Expect(2, {"--model: 'cubic' is not full, diagonal, sphere or auto"}),
       Case("UnknownLoss", "fit --loss=l1 {in}", [] { return Good(); })

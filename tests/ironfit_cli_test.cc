@@ -12,6 +12,7 @@
 
 #include "io/samples_csv.h"
 #include "pipeline/imu_samples.h"
+#include "sensors/sensor_registry.h"
 #include "solver/minmax.h"
 #include "tests/cli_run.h"
 
@@ -279,7 +280,7 @@ TEST(IronfitCliTest, ThreadsFlagIsCheckedAndTheFitDoesNotDependOnIt) {
 TEST(IronfitCliTest, HelpListsEveryCommandAndItsFlags) {
   const CliRun help = Ironfit("help");
   ASSERT_EQ(help.exit_status, 0);
-  for (const char* command : {"fit", "apply", "synth", "serve"}) {
+  for (const char* command : {"fit", "apply", "synth", "sensors", "serve"}) {
     EXPECT_NE(help.out.find(std::string("  ironfit ") + command + " "), std::string::npos)
         << command;
     EXPECT_NE(help.out.find(std::string("\n") + command + " flags:\n"), std::string::npos)
@@ -297,6 +298,78 @@ TEST(IronfitCliTest, HelpListsEveryCommandAndItsFlags) {
     lower.erase(flag, 6);
   }
   EXPECT_EQ(lower.find("seed"), std::string::npos) << help.out;
+}
+
+TEST(IronfitCliTest, SensorsListsEveryChipWithItsRanges) {
+  const CliRun run = Ironfit("sensors");
+  ASSERT_EQ(run.exit_status, 0) << run.err;
+  EXPECT_EQ(run.err, "");
+  for (const SensorSpec& spec : SensorTable()) {
+    // Each chip opens a line of its own, its name padded into the first column.
+    EXPECT_NE(run.out.find(std::string("\n") + spec.name + " "), std::string::npos) << spec.name;
+    for (const SensorAlias& alias : spec.aliases) {
+      EXPECT_NE(run.out.find(alias.name), std::string::npos) << alias.name;
+    }
+  }
+  // HMC5883L table 9: ±4.7 gauss at 390 LSB/gauss, 100/390 µT/LSB.
+  EXPECT_NE(run.out.find("±4.7 G"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("0.25641"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("-4096 on the axis"), std::string::npos) << run.out;
+  EXPECT_EQ(Ironfit("sensors extra").exit_status, 2);
+}
+
+// A chip with ranges, fitted and applied: the calibration file records chip and range, and
+// apply reads them back.
+TEST(IronfitCliTest, ARangedChipRoundTripsThroughTheCalibrationFile) {
+  const std::string samples = TempPath("hmc.csv");
+  const std::string json = TempPath("hmc.json");
+  const std::string applied = TempPath("hmc_applied.csv");
+  const CliRun synth = Ironfit("synth --sensor=hmc5883l --sensor_range=4.7 --output=" + samples);
+  ASSERT_EQ(synth.exit_status, 0) << synth.err;
+  const CliRun fit =
+      Ironfit("fit --sensor=hmc5883l --sensor_range=4.7 --json=" + json + " " + samples);
+  ASSERT_EQ(fit.exit_status, 0) << fit.err << fit.out;
+  EXPECT_NE(fit.out.find("hmc5883l, ±4.7 G"), std::string::npos) << fit.out;
+  const nlohmann::json file = nlohmann::json::parse(Slurp(json));
+  EXPECT_EQ(file["sensor"]["model"], "hmc5883l");
+  EXPECT_EQ(file["sensor"]["range_gauss"], 4.7);
+  EXPECT_DOUBLE_EQ(file["sensor"]["sensitivity_ut_per_lsb"].get<double>(), 100.0 / 390);
+  const CliRun apply =
+      Ironfit("apply --calibration=" + json + " --output=" + applied + " " + samples);
+  EXPECT_EQ(apply.exit_status, 0) << apply.err;
+  // Read at the wrong range the counts are another field: 390/230 = 1.7 × 48 µT = 81 µT, beyond
+  // the field gate's 70 µT, so the run fails the gate (exit 4) rather than passing unnoticed.
+  const CliRun other = Ironfit("fit --sensor=hmc5883l --sensor_range=8.1 " + samples);
+  EXPECT_EQ(other.exit_status, 4) << other.err << other.out;
+}
+
+TEST(IronfitCliTest, SensorNamesAliasesAndRefusals) {
+  const std::string samples = TempPath("mpu.csv");
+  ASSERT_EQ(Ironfit("synth --sensor=ak8963 --output=" + samples).exit_status, 0);
+  const CliRun alias = Ironfit("fit --sensor=mpu9250 " + samples);
+  EXPECT_EQ(alias.exit_status, 0) << alias.err;
+  EXPECT_NE(alias.out.find("ak8963 (the MPU-9250's magnetometer), 16-bit"), std::string::npos)
+      << alias.out;
+  const CliRun typo = Ironfit("fit --sensor=qmc5883 " + samples);
+  EXPECT_EQ(typo.exit_status, 2);
+  EXPECT_NE(typo.err.find("did you mean qmc5883l?"), std::string::npos) << typo.err;
+  const CliRun range = Ironfit("fit --sensor=ak8963 --sensor_range=49.12 " + samples);
+  EXPECT_EQ(range.exit_status, 2);
+  EXPECT_NE(range.err.find("--sensor_range applies only to a chip with selectable ranges"),
+            std::string::npos)
+      << range.err;
+  const CliRun unknown_range = Ironfit("fit --sensor=lis3mdl --sensor_range=10 " + samples);
+  EXPECT_EQ(unknown_range.exit_status, 2);
+  EXPECT_NE(unknown_range.err.find("its ranges are 4, 8, 12, 16 gauss"), std::string::npos)
+      << unknown_range.err;
+  const CliRun scale = Ironfit("fit --sensor=ak8963 --input_scale=100 " + samples);
+  EXPECT_EQ(scale.exit_status, 2);
+  EXPECT_NE(scale.err.find("--input_scale is for --sensor=generic"), std::string::npos)
+      << scale.err;
+  const CliRun bits = Ironfit("fit --sensor=lis2mdl --ak8963_bits=14 " + samples);
+  EXPECT_EQ(bits.exit_status, 2);
+  EXPECT_NE(bits.err.find("--ak8963_bits applies only to --sensor=ak8963"), std::string::npos)
+      << bits.err;
 }
 
 TEST(IronfitCliTest, HelpAndVersion) {

@@ -6,6 +6,7 @@ add_executable(ironfit
   commands.cc
   fit_command.cc
   sensor_flags.cc
+  sensors_command.cc
   serve_command.cc
   synth_command.cc
   ironfit_main.cc

@@ -5,7 +5,10 @@ namespace ironfit {
 const std::vector<Command>& CommandTable() {
   static const std::vector<Command> table = {
       {"fit", "fit [flags] SAMPLES.csv", "calibrate, print a report, write the outputs",
-       "  --sensor=generic|ak8963|lis2mdl   how to read the values (default generic)\n"
+       "  --sensor=NAME        how to read the values: generic (default) or a chip of\n"
+       "                       `ironfit sensors` (ak8963, hmc5883l, ...), raw counts\n"
+       "  --sensor_range=G     full scale in gauss of a chip with several (default: its\n"
+       "                       power-on range; `ironfit sensors` lists them)\n"
        "  --asa=X,Y,Z          AK8963 fuse-ROM sensitivity adjustment (0..255 each)\n"
        "  --ak8963_bits=16|14  AK8963 output bit depth (default 16)\n"
        "  --sensitivity_ut=S   µT per LSB instead of the datasheet's 0.15\n"
@@ -50,6 +53,10 @@ const std::vector<Command>& CommandTable() {
        "  --sensor=ak8963|lis2mdl --asa=X,Y,Z --saturated_fraction=F   (raw counts)\n"
        "  --output=SAMPLES.csv (required)  --truth_output=TRUTH.json (for fit --truth)\n",
        RunSynthCommand},
+
+      {"sensors", "sensors", "list the sensors --sensor knows, with their ranges",
+       "  (none: prints names, aliases, ranges with µT/LSB, output limits, overflow)\n",
+       RunSensorsCommand},
 
       {"serve", "serve [--bind=127.0.0.1] [--port=8080] [--db=ironfit.db]",
        "the calibration service (HTTP, SQLite)",

@@ -19,13 +19,14 @@ struct Command {
   CommandRun run;
 };
 
-// fit, apply, synth, serve, in the order `ironfit help` lists them.
+// fit, apply, synth, sensors, serve, in the order `ironfit help` lists them.
 const std::vector<Command>& CommandTable();
 
-int RunFitCommand(const std::vector<std::string>& arguments);    // fit_command.cc
-int RunApplyCommand(const std::vector<std::string>& arguments);  // apply_command.cc
-int RunSynthCommand(const std::vector<std::string>& arguments);  // synth_command.cc
-int RunServeCommand(const std::vector<std::string>& arguments);  // serve_command.cc
+int RunFitCommand(const std::vector<std::string>& arguments);      // fit_command.cc
+int RunApplyCommand(const std::vector<std::string>& arguments);    // apply_command.cc
+int RunSynthCommand(const std::vector<std::string>& arguments);    // synth_command.cc
+int RunServeCommand(const std::vector<std::string>& arguments);    // serve_command.cc
+int RunSensorsCommand(const std::vector<std::string>& arguments);  // sensors_command.cc
 
 }  // namespace ironfit
 

@@ -8,8 +8,9 @@
 #include "tools/command_line.h"
 
 DEFINE_string(sensor, "generic",
-              "generic: values already in a unit of field (see --input_scale); ak8963, lis2mdl: "
-              "raw int16 counts");
+              "generic: values already in a unit of field (see --input_scale); a chip's name or "
+              "alias (ak8963, mpu9250, hmc5883l, ...; `ironfit sensors` lists them): its raw "
+              "output counts");
 DEFINE_double(sensor_range, 0.0,
               "full scale in gauss, for a chip with selectable ranges (0: its power-on default; "
               "see `ironfit sensors`)");
