@@ -69,6 +69,15 @@ SamplesFormat FormatFor(const SamplesCsvOptions& options, std::string_view head)
   return options.format == SamplesFormat::kAuto ? DetectSamplesFormat(head) : options.format;
 }
 
+// The CSV reader's message for a file read as CSV (--format=csv) that is MotionCal's stream,
+// with a hint that says so: its header message alone would send the user looking for columns.
+Status WithMotionCalHint(Status status, bool looks_like_motioncal) {
+  if (status.code() != Status::Code::kBadInput || !looks_like_motioncal) return status;
+  return Status::BadInput(status.message() +
+                          " (this looks like MotionCal's serial stream of Raw: lines: "
+                          "--format=motioncal or --format=auto reads it)");
+}
+
 }  // namespace
 
 bool ParseSamplesFormat(const std::string& name, SamplesFormat* format) {
@@ -110,7 +119,8 @@ Status ReadSamplesBytes(std::string_view bytes, const std::string& source_name,
     case SamplesFormat::kMotionCal:
       return ReadMotionCalText(bytes, source_name, options, table);
     default:
-      return ReadSamplesCsvText(bytes, source_name, options, table);
+      return WithMotionCalHint(ReadSamplesCsvText(bytes, source_name, options, table),
+                               LooksLikeMotionCal(bytes.substr(0, kFormatProbeBytes)));
   }
 }
 
@@ -121,9 +131,11 @@ Status ReadSamplesStream(std::istream& in, const std::string& source_name,
   const SamplesFormat format = FormatFor(options, head);
   if (format == SamplesFormat::kCsv) {
     // The CSV reader checks the header as soon as it has arrived (io/samples_csv.h).
+    const bool looks_like_motioncal = LooksLikeMotionCal(head);
     PrefixedStreambuf buffer(std::move(head), in);
     std::istream joined(&buffer);
-    return ReadSamplesCsv(joined, source_name, options, table);
+    return WithMotionCalHint(ReadSamplesCsv(joined, source_name, options, table),
+                             looks_like_motioncal);
   }
   std::string all = std::move(head);
   const Status status =

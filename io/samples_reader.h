@@ -1,7 +1,9 @@
 // Reading a samples file of any format ironfit knows (--format): CSV (io/samples_csv.h),
 // MotionCal's serial stream (io/motioncal.h) and PX4 ULog (io/ulog_samples.h). With
-// SamplesFormat::kAuto the format is told by content: the ULog magic bytes, else `Raw:` lines,
-// else CSV.
+// SamplesFormat::kAuto the format is told by content: the ULog magic bytes, else MotionCal when
+// the first line that looks like a sample is a `Raw:` line (io/motioncal.h LooksLikeMotionCal),
+// else CSV. A file read as CSV that fails and looks like MotionCal's stream gets the CSV
+// reader's message with a hint to --format=motioncal.
 #ifndef IRONFIT_IO_SAMPLES_READER_H_
 #define IRONFIT_IO_SAMPLES_READER_H_
 

@@ -26,11 +26,13 @@ add_executable(ironfit_tests
   method_summaries_test.cc
   ironfit_cli_test.cc
   minmax_test.cc
+  motioncal_test.cc
   positive_definite_test.cc
   quality_gates_test.cc
   real_data_test.cc
   residual_stats_test.cc
   samples_csv_test.cc
+  samples_reader_test.cc
   server_process.cc
   service_load.cc
   service_test.cc
