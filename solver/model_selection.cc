@@ -29,17 +29,27 @@ double ChiSquareSurvival(double x, int k) {
   return std::min(1.0, std::erfc(std::sqrt(h)) + std::exp(-h) * sum);
 }
 
-Status FitAutoModel(const std::vector<Eigen::Vector3d>& samples_ut, const MinMaxCalibration& start,
-                    const EllipsoidFitOptions& options, EllipsoidFit* fit,
-                    ModelSelection* selection) {
-  *selection = ModelSelection();
-  const EllipsoidModel models[3] = {EllipsoidModel::kSphere, EllipsoidModel::kDiagonal,
-                                    EllipsoidModel::kFull};
+namespace {
+
+// One candidate per model, none yet determined.
+ModelSelection EmptySelection(const EllipsoidModel (&models)[3]) {
+  ModelSelection selection;
   for (EllipsoidModel model : models) {
     ModelCandidate candidate;
     candidate.model = model;
-    selection->candidates.push_back(candidate);
+    selection.candidates.push_back(candidate);
   }
+  return selection;
+}
+
+}  // namespace
+
+Status FitAutoModel(const std::vector<Eigen::Vector3d>& samples_ut, const MinMaxCalibration& start,
+                    const EllipsoidFitOptions& options, EllipsoidFit* fit,
+                    ModelSelection* selection) {
+  const EllipsoidModel models[3] = {EllipsoidModel::kSphere, EllipsoidModel::kDiagonal,
+                                    EllipsoidModel::kFull};
+  *selection = EmptySelection(models);
 
   // The richest determined model, robustly: its inliers are the common sample set.
   EllipsoidFit reference;

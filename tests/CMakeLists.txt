@@ -31,6 +31,8 @@ add_executable(ironfit_tests
   quality_gates_test.cc
   real_data_test.cc
   residual_stats_test.cc
+  robust_start_test.cc
+  gross_values.cc
   samples_csv_test.cc
   samples_reader_test.cc
   server_process.cc
@@ -73,4 +75,7 @@ add_executable(csv_floor csv_floor.cc)
 
 # The README's accuracy table over 50 seeds (tests assert the bounds on fewer).
 add_executable(accuracy_report accuracy_report.cc)
+add_executable(robustness_report robustness_report.cc gross_values.cc)
+target_link_libraries(robustness_report PRIVATE ironfit_io ironfit_solver)
+target_compile_definitions(robustness_report PRIVATE IRONFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(accuracy_report PRIVATE ironfit_solver)

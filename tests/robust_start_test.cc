@@ -1,0 +1,140 @@
+// The robust start (solver/robust_start.h) and what CalibrateImu does with it: a recording with
+// a share of its rows replaced by gross values calibrates as if they were absent, within 2 of
+// the clean fit's own standard errors, and its outlier count is the truth of
+// tests/gross_values.h within 10 %. A synthetic sphere with each kind at 5 %, one bundled
+// recording (ckexplorer-lsm9ds1) with each kind at 2 %; tests/robustness_report.cc prints all.
+#include "solver/robust_start.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "solver/imu_calibration.h"
+#include "solver/minmax.h"
+#include "solver/synthetic.h"
+#include "tests/gross_values.h"
+
+namespace ironfit {
+namespace {
+
+void ExpectCalibratesAsIfAbsent(const Recording& recording, double fraction) {
+  const ImuCalibration clean = CalibrateClean(recording.FieldUt());
+  ASSERT_TRUE(clean.fit_ok) << clean.status.message();
+  for (GrossKind kind : kGrossKinds) {
+    const RobustnessResult r = MeasureRobustness(recording, clean, kind, fraction, 12);
+    EXPECT_TRUE(r.fit_ok) << GrossKindName(kind) << ": " << r.message;
+    EXPECT_TRUE(r.pass) << recording.name << ", " << GrossKindName(kind) << " at " << fraction
+                        << ": max |Δ|/σ " << r.max_z << ", outliers found " << r.found
+                        << " against " << r.truth << " (" << r.separable << " of " << r.injected
+                        << " injected rows separable)";
+  }
+}
+
+TEST(RobustStartTest, SyntheticSphereWithEachKindAtFivePercent) {
+  ExpectCalibratesAsIfAbsent(SyntheticRecording(3), 0.05);
+}
+
+TEST(RobustStartTest, BundledRecordingWithEachKindAtTwoPercent) {
+  Recording recording;
+  ASSERT_TRUE(
+      LoadRecording(std::string(IRONFIT_SOURCE_DIR) + "/datasets/ckexplorer-lsm9ds1/samples.csv",
+                    "ckexplorer-lsm9ds1", 1.0 / 0.00014, 0.014, &recording));
+  ExpectCalibratesAsIfAbsent(recording, 0.02);
+}
+
+// The classic min/max row stays the classic formula over every sample, sentinels and all,
+// while the fit's start is the min/max of the samples near the field.
+TEST(RobustStartTest, ClassicMinMaxKeepsTheRawExtremesAndTheStartDoesNot) {
+  const Recording recording = SyntheticRecording(4);
+  const ImuCalibration clean = CalibrateClean(recording.FieldUt());
+  const Contaminated data = InjectGross(recording, GrossKind::kSentinel, 0.01, clean, 5);
+  const ImuCalibration result = CalibrateClean(data.field_ut);
+  MinMaxCalibration classic;
+  ASSERT_TRUE(ComputeMinMax(data.field_ut, &classic).ok());
+  EXPECT_EQ(result.minmax.offset_ut, classic.offset_ut);
+  EXPECT_EQ(result.minmax.scale_ut, classic.scale_ut);
+  EXPECT_DOUBLE_EQ(classic.min_ut.minCoeff(), -4096 * 0.15);
+  // The start is the clean recording's start but for the few samples trimmed or replaced:
+  // within a few noise σ (0.3 µT) plus the trim's 0.2 % of the field.
+  const double tolerance_ut = 5 * 0.3 + 0.002 * clean.fit_start.average_ut;
+  EXPECT_LT((result.fit_start.offset_ut - clean.fit_start.offset_ut).cwiseAbs().maxCoeff(),
+            tolerance_ut);
+  EXPECT_NEAR(result.fit_start.average_ut, clean.fit_start.average_ut, tolerance_ut);
+  // The warnings judge the kept samples: none of the clean recording's absent.
+  EXPECT_EQ(result.warnings, clean.warnings);
+}
+
+// The case in synthetic form: sentinels on 1.2 % of the rows, --model=auto. The fit
+// is the full model with the sentinels as outliers; no coverage warnings, no advice to give
+// --model=auto.
+TEST(RobustStartTest, AutoModelWithSentinelsFitsAndDoesNotAdviseItself) {
+  const Recording recording = SyntheticRecording(6);
+  const ImuCalibration clean = CalibrateClean(recording.FieldUt());
+  const Contaminated data = InjectGross(recording, GrossKind::kSentinel, 0.0125, clean, 7);
+  CalibrateOptions options;
+  options.auto_model = true;
+  const ImuCalibration result =
+      CalibrateImu("0", data.field_ut, SampleCounts{data.field_ut.size(), 0, 0, 0}, options);
+  ASSERT_TRUE(result.fit_ok) << result.status.message();
+  EXPECT_EQ(result.fit.model, EllipsoidModel::kFull);
+  EXPECT_EQ(result.fit.outliers, data.injected_count);
+  for (const std::string& warning : result.warnings) {
+    EXPECT_EQ(warning.find("no samples with the field"), std::string::npos) << warning;
+  }
+}
+
+// A device turned about one axis only, with spikes: still "one plane", not a fit of the spikes,
+// and under --model=auto no advice to use --model=auto.
+TEST(RobustStartTest, PlaneWithSpikesIsStillAPlaneAndAutoIsNotAdvised) {
+  SyntheticOptions plane;
+  plane.coverage = Coverage::kBand;
+  plane.band_deg = 0.0;
+  plane.outlier_fraction = 0.0;
+  Recording recording;
+  recording.values = MakeSyntheticSamples(plane).field_ut;
+  const ImuCalibration clean = CalibrateClean(recording.FieldUt());
+  const Contaminated data = InjectGross(recording, GrossKind::kSpike, 0.02, clean, 8);
+  for (bool auto_model : {false, true}) {
+    CalibrateOptions options;
+    options.auto_model = auto_model;
+    const ImuCalibration result =
+        CalibrateImu("0", data.field_ut, SampleCounts{data.field_ut.size(), 0, 0, 0}, options);
+    EXPECT_FALSE(result.fit_ok);
+    EXPECT_NE(result.status.message().find("plane"), std::string::npos) << result.status.message();
+    if (auto_model) {
+      EXPECT_EQ(result.status.message().find("--model=auto"), std::string::npos)
+          << result.status.message();
+    }
+  }
+}
+
+// Item 4: a field below 1 nT in every sample is a unit or scale error, said as such (exit 2),
+// before any check that would call it a plane.
+TEST(RobustStartTest, FieldInTeslaReadAsMicroteslaIsDiagnosedAsAScaleError) {
+  for (double tesla_per_ut : {1e-6, 1e-12}) {
+    std::vector<Eigen::Vector3d> samples = SyntheticRecording(9).FieldUt();
+    for (Eigen::Vector3d& m : samples) m *= tesla_per_ut;
+    const ImuCalibration result = CalibrateClean(samples);
+    EXPECT_EQ(result.status.code(), Status::Code::kBadInput) << result.status.message();
+    EXPECT_NE(result.status.message().find("--input_scale"), std::string::npos);
+    EXPECT_NE(result.status.message().find("tesla"), std::string::npos);
+    EXPECT_EQ(result.status.message().find("plane"), std::string::npos);
+  }
+}
+
+// The fallback: on a clean rotated ellipsoid the algebraic start's extents are min/max's.
+TEST(RobustStartTest, AlgebraicStartMatchesTheExtremesOfACleanEllipsoid) {
+  const std::vector<Eigen::Vector3d> samples = SyntheticRecording(10).FieldUt();
+  RobustStart start;
+  ASSERT_TRUE(FindRobustStart(samples, 10000, &start).ok());
+  MinMaxCalibration algebraic, classic;
+  ASSERT_TRUE(AlgebraicStart(samples, start, 10000, &algebraic));
+  ASSERT_TRUE(ComputeMinMax(samples, &classic).ok());
+  // 5,000 samples with 0.3 µT noise: the extremes of the noisy cloud lie about 3 noise σ
+  // beyond the ellipsoid's, and the ellipsoid's centre is its own to well within that.
+  EXPECT_LT((algebraic.offset_ut - classic.offset_ut).cwiseAbs().maxCoeff(), 3 * 0.3);
+  EXPECT_LT((algebraic.scale_ut - classic.scale_ut).cwiseAbs().maxCoeff(), 5 * 0.3);
+}
+
+}  // namespace
+}  // namespace ironfit
