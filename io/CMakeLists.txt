@@ -14,6 +14,6 @@ add_library(ironfit_io
   samples_writer.cc
   text_file.cc
   truth_json.cc
-  ulog_samples.cc
+  ulog_format.cc ulog_reader.cc ulog_samples.cc
 )
 target_link_libraries(ironfit_io PUBLIC ironfit_sensors ironfit_solver nlohmann_json::nlohmann_json)

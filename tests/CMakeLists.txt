@@ -42,6 +42,7 @@ add_executable(ironfit_tests
   sensor_registry_test.cc
   svg_plots_test.cc
   text_table_test.cc
+  ulog_test.cc
 )
 target_link_libraries(ironfit_tests PRIVATE ironfit_pipeline ironfit_service ironfit_store SQLite::SQLite3 ZLIB::ZLIB
   GTest::gtest_main)
