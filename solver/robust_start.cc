@@ -28,6 +28,7 @@ constexpr double kMaxWidth = 0.75;
 // over its range, Archimedes) the half range shrinks by only 2·kTrimShare.
 constexpr double kTrimShare = 0.001;
 constexpr int kMaxIterations = 20;
+constexpr double kSettled = 1e-3;
 // Fewer kept samples than this share are not "a few gross values": no start is found.
 constexpr double kMinKeptShare = 0.5;
 constexpr int kReweightings = 10;
@@ -142,10 +143,17 @@ Status FindRobustStart(const std::vector<Eigen::Vector3d>& samples_ut, std::size
   std::vector<uint8_t> kept, next;
   Band(Norms(subsample, median, Eigen::Vector3d::Ones()), false, &found, &kept);
   for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+    const MinMaxCalibration previous = found.minmax;
     const Status status = TrimmedMinMax(subsample, kept, found.kept, &found.minmax);
     if (!status.ok()) return status;
     Band(Norms(subsample, found.minmax.offset_ut, found.minmax.scale_ut), true, &found, &next);
-    if (next == kept) break;
+    // Settled: the same kept set, or a start that moved by under kSettled of its half ranges
+    // (a sample or two at the band's edge can keep swapping in and out).
+    const double moved = ((found.minmax.offset_ut - previous.offset_ut).cwiseAbs() +
+                          (found.minmax.scale_ut - previous.scale_ut).cwiseAbs())
+                             .cwiseQuotient(found.minmax.scale_ut)
+                             .maxCoeff();
+    if (next == kept || (iteration > 0 && moved < kSettled)) break;
     kept.swap(next);
   }
   if (found.kept < kMinKeptShare * subsample.size()) {
