@@ -1,24 +1,32 @@
 // Fuzzes the samples CSV reader (io/samples_csv.h) on any bytes, with the reader's options
 // taken from the first byte: the value range of a counts sensor (none, AK8963 16-bit and 14-bit,
 // LIS2MDL, as `ironfit fit --sensor` asks for them), an IMU column, an overflow column, and the
-// field columns by name.
+// field columns by name. Each input is read twice: as the byte says (bad rows stop the read),
+// and again with bad rows skipped, accelerometer columns by name or number (from the same
+// byte) and the field columns by number where the byte names them "X,Y,Z". What the text
+// holds picks the other paths: a first line of numbers (no header), quotes, units in names, a
+// last line without a line end.
 //
 // Beyond "no crash, no leak, no undefined behaviour" it checks that
 //  - every outcome is a Status: ok, or kBadInput with a message naming the source (a bad file
 //    must never abort or throw), which is UTF-8 whatever the file held;
 //  - a table read without error keeps the header's promises: at least one sample, every value
 //    finite, within the options' range and whole when counts are asked for; line numbers after
-//    the header and strictly increasing; one IMU index per row when there is an IMU column,
+//    the header (or from 1 without one, the columns then named by number) and strictly
+//    increasing; one IMU index per row when there is an IMU column,
 //    each naming a distinct, non-empty IMU in order of first appearance, at most 256 of them;
 //    one 0/1 overflow flag per row when there is an overflow column; the field, IMU and
-//    overflow columns all different;
+//    overflow columns all different; one finite accelerometer value per row when asked for;
+//    a declared unit among those known; a suspected IMU column only without --imu_column,
+//    with 2..16 values; skipped rows only when skipping, listed at most 5, in increasing lines
+//    after the header and on no sample's line;
 //  - every name the table holds (columns, IMU ids, the source) is UTF-8, and the columns found
 //    find the same columns again: reading the bytes with the table's column names, as `apply`
 //    does with the names in the calibration file, gives the same table;
-//  - the stream reader (ReadSamplesCsv) and the file reader (ReadSamplesCsvFile, which maps the
-//    file and parses it in place, without the terminating NUL a std::string has) agree exactly,
-//    status and table: the mapped path reads past nothing and takes no other decision.
-#include <sys/mman.h>
+//  - the stream reader (ReadSamplesCsv) and the file reader (ReadSamplesCsvFile, which reads
+//    the file whole, io/file_bytes.h) agree exactly, status and table;
+//  - a file read whole when bad rows stop the read gives the same table when they are skipped,
+//    with none skipped.
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,6 +37,7 @@
 #include <cstring>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "fuzz/fuzz_checks.h"
 #include "io/samples_csv.h"
@@ -68,6 +77,17 @@ SamplesCsvOptions OptionsFromByte(uint8_t byte) {
   return options;
 }
 
+// The second reading's options: bad rows skipped, accelerometer columns, field columns by
+// number (spaces around them) instead of "X,Y,Z".
+SamplesCsvOptions SkippingOptions(uint8_t byte, SamplesCsvOptions options) {
+  options.bad_rows = BadRows::kSkip;
+  static const std::vector<std::string> kAccel[4] = {
+      {}, {"ax", "ay", "az"}, {"4", "5", "6"}, {" AX ", "2", "az"}};
+  options.accel_columns = kAccel[((byte >> 2) ^ (byte >> 6)) & 3];
+  if (((byte >> 6) & 3) == 3) options.columns = {" 1", "2 ", "3"};
+  return options;
+}
+
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -87,8 +107,15 @@ void CheckTable(const SampleTable& table, const SamplesCsvOptions& options,
       if (options.integers_only) FUZZ_CHECK(v[k] == std::floor(v[k]));
     }
   }
-  // Lines: after the header, strictly increasing.
-  FUZZ_CHECK(table.header_line >= 1);
+  // Lines: after the header (from 1 without one), strictly increasing.
+  FUZZ_CHECK(table.header_line >= 0);
+  if (table.header_line == 0) {
+    for (int k = 0; k < 3; ++k) {
+      FUZZ_CHECK(!table.columns[k].empty() &&
+                 std::all_of(table.columns[k].begin(), table.columns[k].end(),
+                             [](char c) { return c >= '0' && c <= '9'; }));
+    }
+  }
   FUZZ_CHECK(table.lines.empty() || table.lines.size() == n);
   int64_t previous = table.header_line;
   for (std::size_t i = 0; i < n; ++i) {
@@ -131,6 +158,37 @@ void CheckTable(const SampleTable& table, const SamplesCsvOptions& options,
     const std::string overflow = Lower(table.overflow_column);
     for (int k = 0; k < 3; ++k) FUZZ_CHECK(overflow != Lower(table.columns[k]));
     FUZZ_CHECK(overflow != Lower(options.imu_column));
+  }
+}
+
+// What the new fields hold: accelerometer values, the declared unit, the suspected IMU column
+// and the skipped rows.
+void CheckNewFields(const SampleTable& table, const SamplesCsvOptions& options) {
+  const std::size_t n = table.values.size();
+  if (options.accel_columns.empty()) {
+    FUZZ_CHECK(table.accel.empty());
+  } else {
+    FUZZ_CHECK(table.accel.size() == n);
+    for (const Eigen::Vector3d& a : table.accel) FUZZ_CHECK(a.allFinite());
+  }
+  const double unit = table.declared_ut_per_value;
+  FUZZ_CHECK(unit == 0 || unit == 1 || unit == 1000 || unit == 0.001 || unit == 100 || unit == 0.1);
+  if (!table.suspected_imu_column.empty()) {
+    FUZZ_CHECK(options.imu_column.empty());
+    FUZZ_CHECK(table.suspected_imu_values >= 2 && table.suspected_imu_values <= 16);
+  }
+  FUZZ_CHECK(table.skipped_rows.size() <= kListedSkippedRows);
+  FUZZ_CHECK(table.skipped_row_count >= static_cast<int64_t>(table.skipped_rows.size()));
+  if (options.bad_rows == BadRows::kStop) FUZZ_CHECK(table.skipped_row_count == 0);
+  if (table.skipped_row_count > 0) {
+    FUZZ_CHECK(table.skipped_rows.size() ==
+               std::min<std::size_t>(kListedSkippedRows, table.skipped_row_count));
+  }
+  int64_t previous = table.header_line;
+  for (const SkippedRow& row : table.skipped_rows) {
+    FUZZ_CHECK(row.line > previous && !row.reason.empty() && IsUtf8(row.reason));
+    previous = row.line;
+    for (std::size_t i = 0; i < n; ++i) FUZZ_CHECK(table.LineOf(i) != row.line);
   }
 }
 
@@ -185,6 +243,31 @@ Status ReadAsFile(const std::string& text, const SamplesCsvOptions& options, std
   return status;
 }
 
+// The second reading (SkippingOptions); `stopped` is the first reading's table when it read.
+void ReadSkipping(const std::string& text, uint8_t byte, const SamplesCsvOptions& stop_options,
+                  const std::string& path, const SampleTable* stopped) {
+  const SamplesCsvOptions options = SkippingOptions(byte, stop_options);
+  SampleTable table;
+  const Status status = ReadSamplesCsvText(text, path, options, &table);
+  fuzz::CheckStatus(status);
+  FUZZ_CHECK(status.ok() || status.code() == Status::Code::kBadInput);
+  if (!status.ok()) {
+    FUZZ_CHECK(status.message().compare(0, path.size(), path) == 0);
+    // What read with bad rows stopping reads with them skipped, if it asks the same columns.
+    FUZZ_CHECK(stopped == nullptr || options.columns != stop_options.columns ||
+               !options.accel_columns.empty());
+    return;
+  }
+  CheckTable(table, options, path);
+  CheckNewFields(table, options);
+  CheckNamesAreText(table);
+  if (stopped != nullptr && options.columns == stop_options.columns &&
+      options.accel_columns.empty()) {
+    FUZZ_CHECK(table.skipped_row_count == 0);
+    FUZZ_CHECK(SameTable(*stopped, table));
+  }
+}
+
 }  // namespace
 }  // namespace ironfit
 
@@ -208,11 +291,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   FUZZ_CHECK(status.message() == file_status.message());
   if (!status.ok()) {
     FUZZ_CHECK(status.message().compare(0, path.size(), path) == 0);
+    ReadSkipping(text, data[0], options, path, nullptr);
     return 0;
   }
   CheckTable(table, options, path);
+  CheckNewFields(table, options);
   CheckNamesAreText(table);
   FUZZ_CHECK(SameTable(table, from_file));
   CheckNamesFindTheSameColumns(text, options, table);
+  ReadSkipping(text, data[0], options, path, table);
   return 0;
 }

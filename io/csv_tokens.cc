@@ -24,10 +24,19 @@ std::string_view WithoutByteOrderMark(std::string_view text) {
   return text;
 }
 
-char DetectSeparator(std::string_view header) {
-  if (header.find(',') != std::string_view::npos) return ',';
-  if (header.find(';') != std::string_view::npos) return ';';
-  if (header.find('\t') != std::string_view::npos) return '\t';
+char DetectSeparator(std::string_view header, bool numbers_first) {
+  bool comma = false, semicolon = false, tab = false, quoted = false;
+  for (char c : header) {
+    if (c == '"') quoted = !quoted;
+    if (quoted) continue;
+    comma = comma || c == ',';
+    semicolon = semicolon || c == ';';
+    tab = tab || c == '\t';
+  }
+  if (comma && !numbers_first) return ',';
+  if (semicolon) return ';';
+  if (tab) return '\t';
+  if (comma) return ',';
   return kWhitespace;
 }
 
@@ -91,6 +100,110 @@ std::size_t Split(std::string_view line, char separator, std::vector<std::string
     start = end + 1;
   }
   return count;
+}
+
+std::string QuoteError::Message() const {
+  const std::string where = "field " + std::to_string(field) + ": ";
+  switch (kind) {
+    case kNotClosed:
+      return where +
+             "a quote (\") is opened and not closed on this line (a quoted field cannot "
+             "span lines)";
+    case kTextAfterQuote:
+      return where + "text after the closing quote (write a quote inside a quoted field as \"\")";
+    case kNone:
+      break;
+  }
+  return "";
+}
+
+namespace {
+
+bool IsBlank(char c) { return c == ' ' || c == '\t'; }
+
+// One quoted field from line[*i] (its opening quote) on: its text into *field, *i past the
+// closing quote.
+bool ReadQuoted(std::string_view line, std::size_t* i, std::string* unquoted,
+                std::string_view* field) {
+  std::size_t k = *i + 1;
+  const std::size_t start = k;
+  bool doubled = false;
+  for (;; ++k) {
+    k = line.find('"', k);
+    if (k == std::string_view::npos) return false;
+    if (k + 1 < line.size() && line[k + 1] == '"') {
+      doubled = true;
+      ++k;
+      continue;
+    }
+    break;
+  }
+  *field = line.substr(start, k - start);
+  *i = k + 1;
+  if (!doubled) return true;
+  const std::size_t at = unquoted->size();
+  for (std::size_t j = 0; j < field->size(); ++j) {
+    unquoted->push_back((*field)[j]);
+    if ((*field)[j] == '"') ++j;  // The second of a pair.
+  }
+  *field = std::string_view(unquoted->data() + at, unquoted->size() - at);
+  return true;
+}
+
+}  // namespace
+
+std::size_t SplitRow(std::string_view line, char separator, std::vector<std::string_view>* fields,
+                     std::string* unquoted, QuoteError* error) {
+  *error = QuoteError();
+  if (line.find('"') == std::string_view::npos) return Split(line, separator, fields);
+  unquoted->clear();
+  unquoted->reserve(line.size());  // No reallocation below: the views stay valid.
+  const bool spaces = separator == kWhitespace;
+  std::size_t count = 0;
+  std::size_t i = 0;
+  for (;;) {
+    if (spaces) {
+      while (i < line.size() && IsBlank(line[i])) ++i;
+      if (i == line.size()) break;
+    }
+    // A quote after blanks opens a quoted field; the blanks around it are not its text.
+    std::size_t j = i;
+    while (j < line.size() && IsBlank(line[j]) && line[j] != separator) ++j;
+    std::string_view field;
+    if (j < line.size() && line[j] == '"') {
+      i = j;
+      if (!ReadQuoted(line, &i, unquoted, &field)) {
+        *error = {QuoteError::kNotClosed, count + 1};
+        return count;
+      }
+      if (!spaces) {
+        while (i < line.size() && IsBlank(line[i]) && line[i] != separator) ++i;
+      }
+      if (i < line.size() && (spaces ? !IsBlank(line[i]) : line[i] != separator)) {
+        *error = {QuoteError::kTextAfterQuote, count + 1};
+        return count;
+      }
+    } else {
+      const std::size_t start = i;
+      while (i < line.size() && (spaces ? !IsBlank(line[i]) : line[i] != separator)) ++i;
+      field = line.substr(start, i - start);
+    }
+    if (count < fields->size()) (*fields)[count] = field;
+    ++count;
+    if (i >= line.size()) break;
+    if (!spaces) ++i;  // Past the separator: a separator at the end makes an empty last field.
+  }
+  return count;
+}
+
+int DecimalsOf(std::string_view field, bool decimal_comma) {
+  const std::size_t point = field.find(decimal_comma ? ',' : '.');
+  if (point == std::string_view::npos) return 0;
+  int digits = 0;
+  for (std::size_t i = point + 1; i < field.size() && field[i] >= '0' && field[i] <= '9'; ++i) {
+    ++digits;
+  }
+  return digits;
 }
 
 // from_chars is locale-independent and the fastest parse the standard library has.

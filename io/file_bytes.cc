@@ -27,6 +27,8 @@ class FileDescriptor {
   int fd_;
 };
 
+ReadWholeFileHook read_hook = nullptr;
+
 bool SameVersion(const struct stat& before, const struct stat& after) {
   return before.st_size == after.st_size && before.st_mtim.tv_sec == after.st_mtim.tv_sec &&
          before.st_mtim.tv_nsec == after.st_mtim.tv_nsec;
@@ -44,6 +46,12 @@ Status ReadWholeFile(const std::string& path, std::string* bytes, bool* is_regul
   const std::string shown = PrintableUtf8(path);
   bytes->clear();
   *is_regular = false;
+  // A FIFO is not opened here: its opening pairs it with a writer, and the stream reader's own
+  // opening would then wait for another one (a hang, found by tests/file_bytes_test.cc).
+  struct stat first = {};
+  if (stat(path.c_str(), &first) == 0 && !S_ISREG(first.st_mode) && !S_ISDIR(first.st_mode)) {
+    return Status::Ok();
+  }
   const FileDescriptor fd(open(path.c_str(), O_RDONLY | O_CLOEXEC));
   if (fd.get() < 0) return Status::BadInput(shown + ": cannot open: " + std::strerror(errno));
   struct stat before = {};
@@ -54,6 +62,7 @@ Status ReadWholeFile(const std::string& path, std::string* bytes, bool* is_regul
   if (!S_ISREG(before.st_mode)) return Status::Ok();
   *is_regular = true;
   const std::size_t size = static_cast<std::size_t>(before.st_size);
+  if (read_hook != nullptr) read_hook(path);
   // One byte more than the file should hold: reading it means the file grew.
   bytes->resize(size + 1);
   std::size_t done = 0;
@@ -73,5 +82,7 @@ Status ReadWholeFile(const std::string& path, std::string* bytes, bool* is_regul
   }
   return Status::Ok();
 }
+
+void SetReadWholeFileHookForTesting(ReadWholeFileHook hook) { read_hook = hook; }
 
 }  // namespace ironfit

@@ -19,6 +19,12 @@ namespace ironfit {
 // pipe, a device or other non-regular file, which the caller reads as a stream.
 Status ReadWholeFile(const std::string& path, std::string* bytes, bool* is_regular);
 
+// For tests only: called with the path once the file's size is known and before it is read, so
+// that a test can shrink, grow or rewrite it at exactly that moment (the race with a logger
+// made deterministic). nullptr (the default) for none; not thread-safe.
+using ReadWholeFileHook = void (*)(const std::string& path);
+void SetReadWholeFileHookForTesting(ReadWholeFileHook hook);
+
 }  // namespace ironfit
 
 #endif  // IRONFIT_IO_FILE_BYTES_H_

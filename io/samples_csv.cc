@@ -69,6 +69,11 @@ class Reader {
   // over skipped lines, line numbers become absolute, and IMU names keep their order of first
   // appearance.
   Status Join(const std::vector<RowsPart>& parts, const std::vector<std::size_t>& first_slot);
+  // A part's skipped rows into the table: counted, listed while the list is short.
+  void JoinSkipped(const RowsPart& part, int64_t line_offset);
+  // The suspected IMU column, when its values in all parts are few enough.
+  void JoinSuspectedImu(const std::vector<RowsPart>& parts);
+  Status NoSamples() const;
 
   // The name as messages, reports and the calibration file show it: a file system's names are
   // bytes, and what is not text is shown escaped rather than refused.
@@ -94,11 +99,15 @@ Status Reader::Read(std::string_view text) {
                                                       "comments, no header line and no samples"));
   }
   table_->separator = header_.separator;
-  table_->header_line = header_.line;
+  table_->header_line = header_.named ? header_.line : 0;
+  table_->declared_ut_per_value = header_.declared_ut_per_value;
   for (int k = 0; k < 3; ++k) table_->columns[k] = header_.field_name(k);
   table_->overflow_column = header_.overflow_name();
+  if (header_.has_accel) table_->accel_unit = "";
+  if (!header_.named) begin = header_.offset;  // The first line is the first row.
 
-  const std::vector<std::string_view> ranges = CutIntoRanges(text.substr(begin));
+  const std::string_view rows = text.substr(begin);
+  const std::vector<std::string_view> ranges = CutIntoRanges(rows);
   // One slot per line of each range: a row can take no more. The slots are not touched until
   // a row is written (Eigen leaves its vectors uninitialised), so this costs no memory traffic.
   std::vector<std::size_t> lines_in_range(ranges.size(), 0);
@@ -111,6 +120,7 @@ Status Reader::Read(std::string_view text) {
   for (std::size_t k = 0; k < ranges.size(); ++k) {
     first_slot[k + 1] = first_slot[k] + lines_in_range[k];
   }
+  const csv::FinalLine final = csv::FindFinalLine(rows, header_);
   timer.Stage("header and line count");
 
   table_->values.resize(first_slot.back());
@@ -119,8 +129,9 @@ Status Reader::Read(std::string_view text) {
     parts[k].slots = table_->values.data() + first_slot[k];
   }
   const csv::RowParser parser(header_, options_);
-  ForEachRange(ranges.size(), [&parser, &ranges, &parts](std::size_t k) {
-    parser.ParseRange(ranges[k], &parts[k]);
+  const csv::FinalLine none;
+  ForEachRange(ranges.size(), [&](std::size_t k) {
+    parser.ParseRange(ranges[k], k + 1 == ranges.size() ? final : none, &parts[k]);
   });
   timer.Stage("rows");
   status = Join(parts, first_slot);
@@ -130,18 +141,18 @@ Status Reader::Read(std::string_view text) {
 
 Status Reader::Join(const std::vector<RowsPart>& parts,
                     const std::vector<std::size_t>& first_slot) {
-  const int64_t header_line = header_.line;
-  int64_t line_offset = header_line;
+  const int64_t rows_after = header_.lines_before_rows();
+  int64_t line_offset = rows_after;
   bool regular = true;
   for (const RowsPart& part : parts) {
     if (part.failed) return csv::LineError(source_, line_offset + part.error_line, part.error);
     line_offset += part.line_count;
     regular = regular && !part.skipped_a_line;
   }
-  table_->first_line = header_line + 1;
+  table_->first_line = rows_after + 1;
   std::size_t joined = 0;
   std::unordered_map<std::string, uint32_t> imu_ids;
-  line_offset = header_line;
+  line_offset = rows_after;
   for (std::size_t t = 0; t < parts.size(); ++t) {
     const RowsPart& part = parts[t];
     if (first_slot[t] != joined) {
@@ -156,9 +167,11 @@ Status Reader::Join(const std::vector<RowsPart>& parts,
         }
       }
     }
+    JoinSkipped(part, line_offset);
     joined += part.rows;
     line_offset += part.line_count;
     table_->overflow.insert(table_->overflow.end(), part.overflow.begin(), part.overflow.end());
+    table_->accel.insert(table_->accel.end(), part.accel.begin(), part.accel.end());
     std::vector<uint32_t> global(part.imu_names.size());
     for (std::size_t k = 0; k < part.imu_names.size(); ++k) {
       auto [it, inserted] =
@@ -174,11 +187,46 @@ Status Reader::Join(const std::vector<RowsPart>& parts,
     for (uint32_t local : part.imu) table_->imu.push_back(global[local]);
   }
   table_->values.resize(joined);
-  if (table_->values.empty()) return Status::BadInput(source_ + ": has a header but no samples");
+  JoinSuspectedImu(parts);
+  if (table_->values.empty()) return NoSamples();
   if (table_->values.size() > std::numeric_limits<uint32_t>::max()) {
     return Status::BadInput(source_ + ": more than 4294967295 samples: split the file");
   }
   return Status::Ok();
+}
+
+void Reader::JoinSkipped(const RowsPart& part, int64_t line_offset) {
+  table_->skipped_row_count += part.skipped_rows;
+  for (const SkippedRow& row : part.skipped) {
+    if (table_->skipped_rows.size() == kListedSkippedRows) break;
+    table_->skipped_rows.push_back({line_offset + row.line, row.reason});
+  }
+}
+
+void Reader::JoinSuspectedImu(const std::vector<RowsPart>& parts) {
+  if (header_.suspect_imu_index < 0) return;
+  std::vector<std::string> values;
+  for (const RowsPart& part : parts) {
+    if (part.suspect_too_many) return;
+    for (const std::string& value : part.suspect_values) {
+      if (std::find(values.begin(), values.end(), value) == values.end()) values.push_back(value);
+    }
+  }
+  if (values.size() >= 2 && values.size() <= csv::kMaxSuspectedImuValues) {
+    table_->suspected_imu_column = header_.names[header_.suspect_imu_index];
+    table_->suspected_imu_values = values.size();
+  }
+}
+
+Status Reader::NoSamples() const {
+  if (table_->skipped_row_count == 0) {
+    return Status::BadInput(source_ + ": has a header but no samples");
+  }
+  const SkippedRow& first = table_->skipped_rows.front();
+  return Status::BadInput(source_ + ": no samples: all " +
+                          std::to_string(table_->skipped_row_count) +
+                          " rows were skipped as bad (the first, line " +
+                          std::to_string(first.line) + ": " + first.reason + ")");
 }
 
 // A name given for a column must be one a header can hold: text (the header is refused
@@ -189,31 +237,36 @@ Status CheckColumnName(const std::string& flag, const std::string& name) {
                           " is not UTF-8 text, as a column name must be");
 }
 
+// Three column names or numbers for a flag (--columns, --accel_columns), or none; spaces
+// around them do not count, as the header lookup ignores them (and case).
+Status CheckThreeColumns(const std::string& flag, const std::vector<std::string>& names) {
+  if (names.empty()) return Status::Ok();
+  if (names.size() != 3) {
+    return Status::BadInput(flag + " needs three column names or numbers, such as x,y,z or 2,3,4");
+  }
+  for (const std::string& name : names) {
+    if (csv::Trim(name).empty()) return Status::BadInput(flag + ": empty column name");
+  }
+  for (const std::string& name : names) {
+    const Status status = CheckColumnName(flag, name);
+    if (!status.ok()) return status;
+  }
+  const std::string a = csv::Lower(csv::Trim(names[0])), b = csv::Lower(csv::Trim(names[1])),
+                    c = csv::Lower(csv::Trim(names[2]));
+  if (a == b || a == c || b == c) return Status::BadInput(flag + " names a column twice");
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status SamplesCsvOptions::Check() const {
-  if (!columns.empty()) {
-    if (columns.size() != 3) {
-      return Status::BadInput("--columns needs three column names, such as x,y,z");
-    }
-    for (const std::string& name : columns) {
-      if (name.empty()) return Status::BadInput("--columns: empty column name");
-    }
-    // As the header lookup matches them: regardless of case.
-    for (const std::string& name : columns) {
-      const Status status = CheckColumnName("--columns", name);
-      if (!status.ok()) return status;
-    }
-    const std::string a = csv::Lower(columns[0]), b = csv::Lower(columns[1]),
-                      c = csv::Lower(columns[2]);
-    if (a == b || a == c || b == c) {
-      return Status::BadInput("--columns names a column twice");
-    }
-  }
+  Status status = CheckThreeColumns("--columns", columns);
+  if (status.ok()) status = CheckThreeColumns("--accel_columns", accel_columns);
+  if (!status.ok()) return status;
   for (const auto& [flag, name] :
        {std::pair<std::string, const std::string*>("--imu_column", &imu_column),
         {"--hofl_column", &overflow_column}}) {
-    const Status status = CheckColumnName(flag, *name);
+    status = CheckColumnName(flag, *name);
     if (!status.ok()) return status;
   }
   if (!(min_value <= max_value)) return Status::BadInput("empty range of valid values");

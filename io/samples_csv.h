@@ -1,15 +1,44 @@
-// Reading magnetometer samples from CSV.
+// Reading magnetometer samples from CSV (docs/cli.md, "Input: the samples CSV").
 //
-// A header line names the columns; the three field columns are chosen by name (--columns, or
-// x,y,z, or one unambiguous set of common aliases such as mx,my,mz). Separators: comma,
-// semicolon, tab or runs of spaces, detected from the header; with a separator other than the
-// comma, a decimal comma is accepted. `#` comments, blank lines, CRLF, a UTF-8 byte-order mark
-// and surrounding quotes are accepted; everything else that is not a number in a field column
-// stops the read with an error naming file, line and column, as does an IMU id that is not
-// text (control characters). The header and every data row must be well-formed UTF-8
-// (common/utf8.h; comments may hold anything): names are written back as they are, into the
-// report, the calibration file and apply's output, where they must match the file again. Lines
-// that end in a bare CR are refused with a message that says so.
+// Columns. A header line names the columns; the three field columns are chosen by name
+// (--columns, or x,y,z, or one unambiguous set of common aliases such as mx,my,mz or phyphox's
+// "Magnetic field x"), compared regardless of case, of spaces around the name given, and of a
+// unit in parentheses or brackets after the header's name ("x (µT)" is found as x). A unit the
+// three field names agree on (µT, uT, mT, nT, G, gauss, mG) sets
+// SampleTable::declared_ut_per_value. A first line of numbers means no header: it is the first
+// row, columns are numbered from 1 (and named "1", "2", ... in the table), three columns are
+// x, y, z, and with more --columns must say which, by number. Every flag that names a column
+// (--columns, --accel_columns, --imu_column, --hofl_column) takes a name or a number from 1; a
+// header name that is itself a number is matched as a name first.
+//
+// Text. Separators: comma, semicolon, tab or runs of spaces, detected from the header (for a
+// first line of numbers, semicolon and tab before comma); with a separator other than the
+// comma, a decimal comma is accepted. Fields may be quoted as RFC 4180 says (`"c,d"` is one
+// field, `"a""b"` is a"b; a quoted field does not span lines); only rows holding a quote take
+// that slower path. `#` comments, blank lines, CRLF and a UTF-8 byte-order mark are accepted.
+// The header and every data row must be well-formed UTF-8 (common/utf8.h; comments may hold
+// anything): names are written back as they are, into the report, the calibration file and
+// apply's output, where they must match the file again. Lines that end in a bare CR are
+// refused with a message that says so.
+//
+// Bad rows. A row that is not a number in a field or accelerometer column, an IMU id that is
+// not text, a bad overflow flag, another number of fields: under BadRows::kStop (the default)
+// the read stops with a message naming file, line and column; under kSkip the row is left out,
+// counted and listed (SampleTable::skipped_rows). Problems of the file rather than of a row
+// (the header, more than 256 IMU ids) stop the read either way.
+//
+// The last line without a line end is the row a logger was writing when it was unplugged, or
+// that it is still writing. It is a bad row (with "looks cut off" and, under stop, the advice
+// of --bad_rows=skip) when it does not parse, or when its last field has fewer decimals than
+// the last field of every one of the up to 16 rows before it ("4.0095" after rows of
+// "4.009552"). A whole last row without a line end, as hand-made files have, is read; the rule
+// refuses such a row only when it has fewer decimals than all the rows before it, and cannot
+// see a cut in a file whose numbers have varying decimals (the shortest that round-trip) when
+// the cut leaves as many as the fewest, nor in whole counts.
+//
+// Also: --accel_columns reads three more number columns into SampleTable::accel; without
+// --imu_column a column named like a sensor id (I, instance, imu, id, sensor, device_id) with
+// 2..16 different values is named in SampleTable::suspected_imu_column.
 #ifndef IRONFIT_IO_SAMPLES_CSV_H_
 #define IRONFIT_IO_SAMPLES_CSV_H_
 

@@ -34,6 +34,8 @@ add_executable(ironfit_tests
   robust_start_test.cc
   gross_values.cc
   samples_csv_test.cc
+  samples_csv_inputs_test.cc
+  file_bytes_test.cc
   samples_reader_test.cc
   server_process.cc
   service_load.cc

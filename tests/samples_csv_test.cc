@@ -145,7 +145,9 @@ TEST(SamplesCsvTest, ErrorsNameFileLineAndColumn) {
       {"", "f.csv: empty file"},
       {"# only a comment\n\n", "f.csv: empty file"},
       {"x,y,z\n", "f.csv: has a header but no samples"},
-      {"1,2,3\n4,5,6\n", "f.csv:1: this line holds numbers, not a header"},
+      // Three numbers are a file without a header (tests/samples_csv_inputs_test.cc); more
+      // need --columns.
+      {"1,2,3,4\n4,5,6,7\n", "f.csv:1: this line holds 4 numbers, not a header"},
       {"x,y,z\n" + std::string(70000, '1') + "\n", "f.csv:2: line is longer than"},
   };
   for (const Case& c : cases) {
