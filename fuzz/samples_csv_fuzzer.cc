@@ -27,6 +27,7 @@
 //    the file whole, io/file_bytes.h) agree exactly, status and table;
 //  - a file read whole when bad rows stop the read gives the same table when they are skipped,
 //    with none skipped.
+#include <sys/mman.h>  // memfd_create
 #include <unistd.h>
 
 #include <algorithm>
@@ -299,6 +300,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   CheckNamesAreText(table);
   FUZZ_CHECK(SameTable(table, from_file));
   CheckNamesFindTheSameColumns(text, options, table);
-  ReadSkipping(text, data[0], options, path, table);
+  ReadSkipping(text, data[0], options, path, &table);
   return 0;
 }
