@@ -177,6 +177,20 @@ Json ImuToJson(const ImuCalibration& imu) {
   return entry;
 }
 
+// How the samples were read (docs/calibration-format.md, 0.5.0): the reader, the unit its
+// format declares, the rows skipped under --bad_rows=skip and the lines that are not samples.
+void AddReadToJson(const CalibrationInput& input, Json* entry) {
+  (*entry)["format"] = input.format;
+  (*entry)["declared_ut_per_value"] =
+      input.declared_ut_per_value > 0.0 ? Json(input.declared_ut_per_value) : Json(nullptr);
+  Json listed = Json::array();
+  for (const SkippedRow& row : input.skipped_rows) {
+    listed.push_back({{"line", row.line}, {"reason", row.reason}});
+  }
+  (*entry)["skipped_rows"] = {{"count", input.skipped_row_count}, {"listed", listed}};
+  (*entry)["other_lines"] = input.other_lines;
+}
+
 }  // namespace
 
 Json ResidualStatsToJson(const ResidualStats& stats) {
@@ -197,6 +211,7 @@ Json CalibrationToJson(const SensorChain& chain, const std::vector<ImuCalibratio
                    {"columns", input.columns},
                    {"imu_column", name_or_null(input.imu_column)},
                    {"overflow_column", name_or_null(input.overflow_column)}};
+  AddReadToJson(input, &file["input"]);
   file["imus"] = Json::array();
   for (const ImuCalibration& imu : imus) file["imus"].push_back(ImuToJson(imu));
   return file;

@@ -3,10 +3,12 @@
 #define IRONFIT_IO_CALIBRATION_JSON_H_
 
 #include <array>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "io/samples_csv.h"
 #include "sensors/sensor_chain.h"
 #include "solver/imu_calibration.h"
 #include "solver/residual_stats.h"
@@ -24,6 +26,14 @@ struct CalibrationInput {
   std::array<std::string, 3> columns;  // Header names of the x, y, z columns.
   std::string imu_column;              // Empty: none.
   std::string overflow_column;         // Empty: none.
+  // How the file was read (SampleTable's members of the same names): the reader, the µT per
+  // value its format declares (0: none), the rows skipped under --bad_rows=skip (all counted,
+  // the first kListedSkippedRows listed) and the lines that are not samples (MotionCal's).
+  std::string format = "csv";
+  double declared_ut_per_value = 0.0;
+  int64_t skipped_row_count = 0;
+  std::vector<SkippedRow> skipped_rows;
+  int64_t other_lines = 0;
 };
 
 // One entry of "imus" per IMU; one that could not be calibrated carries "error" and its

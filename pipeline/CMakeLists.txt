@@ -2,10 +2,12 @@
 add_library(ironfit_pipeline
   apply.cc
   calibration_run.cc
+  declared_units.cc
   fit_parameters.cc
   imu_samples.cc
+  input_hints.cc
   output_paths.cc
   run_outputs.cc
   synth.cc
 )
-target_link_libraries(ironfit_pipeline PUBLIC ironfit_report ironfit_io)
+target_link_libraries(ironfit_pipeline PUBLIC ironfit_report ironfit_io PRIVATE fmt::fmt)

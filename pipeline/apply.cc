@@ -13,6 +13,7 @@
 #include "io/applied_csv.h"
 #include "io/calibration_file.h"
 #include "io/samples_csv.h"
+#include "io/samples_reader.h"
 #include "pipeline/imu_samples.h"
 #include "solver/ellipsoid_fit.h"
 
@@ -51,13 +52,32 @@ SamplesCsvOptions CsvOptions(const ApplyRequest& request, const CalibrationFile&
   return CsvOptionsForSensor(file.chain, csv);
 }
 
+// apply repeats its input's rows with calibrated columns after them, which only CSV has: a
+// MotionCal stream or a ULog is refused by name rather than with the CSV reader's message about
+// its header. `text` is what was read, which starts with the format's marks even when the CSV
+// read stopped early.
+Status RefuseOtherFormats(const std::string& source, const std::string& text, Status status) {
+  const SamplesFormat format =
+      DetectSamplesFormat(std::string_view(text).substr(0, kFormatProbeBytes));
+  if (format == SamplesFormat::kCsv) return status;
+  return Status::BadInput(
+      PrintableUtf8(source) + " is " +
+      (format == SamplesFormat::kUlog ? "a PX4 ULog" : "a MotionCal stream (Raw: lines)") +
+      ": apply writes its input's rows back as CSV with the calibrated field added, and reads "
+      "CSV only; write the samples as CSV (x,y,z columns) and apply the calibration to that");
+}
+
 // The whole input (the output repeats its rows), from a file or standard input ("-").
 Status ReadSamples(const std::string& source, const SamplesCsvOptions& csv, std::string* text,
                    SampleTable* table) {
-  if (source == "-") return ReadSamplesCsv(std::cin, "stdin", csv, text, table);
-  std::ifstream in(source, std::ios::binary);
-  return in ? ReadSamplesCsv(in, source, csv, text, table)
-            : Status::BadInput(source + ": cannot open: " + std::strerror(errno));
+  std::ifstream file;
+  if (source != "-") {
+    file.open(source, std::ios::binary);
+    if (!file) return Status::BadInput(source + ": cannot open: " + std::strerror(errno));
+  }
+  const Status status = source == "-" ? ReadSamplesCsv(std::cin, "stdin", csv, text, table)
+                                      : ReadSamplesCsv(file, source, csv, text, table);
+  return RefuseOtherFormats(source == "-" ? "stdin" : source, *text, status);
 }
 
 // The calibration entry for the samples of IMU `name`; a file of one IMU read without an IMU

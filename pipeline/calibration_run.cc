@@ -5,15 +5,50 @@
 #include <utility>
 
 #include "io/samples_reader.h"
+#include "pipeline/declared_units.h"
+#include "pipeline/input_hints.h"
 #include "solver/quality_gates.h"
 
 namespace ironfit {
 
-void CalibrateTable(SampleTable&& table, const FitSettings& settings, CalibrationRun* run,
-                    const ImuProgress& progress) {
+namespace {
+
+// What the calibration file and the reports say of how `table` was read.
+CalibrationInput InputOf(const SampleTable& table, const FitSettings& settings) {
+  CalibrationInput input;
+  input.source = table.source;
+  input.columns = table.columns;
+  input.imu_column = settings.csv.imu_column;
+  input.overflow_column = table.overflow_column;
+  input.format = table.format;
+  input.declared_ut_per_value = table.declared_ut_per_value;
+  input.skipped_row_count = table.skipped_row_count;
+  input.skipped_rows = table.skipped_rows;
+  input.other_lines = table.other_lines;
+  return input;
+}
+
+HintContext HintContextOf(const SampleTable& table, const FitSettings& settings) {
+  HintContext context;
+  if (settings.csv.imu_column.empty()) {
+    context.suspected_imu_column = table.suspected_imu_column;
+    context.suspected_imu_values = table.suspected_imu_values;
+  }
+  context.unit_declared = table.declared_ut_per_value > 0.0;
+  context.sensor_flags = settings.sensor_flags;
+  return context;
+}
+
+}  // namespace
+
+Status CalibrateTable(SampleTable&& table, const FitSettings& settings, CalibrationRun* run,
+                      const ImuProgress& progress) {
   run->source = table.source;
-  run->input = {table.source, table.columns, settings.csv.imu_column, table.overflow_column};
-  run->imus = SplitByImu(std::move(table), settings.chain);
+  const Status status = ChainForTable(table, settings, &run->chain);
+  if (!status.ok()) return status;
+  run->input = InputOf(table, settings);
+  const HintContext hints = HintContextOf(table, settings);
+  run->imus = SplitByImu(std::move(table), run->chain);
   run->results.clear();
   run->outcome = Outcome::kCalibrated;
   for (std::size_t k = 0; k < run->imus.size(); ++k) {
@@ -25,9 +60,13 @@ void CalibrateTable(SampleTable&& table, const FitSettings& settings, Calibratio
     run->results.push_back(CalibrateImu(imu.name, imu.field_ut, counts, settings.calibrate));
     ImuCalibration& result = run->results.back();
     if (result.fit_ok) result.verdict = ApplyQualityGates(result, settings.gates);
+    for (std::string& hint : InputHints(result, imu, run->chain, hints)) {
+      result.warnings.push_back(std::move(hint));
+    }
     run->outcome = Worse(run->outcome, ImuOutcome(result));
     VLOG(1) << "IMU " << imu.name << " calibrated";
   }
+  return Status::Ok();
 }
 
 Status ReadAndCalibrateFile(const std::string& file, const FitSettings& settings,
@@ -43,13 +82,14 @@ Status ReadAndCalibrateFile(const std::string& file, const FitSettings& settings
   if (!status.ok()) return status;
   LOG(INFO) << "read " << table.values.size() << " samples from " << table.source << " in "
             << SecondsSince(start) << " s";
-  CalibrateTable(std::move(table), settings, run,
-                 [&](const ImuSamples& imu, std::size_t index, std::size_t count) {
-                   show("fitting IMU " + imu.name + " (" + std::to_string(index + 1) + " of " +
-                        std::to_string(count) + ", " + std::to_string(imu.field_ut.size()) +
-                        " samples)");
-                 });
+  const Status calibrated = CalibrateTable(
+      std::move(table), settings, run,
+      [&](const ImuSamples& imu, std::size_t index, std::size_t count) {
+        show("fitting IMU " + imu.name + " (" + std::to_string(index + 1) + " of " +
+             std::to_string(count) + ", " + std::to_string(imu.field_ut.size()) + " samples)");
+      });
   show("");
+  if (!calibrated.ok()) return calibrated;
   LOG(INFO) << "calibrated " << run->results.size() << " IMU(s) in " << SecondsSince(start) << " s";
   return Status::Ok();
 }

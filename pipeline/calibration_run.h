@@ -20,7 +20,10 @@ namespace ironfit {
 
 struct CalibrationRun {
   std::string source;      // The table's source name, for reports.
-  CalibrationInput input;  // Where the samples came from, for the calibration file.
+  CalibrationInput input;  // Where the samples came from and how they were read.
+  // The chain the samples were read with: FitSettings::chain, or the unit the file declares
+  // (pipeline/declared_units.h). Every output describes this one.
+  SensorChain chain;
   std::vector<ImuSamples> imus;
   std::vector<ImuCalibration> results;  // One per IMU, in the same order.
   // The worst of the IMUs' outcomes (common/outcome.h): kGateFailed when a calibration fails a
@@ -32,9 +35,12 @@ struct CalibrationRun {
 using ImuProgress =
     std::function<void(const ImuSamples& imu, std::size_t index, std::size_t count)>;
 
-// Calibrates every IMU of `table` (consumed) and applies the gates to each that was calibrated.
-void CalibrateTable(SampleTable&& table, const FitSettings& settings, CalibrationRun* run,
-                    const ImuProgress& progress = nullptr);
+// Calibrates every IMU of `table` (consumed) and applies the gates to each that was calibrated;
+// adds to each IMU's warnings what the user most likely meant (pipeline/input_hints.h). BadInput
+// when the sensor flags contradict the unit the file declares; a calibration that could not be
+// made is in run->outcome.
+Status CalibrateTable(SampleTable&& table, const FitSettings& settings, CalibrationRun* run,
+                      const ImuProgress& progress = nullptr);
 
 // What a long step of a run is doing, for a progress line ("reading FILE", "fitting IMU 0 (1 of
 // 2, 5000 samples)"); called with "" when the step is over.

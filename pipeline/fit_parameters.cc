@@ -211,6 +211,28 @@ Status ReadOptionsFor(const FitParameters& parameters, SamplesCsvOptions* csv) {
   return Status::Ok();
 }
 
+// The sensor flags whose values differ from FitParameters' defaults, as the user would write
+// them, for FitSettings::sensor_flags.
+std::vector<std::string> SensorFlagsGiven(const FitParameters& parameters) {
+  const FitParameters defaults;
+  std::vector<std::string> flags;
+  const auto text = [&](const char* name, const std::string& value, const std::string& unset) {
+    if (value != unset) flags.push_back(std::string("--") + name + "=" + value);
+  };
+  const auto number = [&](const char* name, double value, double unset) {
+    char formatted[32];
+    std::snprintf(formatted, sizeof(formatted), "%g", value);
+    if (value != unset) flags.push_back(std::string("--") + name + "=" + formatted);
+  };
+  text("sensor", parameters.sensor, defaults.sensor);
+  number("sensor_range", parameters.sensor_range, defaults.sensor_range);
+  text("asa", parameters.asa, defaults.asa);
+  number("ak8963_bits", parameters.ak8963_bits, defaults.ak8963_bits);
+  number("sensitivity_ut", parameters.sensitivity_ut, defaults.sensitivity_ut);
+  number("input_scale", parameters.input_scale, defaults.input_scale);
+  return flags;
+}
+
 }  // namespace
 
 Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gates,
@@ -228,6 +250,7 @@ Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gate
   status = ReadOptionsFor(parameters, &csv);
   if (!status.ok()) return status;
   settings->csv = CsvOptionsForSensor(settings->chain, csv);
+  settings->sensor_flags = SensorFlagsGiven(parameters);
   return Status::Ok();
 }
 

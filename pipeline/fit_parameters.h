@@ -54,6 +54,11 @@ struct FitSettings {
   CalibrateOptions calibrate;
   SamplesCsvOptions csv;
   QualityGates gates;
+  // The sensor parameters set to other than their defaults, as flags ("--sensor=ak8963",
+  // "--input_scale=100"), in FitParameterNames() order: empty when the user described no
+  // sensor, so that a file declaring its unit (SampleTable::declared_ut_per_value) is read in
+  // it. Decided from the values, as the service has no notion of a flag given.
+  std::vector<std::string> sensor_flags;
 };
 
 // The checks behind each message live here, before any sample is read: a typo does not wait

@@ -43,9 +43,10 @@ Status WritePlots(const std::string& dir, const RunOutputs& outputs) {
 
 }  // namespace
 
-Status FormatRunOutputs(const CalibrationRun& run, const SensorChain& chain,
-                        const OutputRequest& request, RunOutputs* outputs) {
+Status FormatRunOutputs(const CalibrationRun& run, const OutputRequest& request,
+                        RunOutputs* outputs) {
   *outputs = RunOutputs();
+  const SensorChain& chain = run.chain;
   outputs->calibration = CalibrationToJson(chain, run.results, run.input);
   if (request.header) {
     const Status status =
@@ -59,14 +60,14 @@ Status FormatRunOutputs(const CalibrationRun& run, const SensorChain& chain,
     std::vector<const std::vector<Eigen::Vector3d>*> samples;
     for (const ImuSamples& imu : run.imus) samples.push_back(&imu.field_ut);
     outputs->html_report =
-        FormatHtmlReport(request.source, chain, run.results, samples, request.date);
+        FormatHtmlReport(request.source, chain, run.results, samples, request.date, run.input);
   }
   if (request.plots) AddPlots(run, outputs);
   return Status::Ok();
 }
 
-Status WriteRunOutputs(const CalibrationRun& run, const SensorChain& chain,
-                       const OutputPaths& paths, const std::string& date) {
+Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths,
+                       const std::string& date) {
   OutputRequest request;
   request.header = !paths.header.empty();
   request.html_report = !paths.report.empty();
@@ -74,7 +75,7 @@ Status WriteRunOutputs(const CalibrationRun& run, const SensorChain& chain,
   request.source = run.source;
   request.date = date;
   RunOutputs outputs;
-  Status status = FormatRunOutputs(run, chain, request, &outputs);
+  Status status = FormatRunOutputs(run, request, &outputs);
   const std::pair<const std::string*, std::string> files[] = {
       {&paths.json, FormatJson(outputs.calibration)},
       {&paths.header, std::move(outputs.header)},

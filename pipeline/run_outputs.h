@@ -13,7 +13,6 @@
 #include "common/status.h"
 #include "pipeline/calibration_run.h"
 #include "pipeline/output_paths.h"
-#include "sensors/sensor_chain.h"
 
 namespace ironfit {
 
@@ -37,13 +36,14 @@ struct RunOutputs {
 
 // The calibration file always; fails only when an asked-for header cannot be made (a generic
 // sensor, no IMU: report/firmware_header.h), with the calibration made and the header empty.
-Status FormatRunOutputs(const CalibrationRun& run, const SensorChain& chain,
-                        const OutputRequest& request, RunOutputs* outputs);
+// Every output describes run.chain, the chain the samples were read with.
+Status FormatRunOutputs(const CalibrationRun& run, const OutputRequest& request,
+                        RunOutputs* outputs);
 
 // What `ironfit fit` writes for one input: each output that `paths` names, each written whole
 // or not at all (common/atomic_file.h); json "-" goes to stdout. `date` as in OutputRequest.
-Status WriteRunOutputs(const CalibrationRun& run, const SensorChain& chain,
-                       const OutputPaths& paths, const std::string& date);
+Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths,
+                       const std::string& date);
 
 }  // namespace ironfit
 

@@ -219,9 +219,10 @@ std::string PageHeader(const ReportModel& model, const std::string& generated_at
 std::string FormatHtmlReport(const std::string& source, const SensorChain& chain,
                              const std::vector<ImuCalibration>& results,
                              const std::vector<const std::vector<Eigen::Vector3d>*>& samples_ut,
-                             const std::string& generated_at) {
-  const ReportModel model = BuildReportModel(source, chain, results);
+                             const std::string& generated_at, const CalibrationInput& input) {
+  const ReportModel model = BuildReportModel(source, chain, results, input);
   std::string main = "\n" + PageHeader(model, generated_at);
+  for (const std::string& note : model.input_notes) main += Note(Capitalised(note)).Str() + "\n";
   if (model.imus.empty()) main += Note("No IMU in the file.").Str() + "\n";
   for (std::size_t k = 0; k < model.imus.size(); ++k) {
     main +=

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "io/calibration_json.h"
 #include "sensors/sensor_chain.h"
 #include "solver/imu_calibration.h"
 
@@ -17,11 +18,12 @@ namespace ironfit {
 // source: the samples file as the text report names it. samples_ut[k] are the samples that
 // results[k] was calibrated from (the vector given to CalibrateImu), or null to leave out its
 // plots; a shorter vector leaves out the rest. generated_at is printed as given, e.g.
-// "2026-12-14 20:45 UTC" (empty: not shown), so that the output is reproducible.
+// "2026-12-14 20:45 UTC" (empty: not shown), so that the output is reproducible. input: how
+// the samples were read, shown below the header (report_model.h).
 std::string FormatHtmlReport(const std::string& source, const SensorChain& chain,
                              const std::vector<ImuCalibration>& results,
                              const std::vector<const std::vector<Eigen::Vector3d>*>& samples_ut,
-                             const std::string& generated_at);
+                             const std::string& generated_at, const CalibrationInput& input = {});
 
 }  // namespace ironfit
 

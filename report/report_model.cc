@@ -314,9 +314,41 @@ std::string ExitMeaning(const Status& status) {
   return fmt::format("exit status {}", exit_status);
 }
 
+std::vector<std::string> InputNotes(const CalibrationInput& input) {
+  std::vector<std::string> notes;
+  const bool motioncal = input.format == "motioncal";
+  if (input.declared_ut_per_value > 0.0) {
+    const double ut = input.declared_ut_per_value;
+    notes.push_back(motioncal ? fmt::format("read as a MotionCal stream, its values in {:g} µT", ut)
+                    : input.format == "ulog"
+                        ? fmt::format("read as a PX4 ULog, its values in gauss ({:g} µT)", ut)
+                        : fmt::format("read in {:g} µT per value, as the header says", ut));
+  }
+  if (input.skipped_row_count > 0) {
+    std::string rows;
+    for (const SkippedRow& row : input.skipped_rows) {
+      rows += fmt::format("{}line {}: {}", rows.empty() ? "" : "; ", row.line, row.reason);
+    }
+    const int64_t unlisted =
+        input.skipped_row_count - static_cast<int64_t>(input.skipped_rows.size());
+    if (unlisted > 0) rows += fmt::format("; and {} more", unlisted);
+    notes.push_back(fmt::format("skipped {} row{} that could not be read (--bad_rows=skip): {}",
+                                input.skipped_row_count, input.skipped_row_count == 1 ? "" : "s",
+                                rows));
+  }
+  if (input.other_lines > 0) {
+    notes.push_back(fmt::format(
+        "skipped {} {}{}", input.other_lines,
+        input.other_lines == 1 ? "line that is not a sample" : "lines that are not samples",
+        motioncal ? " (MotionCal's banner, Cal1:, Cal2: and Uni: lines)" : ""));
+  }
+  return notes;
+}
+
 ReportModel BuildReportModel(const std::string& source, const SensorChain& chain,
-                             const std::vector<ImuCalibration>& results) {
-  ReportModel model{source, chain.Describe(), RunVerdict(results), {}};
+                             const std::vector<ImuCalibration>& results,
+                             const CalibrationInput& input) {
+  ReportModel model{source, chain.Describe(), RunVerdict(results), InputNotes(input), {}};
   for (const ImuCalibration& imu : results) model.imus.push_back(BuildImu(imu));
   return model;
 }

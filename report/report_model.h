@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/calibration_json.h"
 #include "sensors/sensor_chain.h"
 #include "solver/imu_calibration.h"
 
@@ -75,11 +76,19 @@ struct ReportModel {
   // The run's verdict in one line, first in every view: "verdict: calibrated, every quality
   // gate passes (exit 0)", or what failed, for which IMU, and the exit status.
   std::string verdict;
+  // How the file was read, when there is something to say: its format and declared unit, the
+  // rows skipped under --bad_rows=skip, the lines that are not samples. Sentences in lower case.
+  std::vector<std::string> input_notes;
   std::vector<ImuReport> imus;
 };
 
+// input: how the samples were read (CalibrationRun::input); the default says nothing.
 ReportModel BuildReportModel(const std::string& source, const SensorChain& chain,
-                             const std::vector<ImuCalibration>& results);
+                             const std::vector<ImuCalibration>& results,
+                             const CalibrationInput& input = {});
+
+// The sentences of ReportModel::input_notes.
+std::vector<std::string> InputNotes(const CalibrationInput& input);
 
 // What an exit status means, in words, for an IMU's failure ("exit status 2: bad input ...").
 std::string ExitMeaning(const Status& status);

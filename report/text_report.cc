@@ -94,11 +94,13 @@ std::string RenderImu(const ImuReport& imu) {
 }  // namespace
 
 std::string FormatTextReport(const std::string& source, const SensorChain& chain,
-                             const std::vector<ImuCalibration>& imus) {
-  const ReportModel model = BuildReportModel(source, chain, imus);
+                             const std::vector<ImuCalibration>& imus,
+                             const CalibrationInput& input) {
+  const ReportModel model = BuildReportModel(source, chain, imus, input);
   std::string out = "ironfit " IRONFIT_VERSION "  " + model.source + "\n";
   out += "sensor: " + model.sensor + "\n";
   out += model.verdict + "\n";
+  for (const std::string& note : model.input_notes) out += WrapText(note, "input: ");
   for (const ImuReport& imu : model.imus) out += "\n" + RenderImu(imu);
   return out;
 }

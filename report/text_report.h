@@ -6,13 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "io/calibration_json.h"
 #include "sensors/sensor_chain.h"
 #include "solver/imu_calibration.h"
 
 namespace ironfit {
 
+// input: how the samples were read, for the lines after the verdict (report_model.h).
 std::string FormatTextReport(const std::string& source, const SensorChain& chain,
-                             const std::vector<ImuCalibration>& imus);
+                             const std::vector<ImuCalibration>& imus,
+                             const CalibrationInput& input = {});
 
 }  // namespace ironfit
 

@@ -150,8 +150,9 @@ bool CalibrationService::Calibrate(const std::string& body_text, const FitSettin
     SendRefusal(response, status);
     return false;
   }
-  CalibrateTable(std::move(table), settings, run);
-  return true;
+  const Status calibrated = CalibrateTable(std::move(table), settings, run);
+  if (!calibrated.ok()) SendRefusal(response, calibrated);
+  return calibrated.ok();
 }
 
 void CalibrationService::PostCalibration(const httplib::Request& request, std::string body_text,
@@ -175,7 +176,7 @@ void CalibrationService::PostCalibration(const httplib::Request& request, std::s
   outputs_request.source = "device " + device;
   outputs_request.date = FormatUtcDate(std::time(nullptr));
   RunOutputs outputs;
-  FormatRunOutputs(run, settings.chain, outputs_request, &outputs).ok();  // The header may fail.
+  FormatRunOutputs(run, outputs_request, &outputs).ok();  // The header may fail.
   if (run.outcome == Outcome::kUndetermined || run.outcome == Outcome::kBadInput) {
     metrics_.RecordFit("undetermined", fit_seconds);
     return SendUndetermined(response, device, run, std::move(outputs.calibration));

@@ -22,6 +22,7 @@ add_executable(ironfit_tests
   html_report_test.cc
   imu_calibration_test.cc
   imu_samples_test.cc
+  input_hints_test.cc
   json_format_test.cc
   method_summaries_test.cc
   ironfit_cli_test.cc

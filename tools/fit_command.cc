@@ -106,9 +106,9 @@ FileResult FitFile(const std::string& file, const FitCommandSettings& settings,
   result.outcome = run.outcome;
   if (!settings.batch) {
     std::ostream& report_stream = paths.json == "-" ? std::cerr : std::cout;
-    report_stream << FormatTextReport(run.source, settings.fit.chain, run.results) << std::flush;
+    report_stream << FormatTextReport(run.source, run.chain, run.results, run.input) << std::flush;
   }
-  status = WriteRunOutputs(run, settings.fit.chain, paths, FormatUtcDate(std::time(nullptr)));
+  status = WriteRunOutputs(run, paths, FormatUtcDate(std::time(nullptr)));
   if (!status.ok()) return fail(status);
   for (const ImuCalibration& imu : run.results) {
     if (!imu.status.ok() && !settings.batch) {

@@ -1,0 +1,175 @@
+#include "pipeline/input_hints.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "sensors/sensor_registry.h"
+
+namespace ironfit {
+namespace {
+
+constexpr double kTypicalFieldUt = 48.0;  // See UnitCandidates.
+
+// The counts sensors of the registry, each with its µT per LSB at its power-on default range.
+std::vector<std::pair<std::string, double>> KnownChipScales() {
+  std::vector<std::pair<std::string, double>> chips;
+  for (const SensorSpec& spec : SensorTable()) {
+    if (spec.model == SensorModel::kGeneric || spec.default_range >= spec.ranges.size()) continue;
+    chips.emplace_back(spec.name, spec.ranges[spec.default_range].ut_per_lsb);
+  }
+  return chips;
+}
+
+bool InEarthRange(double field_ut) { return field_ut >= kEarthMinUt && field_ut <= kEarthMaxUt; }
+
+// A sphere through `points` by linear least squares (|p|² = 2c·p + k, R² = k + |c|²): no
+// iteration, and what the test needs, which compares residuals of one and of two spheres
+// alike. Returns the sum of squared geometric residuals |p − c| − R.
+double SphereRss(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d* centre,
+                 double* radius) {
+  Eigen::MatrixXd a(points.size(), 4);
+  Eigen::VectorXd b(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    a.row(i) << 2.0 * points[i].transpose(), 1.0;
+    b[i] = points[i].squaredNorm();
+  }
+  const Eigen::Vector4d x = a.colPivHouseholderQr().solve(b);
+  *centre = x.head<3>();
+  *radius = std::sqrt(std::max(0.0, x[3] + centre->squaredNorm()));
+  double rss = 0.0;
+  for (const Eigen::Vector3d& p : points) rss += std::pow((p - *centre).norm() - *radius, 2);
+  return rss;
+}
+
+std::string UnitHint(const ImuCalibration& result, const SensorChain& chain,
+                     const HintContext& context) {
+  const double radius_ut = SensorRadiusUt(result);
+  if (!(radius_ut > 0.0) || InEarthRange(radius_ut)) return "";
+  const std::string start =
+      fmt::format("the field's radius is {:.4g} µT as read, outside Earth's {:g}–{:g} µT",
+                  radius_ut, kEarthMinUt, kEarthMaxUt);
+  if (context.unit_declared) {
+    return start + ", in the unit the file declares: a magnet or steel close to the sensor?";
+  }
+  // The radius in the file's own numbers: what every candidate scales.
+  const double values_radius =
+      radius_ut / chain.adjustment().mean() / chain.sensitivity_ut_per_lsb();
+  const std::vector<UnitCandidate> candidates = UnitCandidates(values_radius);
+  if (candidates.empty()) {
+    return start + fmt::format(
+                       " ({:.4g} in the file's numbers), and no unit or known chip puts it "
+                       "inside: give --input_scale as the µT per value, or --sensor",
+                       values_radius);
+  }
+  std::string options;
+  for (const UnitCandidate& c : candidates) {
+    options += fmt::format("{}{} ({}: {:.1f} µT)", options.empty() ? "" : "; or ", c.what, c.flag,
+                           c.field_ut);
+  }
+  const std::string without =
+      context.sensor_flags.empty() ? "" : " instead of the sensor flags given";
+  return start + ": the values are likely " + options + without;
+}
+
+std::string ColumnHint(const HintContext& context, const std::optional<TwoSpheres>& two) {
+  std::string evidence;
+  if (two) {
+    evidence = fmt::format(
+        "alternate rows sit on two spheres (centres {:.3g} µT apart, radii {:.4g} and {:.4g} "
+        "µT; residual rms {:.3g} µT fitted apart, {:.3g} µT together)",
+        two->centre_distance_ut, two->radii_ut[0], two->radii_ut[1], two->two_rms_ut,
+        two->one_rms_ut);
+  }
+  if (!context.suspected_imu_column.empty()) {
+    const std::string& column = context.suspected_imu_column;
+    return fmt::format(
+        "column {} has {} distinct values{}: is it a sensor id? give --imu_column={} to fit "
+        "each sensor on its own",
+        column, context.suspected_imu_values, evidence.empty() ? "" : ", and " + evidence, column);
+  }
+  if (evidence.empty()) return "";
+  return evidence +
+         ": two sensors interleaved? if a column names the sensor, give --imu_column=COLUMN to "
+         "fit each on its own";
+}
+
+}  // namespace
+
+double SensorRadiusUt(const ImuCalibration& result) {
+  if (result.fit_ok) {
+    const double det = result.fit.calibration.soft_iron.determinant();
+    if (det > 0.0) return result.fit.calibration.radius_ut / std::cbrt(det);
+  }
+  return result.minmax_ok ? result.minmax.scale_ut.mean() : 0.0;
+}
+
+std::vector<UnitCandidate> UnitCandidates(double values_radius) {
+  struct Scale {
+    std::string what;
+    std::string flag;
+    double ut_per_value;
+  };
+  std::vector<Scale> scales = {{"in µT", "--input_scale=1", 1.0},
+                               {"in gauss", "--input_scale=100", 100.0},
+                               {"in mG or 0.1 µT", "--input_scale=0.1", 0.1},
+                               {"in nT", "--input_scale=0.001", 0.001},
+                               {"in tesla", "--input_scale=1e6", 1e6}};
+  for (const auto& [name, ut_per_lsb] : KnownChipScales()) {
+    scales.push_back(
+        {"counts of the " + name + " at its default range", "--sensor=" + name, ut_per_lsb});
+  }
+  std::vector<UnitCandidate> candidates;
+  for (const Scale& scale : scales) {
+    const double field_ut = values_radius * scale.ut_per_value;
+    if (InEarthRange(field_ut)) candidates.push_back({scale.what, scale.flag, field_ut});
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const UnitCandidate& a, const UnitCandidate& b) {
+                     return std::abs(std::log(a.field_ut / kTypicalFieldUt)) <
+                            std::abs(std::log(b.field_ut / kTypicalFieldUt));
+                   });
+  return candidates;
+}
+
+std::optional<TwoSpheres> InterleavedSpheres(const ImuSamples& imu) {
+  // In the sensor's space, not calibrated: the one fit of two sensors can be anything, while
+  // one sensor's soft iron of a few % leaves both halves the same ellipsoid.
+  std::vector<Eigen::Vector3d> halves[2];
+  for (std::size_t i = 0; i < imu.field_ut.size(); ++i) {
+    halves[imu.RowOf(i) % 2].push_back(imu.field_ut[i]);
+  }
+  const std::vector<Eigen::Vector3d>& all = imu.field_ut;
+  // A sphere has 4 parameters: each half needs several times as many samples.
+  constexpr std::size_t kMinHalf = 20;
+  if (halves[0].size() < kMinHalf || halves[1].size() < kMinHalf) return std::nullopt;
+  TwoSpheres two;
+  Eigen::Vector3d centre, centres[2];
+  double radius = 0.0;
+  const double one_rss = SphereRss(all, &centre, &radius);
+  const double two_rss = SphereRss(halves[0], &centres[0], &two.radii_ut[0]) +
+                         SphereRss(halves[1], &centres[1], &two.radii_ut[1]);
+  const double n = static_cast<double>(all.size());
+  two.one_rms_ut = std::sqrt(one_rss / n);
+  two.two_rms_ut = std::sqrt(two_rss / n);
+  two.centre_distance_ut = (centres[0] - centres[1]).norm();
+  // Below 1e-9 of the radius the residuals are rounding, whose ratio means nothing.
+  if (!(two.one_rms_ut > 1e-9 * radius) || !(two.two_rms_ut <= 0.5 * two.one_rms_ut)) {
+    return std::nullopt;
+  }
+  return two;
+}
+
+std::vector<std::string> InputHints(const ImuCalibration& result, const ImuSamples& imu,
+                                    const SensorChain& chain, const HintContext& context) {
+  std::vector<std::string> hints;
+  for (const std::string& hint :
+       {UnitHint(result, chain, context), ColumnHint(context, InterleavedSpheres(imu))}) {
+    if (!hint.empty()) hints.push_back(hint);
+  }
+  return hints;
+}
+
+}  // namespace ironfit
