@@ -167,7 +167,8 @@ Status ChooseUnnamedFields(const std::string& source, CsvHeader* header) {
     header->field_index = {0, 1, 2};
     return Status::Ok();
   }
-  const std::string numbers = "this line holds " + std::to_string(n) + " numbers, not a header";
+  const std::string numbers =
+      "this line holds numbers, not a header: " + std::to_string(n) + " columns";
   if (n < 3) {
     return LineError(source, header->line,
                      numbers +
@@ -179,7 +180,7 @@ Status ChooseUnnamedFields(const std::string& source, CsvHeader* header) {
       std::to_string(n - 2) + "," + std::to_string(n - 1) + "," + std::to_string(n);
   return LineError(source, header->line,
                    numbers +
-                       ": read without one, its columns are numbered from 1; say which "
+                       "; read without one, they are numbered from 1; say which "
                        "three hold the field, such as --columns=" +
                        last_three +
                        ", or add a first line naming the columns (x,y,z for the "

@@ -299,7 +299,11 @@ FinalLine FindFinalLine(std::string_view rows, const CsvHeader& header) {
     return DecimalsOf(Trim(fields[header.field_count - 1]), decimal_comma);
   };
   const int decimals = last_decimals(rows.substr(start));
-  if (decimals < 0) return final;  // Not a whole row: the row's own message says why.
+  double ignored;
+  if (decimals < 0 ||
+      ParseNumber(fields[header.field_count - 1], decimal_comma, &ignored) != NumberError::kNone) {
+    return final;  // Not a whole row, or not a number: the row's own message says why.
+  }
   const std::string last_field(Trim(fields[header.field_count - 1]));
   int fewest_before = -1;
   int rows_before = 0;

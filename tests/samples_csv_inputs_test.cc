@@ -60,13 +60,13 @@ TEST(SamplesCsvInputsTest, AFirstLineOfThreeNumbersIsXyzWithoutAHeader) {
   EXPECT_EQ(ReadOk("1,-2,3").values[0], Eigen::Vector3d(1, -2, 3));
   // Its rows are checked as any: a row's message names its line and the first line's fields.
   EXPECT_HAS(ReadError("1,2,3\n4,5\n"), "f.csv:2: has 2 fields, the first line has 3");
-  EXPECT_HAS(ReadError("1,2\n"), "f.csv:1: this line holds 2 numbers, not a header");
+  EXPECT_HAS(ReadError("1,2\n"), "f.csv:1: this line holds numbers, not a header: 2 columns");
 }
 
 TEST(SamplesCsvInputsTest, MoreThanThreeNumbersNeedColumnsByNumber) {
   const std::string four = ReadError("0.01,1,2,3\n0.02,4,5,6\n");
-  EXPECT_HAS(four, "f.csv:1: this line holds 4 numbers, not a header");
-  EXPECT_HAS(four, "columns are numbered from 1");
+  EXPECT_HAS(four, "f.csv:1: this line holds numbers, not a header: 4 columns");
+  EXPECT_HAS(four, "read without one, they are numbered from 1");
   EXPECT_HAS(four, "--columns=2,3,4");
   // The likely field is last: after a time stamp and the accelerometer and gyroscope.
   EXPECT_HAS(ReadError("0,1,2,3,4,5,6,7,8,9\n"), "--columns=8,9,10");

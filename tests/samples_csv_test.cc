@@ -147,7 +147,7 @@ TEST(SamplesCsvTest, ErrorsNameFileLineAndColumn) {
       {"x,y,z\n", "f.csv: has a header but no samples"},
       // Three numbers are a file without a header (tests/samples_csv_inputs_test.cc); more
       // need --columns.
-      {"1,2,3,4\n4,5,6,7\n", "f.csv:1: this line holds 4 numbers, not a header"},
+      {"1,2,3,4\n4,5,6,7\n", "f.csv:1: this line holds numbers, not a header: 4 columns"},
       {"x,y,z\n" + std::string(70000, '1') + "\n", "f.csv:2: line is longer than"},
   };
   for (const Case& c : cases) {
