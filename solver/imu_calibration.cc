@@ -14,6 +14,7 @@
 #include "common/stage_timer.h"
 #include "solver/method_summaries.h"
 #include "solver/robust_start.h"
+#include "solver/stuck_axis.h"
 
 namespace ironfit {
 namespace {
@@ -154,6 +155,37 @@ void AddSampleWarnings(std::size_t samples, const SampleScan& scan, const Calibr
   }
 }
 
+// Stage 2a: the samples with a stuck axis (stuck_axis.h), which the start and the fit leave
+// out; the samples that remain, or none when nothing is stuck (then the fit uses them all).
+StuckAxisSamples LeaveOutStuckAxis(const std::vector<Eigen::Vector3d>& samples_ut,
+                                   ImuCalibration* result, std::vector<Eigen::Vector3d>* kept_ut) {
+  StuckAxisSamples stuck = FindStuckAxisSamples(samples_ut);
+  if (stuck.count == 0) return stuck;
+  *kept_ut = WithoutStuck(samples_ut, stuck);
+  for (const StuckAxisValue& v : stuck.values) {
+    char buffer[256];
+    std::snprintf(buffer, sizeof(buffer),
+                  "%zu samples repeat %c = %.6g µT exactly while the other axes turn (about %.0f "
+                  "would): a stuck axis; they were left out as outliers",
+                  v.count, "xyz"[v.axis], v.value_ut, v.expected);
+    result->warnings.push_back(buffer);
+  }
+  return stuck;
+}
+
+// After the fit on the samples without a stuck axis: its outlier flags for every input sample,
+// the stuck ones among its outliers.
+void CountStuckAsOutliers(const StuckAxisSamples& stuck, EllipsoidFit* fit) {
+  if (stuck.count == 0 || fit->outlier.empty()) return;
+  std::vector<uint8_t> outlier(stuck.stuck.size(), 1);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < outlier.size(); ++i) {
+    if (!stuck.stuck[i]) outlier[i] = fit->outlier[kept++];
+  }
+  fit->outlier = std::move(outlier);
+  fit->outliers += stuck.count;
+}
+
 // Stage 2b: where the fit starts, the min/max formulas on extremes that gross values cannot
 // own (robust_start.h); the classic min/max where no such start exists (then there are no
 // gross values to speak of, or too many for any start).
@@ -196,6 +228,23 @@ Status Fit(const std::vector<Eigen::Vector3d>& samples_ut, const CalibrateOption
   result->model_selection = std::move(retry.model_selection);
   result->fit_start = algebraic;
   return Status::Ok();
+}
+
+// Stage 4b, after the fit without any sample holding a stuck value: the fit again with those
+// of them that hold it naturally given back (stuck_axis.h, GiveBackNatural); where that fit
+// fails, the first one and all the stuck samples stay.
+void RefitWithNatural(const std::vector<Eigen::Vector3d>& samples_ut,
+                      const CalibrateOptions& options, const std::optional<RobustStart>& start,
+                      StuckAxisSamples* stuck, ImuCalibration* result) {
+  StuckAxisSamples fewer = *stuck;
+  GiveBackNatural(samples_ut, result->fit.calibration, &fewer);
+  if (fewer.count == stuck->count) return;
+  ImuCalibration retry = *result;
+  if (!Fit(WithoutStuck(samples_ut, fewer), options, start, &retry).ok()) return;
+  *stuck = std::move(fewer);
+  result->fit = std::move(retry.fit);
+  result->model_selection = std::move(retry.model_selection);
+  result->fit_start = retry.fit_start;
 }
 
 // After a failed fit: the coverage and its warnings of the samples the start keeps, under the
@@ -251,13 +300,19 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   if (!result.status.ok()) return result;
   result.minmax_ok = true;
   const Calibration minmax_calibration = result.minmax.AsCalibration();
+  std::vector<Eigen::Vector3d> without_stuck_ut;
+  StuckAxisSamples stuck = LeaveOutStuckAxis(samples_ut, &result, &without_stuck_ut);
+  const std::vector<Eigen::Vector3d>& fit_samples_ut = stuck.count ? without_stuck_ut : samples_ut;
+  timer.Stage("stuck axis");
   std::optional<RobustStart> start;
-  FindStart(samples_ut, options, &result, &start);
+  FindStart(fit_samples_ut, options, &result, &start);
   timer.Stage("robust start");
   AddSampleWarnings(samples_ut.size(), scan, options, &result);
   if (options.truth) result.minmax_truth_error = CompareToTruth(*options.truth, minmax_calibration);
   timer.Stage("warnings");
-  const Status fit_status = Fit(samples_ut, options, start, &result);
+  Status fit_status = Fit(fit_samples_ut, options, start, &result);
+  if (fit_status.ok() && stuck.count) RefitWithNatural(samples_ut, options, start, &stuck, &result);
+  if (fit_status.ok()) CountStuckAsOutliers(stuck, &result.fit);
   timer.Stage("fit");
   // Residuals of the raw cloud, min/max and the fit over the samples used: without the fit's
   // outliers when there is a fit (docs/calibration-format.md), all unsaturated samples otherwise.
@@ -277,7 +332,7 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   }
   if (!fit_ok) {
     result.status = fit_status;
-    DescribeFailedFit(samples_ut, start, &result);
+    DescribeFailedFit(fit_samples_ut, start, &result);
     return result;
   }
   CompareFit(summaries, options, minmax_calibration, &result);

@@ -150,7 +150,9 @@ RobustnessResult MeasureRobustness(const Recording& recording, const ImuCalibrat
     if (data.injected[i]) result.separable += by_rule[i];
     if (!data.injected[i]) result.truth += clean.fit.outlier[i];
   }
-  result.truth += result.separable;
+  // A stuck axis is found by its repeated value, not its residual (solver/stuck_axis.h): all
+  // its rows are outliers.
+  result.truth += kind == GrossKind::kStuck ? result.injected : result.separable;
   const ImuCalibration fit = CalibrateClean(data.field_ut);
   result.fit_ok = fit.fit_ok;
   result.message = fit.status.message();

@@ -5,8 +5,9 @@
 //
 // The truth of the outlier count: the clean fit's own outliers among the rows left untouched,
 // plus the injected rows that are separable from the ellipsoid, i.e. those that the clean fit's
-// rule (its robust calibration and threshold, OutliersByRule) makes outliers. An injected row
-// that happens to lie on the ellipsoid (a stuck axis at a value the field has there, a zero row
+// rule (its robust calibration and threshold, OutliersByRule) makes outliers; for a stuck axis,
+// every injected row (it is found by its repeated value, solver/stuck_axis.h, wherever it
+// lies). An injected row that happens to lie on the ellipsoid (a zero row
 // at the field's distance from the offset, a byte swap that leaves a value unchanged) is not
 // an outlier, and a fit that keeps it is right to.
 #ifndef IRONFIT_TESTS_GROSS_VALUES_H_

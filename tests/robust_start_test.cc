@@ -7,10 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "solver/imu_calibration.h"
 #include "solver/minmax.h"
+#include "solver/stuck_axis.h"
 #include "solver/synthetic.h"
 #include "tests/gross_values.h"
 
@@ -134,6 +138,54 @@ TEST(RobustStartTest, AlgebraicStartMatchesTheExtremesOfACleanEllipsoid) {
   // beyond the ellipsoid's, and the ellipsoid's centre is its own to well within that.
   EXPECT_LT((algebraic.offset_ut - classic.offset_ut).cwiseAbs().maxCoeff(), 3 * 0.3);
   EXPECT_LT((algebraic.scale_ut - classic.scale_ut).cwiseAbs().maxCoeff(), 5 * 0.3);
+}
+
+Recording QmcRecording() {
+  Recording recording;
+  // Raw counts, 30 counts per µT at the 8 G range (datasets/tomisuarez-qmc5883l/SOURCE.txt).
+  EXPECT_TRUE(
+      LoadRecording(std::string(IRONFIT_SOURCE_DIR) + "/datasets/tomisuarez-qmc5883l/samples.csv",
+                    "tomisuarez-qmc5883l", 1.0, 1.0 / 30, &recording));
+  return recording;
+}
+
+// The criterion on the noisiest bundled recording: a stuck x axis on 5 % of its rows
+// biased the fit by 6 of its standard errors while its residuals stayed within the noise; the
+// stuck-axis stage (solver/stuck_axis.h) leaves them out and counts them as outliers.
+TEST(StuckAxisTest, NoisyRecordingWithStuckAxisAtFivePercentCalibratesAsIfAbsent) {
+  const Recording recording = QmcRecording();
+  ASSERT_FALSE(recording.values.empty());
+  const ImuCalibration clean = CalibrateClean(recording.FieldUt());
+  ASSERT_TRUE(clean.fit_ok) << clean.status.message();
+  const RobustnessResult r = MeasureRobustness(recording, clean, GrossKind::kStuck, 0.05, 12);
+  EXPECT_TRUE(r.pass) << "max |Δ|/σ " << r.max_z << ", outliers found " << r.found << " against "
+                      << r.truth;
+}
+
+// A clean recording has no stuck axis, and neither has a device held still: there all three
+// axes repeat (exactly, or within a count of noise), and the other axes do not move.
+TEST(StuckAxisTest, CleanRecordingAndStationaryRunsAreNotFlagged) {
+  const Recording recording = QmcRecording();
+  ASSERT_FALSE(recording.values.empty());
+  std::vector<Eigen::Vector3d> field_ut = recording.FieldUt();
+  EXPECT_EQ(FindStuckAxisSamples(field_ut).count, 0u);
+  const Eigen::Vector3d held_ut = field_ut[field_ut.size() / 2];
+  std::mt19937_64 random(7);
+  std::normal_distribution<double> one_count(0.0, 1.0);
+  std::vector<Eigen::Vector3d> stationary_ut;
+  for (int i = 0; i < 1000; ++i) {
+    stationary_ut.push_back(held_ut);  // A logger reading faster than the sensor: exact repeats.
+  }
+  for (int i = 0; i < 1000; ++i) {
+    const Eigen::Vector3d noise_counts(std::round(one_count(random)), std::round(one_count(random)),
+                                       std::round(one_count(random)));
+    stationary_ut.push_back(held_ut + noise_counts * recording.ut_per_count);
+  }
+  field_ut.insert(field_ut.begin() + field_ut.size() / 2, stationary_ut.begin(),
+                  stationary_ut.end());
+  const StuckAxisSamples stuck = FindStuckAxisSamples(field_ut);
+  EXPECT_EQ(stuck.count, 0u) << "a value of axis "
+                             << (stuck.values.empty() ? -1 : stuck.values[0].axis);
 }
 
 }  // namespace
