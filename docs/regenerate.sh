@@ -84,6 +84,7 @@ sample fit-plane "build/ironfit fit turned-flat.csv"
 
 # ---- docs/cli.md -----------------------------------------------------------------------------
 sample help "build/ironfit help"
+sample sensors "build/ironfit sensors"
 sample apply \
   "build/ironfit fit --sensor=ak8963 --json=cal.json datasets/wwr-magcal/samples.csv > /dev/null" \
   "build/ironfit apply --calibration=cal.json --output=calibrated.csv datasets/wwr-magcal/samples.csv" \

@@ -221,8 +221,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   fuzz::CheckStatus(read);
   if (!read.ok()) return 0;
 
-  const CalibrationInput input = {table.source, table.columns, settings.csv.imu_column,
-                                  table.overflow_column};
+  CalibrationInput input;
+  input.source = table.source;
+  input.columns = table.columns;
+  input.imu_column = settings.csv.imu_column;
+  input.overflow_column = table.overflow_column;
   const SampleTable read_table = table;  // SplitByImu takes the table.
   const std::vector<ImuSamples> copied =
       SplitByImu(static_cast<const SampleTable&>(table), settings.chain);

@@ -179,15 +179,20 @@ Json ImuToJson(const ImuCalibration& imu) {
 
 // How the samples were read (docs/calibration-format.md, 0.5.0): the reader, the unit its
 // format declares, the rows skipped under --bad_rows=skip and the lines that are not samples.
-void AddReadToJson(const CalibrationInput& input, Json* entry) {
-  (*entry)["format"] = input.format;
-  (*entry)["declared_ut_per_value"] =
-      input.declared_ut_per_value > 0.0 ? Json(input.declared_ut_per_value) : Json(nullptr);
+Json SkippedRowsToJson(const CalibrationInput& input) {
   Json listed = Json::array();
   for (const SkippedRow& row : input.skipped_rows) {
     listed.push_back({{"line", row.line}, {"reason", row.reason}});
   }
-  (*entry)["skipped_rows"] = {{"count", input.skipped_row_count}, {"listed", listed}};
+  return listed;
+}
+
+void AddReadToJson(const CalibrationInput& input, Json* entry) {
+  (*entry)["format"] = input.format;
+  (*entry)["declared_ut_per_value"] =
+      input.declared_ut_per_value > 0.0 ? Json(input.declared_ut_per_value) : Json(nullptr);
+  (*entry)["skipped_rows"] = {{"count", input.skipped_row_count},
+                              {"listed", SkippedRowsToJson(input)}};
   (*entry)["other_lines"] = input.other_lines;
 }
 
@@ -213,7 +218,13 @@ Json CalibrationToJson(const SensorChain& chain, const std::vector<ImuCalibratio
                    {"overflow_column", name_or_null(input.overflow_column)}};
   AddReadToJson(input, &file["input"]);
   file["imus"] = Json::array();
-  for (const ImuCalibration& imu : imus) file["imus"].push_back(ImuToJson(imu));
+  // Per IMU too, as docs/calibration-format.md has promised since 0.3: a row that could not be
+  // read names no IMU, so each IMU lists the file's skipped rows.
+  const Json skipped_rows = SkippedRowsToJson(input);
+  for (const ImuCalibration& imu : imus) {
+    file["imus"].push_back(ImuToJson(imu));
+    file["imus"].back()["samples"]["skipped_rows"] = skipped_rows;
+  }
   return file;
 }
 

@@ -250,8 +250,10 @@ std::vector<BadInputCase> Cases() {
           .Expect(2, {"{in}: has a header but no samples"}),
       Case("HeaderOnlyWithoutNewline", "fit {in}", Text("x,y,z"))
           .Expect(2, {"{in}: has a header but no samples"}),
-      Case("NoHeader", "fit {in}", [] { return Rows(Sphere(50)); })
-          .Expect(2, {"{in}:1: this line holds numbers, not a header"}),
+      // Three numbers a row are read as x, y, z; with a fourth column first the field columns
+      // must be named.
+      Case("NoHeader", "fit {in}", [] { return Rows(Sphere(50), "0.5,"); })
+          .Expect(2, {"{in}:1: this line holds numbers, not a header", "--columns=2,3,4"}),
       Case("UnknownColumnNames", "fit {in}", Text("a,b,c\n1,2,3\n"))
           .Expect(2, {"{in}:1: no field columns x,y,z", "'a,b,c'", "--columns"}),
       Case("TwoSetsOfFieldColumns", "fit {in}", Text("x,y,z,mx,my,mz\n1,2,3,4,5,6\n"))

@@ -287,6 +287,11 @@ TEST(InputNotesTest, SkippedRowsAndOtherLinesReachTheReportsAndTheCalibrationFil
             "column y: 'five' is not a number");
   EXPECT_EQ(file["input"]["other_lines"], 4);
   EXPECT_TRUE(file["input"]["declared_ut_per_value"].is_null());
+  // And per IMU, under samples.skipped_rows (docs/calibration-format.md): the same listed rows.
+  for (const auto& imu : file["imus"]) {
+    EXPECT_EQ(imu["samples"]["skipped_rows"], file["input"]["skipped_rows"]["listed"]) << imu;
+  }
+  ASSERT_FALSE(file["imus"].empty());
 }
 
 TEST(InputNotesTest, ACleanCsvSaysNothingOfHowItWasRead) {

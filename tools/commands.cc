@@ -17,7 +17,7 @@ const std::vector<Command>& CommandTable() {
        "  --imu_column=NAME    a column naming each row's sensor; each is fitted on its own\n"
        "  --hofl_column=NAME   AK8963 overflow flag column (default: hofl or st2 if present)\n"
        "  --format=F           auto (by content, default), csv, motioncal, ulog\n"
-       "  --topic=T            ULog: sensor_mag or sensor_combined (default: the first found)\n"
+       "  --topic=T            ULog topic (default sensor_mag, else sensor_combined)\n"
        "  --bad_rows=stop|skip a row that cannot be read: stop (default), or skip and count it\n"
        "  --accel_columns=A,B,C  accelerometer columns kept with the samples\n"
        "  --field_ut=F         local field in µT (radius of the reference sphere)\n"

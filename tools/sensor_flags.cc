@@ -29,8 +29,8 @@ DEFINE_string(hofl_column, "",
               "column named hofl or st2)");
 DEFINE_string(format, "auto", "samples file format: auto (by content), csv, motioncal, ulog");
 DEFINE_string(topic, "",
-              "ULog: the topic holding the field, sensor_mag or sensor_combined (default: the "
-              "first the log has)");
+              "ULog: the topic holding the field (default sensor_mag when the log has its data, "
+              "else sensor_combined)");
 DEFINE_string(bad_rows, "stop",
               "a row that cannot be read: stop (the message names it) or skip (counted and "
               "listed in the report)");
