@@ -7,7 +7,7 @@
 #     <- pipeline (what a command does) <- service (HTTP, storage) <- tools (thin commands)
 # tests/layering_test.sh also checks the #include lines, which linking alone cannot see.
 cmake_minimum_required(VERSION 3.18)
-project(ironfit VERSION 0.4.0 LANGUAGES CXX)
+project(ironfit VERSION 0.5.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -245,6 +245,8 @@ Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gate
   if (!status.ok()) return status;
   settings->gates = gates;
   settings->calibrate.firmware = FirmwareOptionsForSensor(settings->chain);
+  // pipeline/input_hints.cc says it with the likely unit and the flag that reads it.
+  settings->calibrate.warn_radius_outside_earth = false;
   settings->calibrate.fit.num_threads = ParallelThreads();
   SamplesCsvOptions csv;
   status = ReadOptionsFor(parameters, &csv);

@@ -44,9 +44,9 @@ double SphereRss(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d* ce
   return rss;
 }
 
-std::string UnitHint(const ImuCalibration& result, const SensorChain& chain,
+std::string UnitHint(const ImuCalibration& result, const ImuSamples& imu, const SensorChain& chain,
                      const HintContext& context) {
-  const double radius_ut = SensorRadiusUt(result);
+  const double radius_ut = SensorRadiusUt(result, imu.field_ut);
   if (!(radius_ut > 0.0) || InEarthRange(radius_ut)) return "";
   const std::string start =
       fmt::format("the field's radius is {:.4g} µT as read, outside Earth's {:g}–{:g} µT",
@@ -98,12 +98,21 @@ std::string ColumnHint(const HintContext& context, const std::optional<TwoSphere
 
 }  // namespace
 
-double SensorRadiusUt(const ImuCalibration& result) {
+double SensorRadiusUt(const ImuCalibration& result, const std::vector<Eigen::Vector3d>& field_ut) {
   if (result.fit_ok) {
     const double det = result.fit.calibration.soft_iron.determinant();
     if (det > 0.0) return result.fit.calibration.radius_ut / std::cbrt(det);
   }
-  return result.minmax_ok ? result.minmax.scale_ut.mean() : 0.0;
+  if (!result.minmax_ok) return 0.0;
+  std::vector<double> norms_ut;
+  norms_ut.reserve(field_ut.size());
+  for (const Eigen::Vector3d& m : field_ut) norms_ut.push_back(m.norm());
+  double median_ut = 0.0;
+  if (!norms_ut.empty()) {
+    std::nth_element(norms_ut.begin(), norms_ut.begin() + norms_ut.size() / 2, norms_ut.end());
+    median_ut = norms_ut[norms_ut.size() / 2];
+  }
+  return std::max(result.minmax.scale_ut.mean(), median_ut);
 }
 
 std::vector<UnitCandidate> UnitCandidates(double values_radius) {
@@ -166,7 +175,7 @@ std::vector<std::string> InputHints(const ImuCalibration& result, const ImuSampl
                                     const SensorChain& chain, const HintContext& context) {
   std::vector<std::string> hints;
   for (const std::string& hint :
-       {UnitHint(result, chain, context), ColumnHint(context, InterleavedSpheres(imu))}) {
+       {UnitHint(result, imu, chain, context), ColumnHint(context, InterleavedSpheres(imu))}) {
     if (!hint.empty()) hints.push_back(hint);
   }
   return hints;

@@ -32,8 +32,10 @@ struct HintContext {
 
 // The field's radius in µT as read, in the sensor's own scale: the fit's radius over
 // det(S)^(1/3), which is the geometric mean of the ellipsoid's semi-axes with or without
-// --field_ut, else min/max's average half-range; 0 when neither was made.
-double SensorRadiusUt(const ImuCalibration& result);
+// --field_ut. Without a fit, the larger of min/max's average half-range and the samples'
+// median |m|: a small cap (a common reason there is no fit) has half-ranges far below the
+// radius, while |m| keeps its size, which is all a unit needs. 0 when neither was made.
+double SensorRadiusUt(const ImuCalibration& result, const std::vector<Eigen::Vector3d>& field_ut);
 
 // One way of reading the file's values that puts the field inside Earth's range.
 struct UnitCandidate {

@@ -146,7 +146,8 @@ void AddSampleWarnings(std::size_t samples, const SampleScan& scan, const Calibr
                  "(--sensitivity_ut, --input_scale) or the local field",
                  minmax.average_ut, 100.0 * (ratio - 1.0), field_ut));
     }
-  } else if (minmax.average_ut < kEarthFieldMinUt || minmax.average_ut > kEarthFieldMaxUt) {
+  } else if (options.warn_radius_outside_earth &&
+             (minmax.average_ut < kEarthFieldMinUt || minmax.average_ut > kEarthFieldMaxUt)) {
     result->warnings.push_back(Format(
         "the samples' radius (min/max without gross values) is %.4g µT, but Earth's field is 22-67 "
         "µT: if the input is not in "

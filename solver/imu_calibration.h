@@ -59,6 +59,9 @@ struct CalibrateOptions {
   std::optional<FirmwareOptions> firmware;
   // Above this 1σ direction uncertainty (degrees) the report warns.
   double warn_direction_uncertainty_deg = 0.5;
+  // Whether to warn of a radius outside Earth's field (without fit.field_ut). Off where the
+  // caller says it better: the pipeline's input hints name the likely unit and its flag.
+  bool warn_radius_outside_earth = true;
 };
 
 struct ImuCalibration {

@@ -55,6 +55,17 @@ TEST(ImuCalibrationTest, WarnsAboutUnitsSaturationAndRepeats) {
       << all;
   EXPECT_NE(all.find("33 % of samples repeat"), std::string::npos) << all;
 
+  // A caller that words the unit warning itself (the pipeline's input hints) turns this one off;
+  // the other warnings stay.
+  CalibrateOptions quiet;
+  quiet.warn_radius_outside_earth = false;
+  const ImuCalibration hinted = CalibrateImu("0", gauss, counts, quiet);
+  ASSERT_TRUE(hinted.status.ok());
+  std::string hinted_all;
+  for (const std::string& w : hinted.warnings) hinted_all += w + "\n";
+  EXPECT_EQ(hinted_all.find("--input_scale"), std::string::npos) << hinted_all;
+  EXPECT_EQ(hinted.warnings.size() + 1, result.warnings.size()) << hinted_all;
+
   CalibrateOptions options;
   options.fit.field_ut = 60.0;  // The data say 48.
   const ImuCalibration off =

@@ -180,6 +180,26 @@ TEST(InputHintsTest, ValuesInGaussGetTheFlagWithAndWithoutFieldUt) {
   EXPECT_EQ(AllWarnings(run).find("outside Earth"), std::string::npos) << AllWarnings(run);
 }
 
+// A small cap (a device turned a little about one pose) cannot be fitted, and its half-ranges
+// are a fraction of the radius: the unit is judged from |m| then, so that 48 µT read in µT gets
+// no unit hint and the same cap in gauss still gets --input_scale=100.
+TEST(InputHintsTest, ACapWithoutAFitIsJudgedByItsSizeNotItsHalfRanges) {
+  SyntheticOptions options = StandardSynthetic(200, Eigen::Vector3d(10, 20, 30), 5);
+  options.coverage = Coverage::kCap;
+  options.cap_deg = 8.0;
+  options.offset_ut = Eigen::Vector3d(3, -2, 1);
+  const std::vector<Eigen::Vector3d> cap_ut = MakeSyntheticSamples(options).field_ut;
+  CalibrationRun in_ut;
+  ASSERT_TRUE(CalibrateTable(TableOf(cap_ut, 1.0), Settings(), &in_ut).ok());
+  ASSERT_FALSE(in_ut.results[0].fit_ok);
+  EXPECT_LT(in_ut.results[0].minmax.scale_ut.mean(), 20.0);  // What the old rule judged.
+  EXPECT_FALSE(Has(AllWarnings(in_ut), "outside Earth")) << AllWarnings(in_ut);
+  CalibrationRun in_gauss;
+  ASSERT_TRUE(CalibrateTable(TableOf(cap_ut, 100.0), Settings(), &in_gauss).ok());
+  EXPECT_TRUE(Has(AllWarnings(in_gauss), "likely in gauss (--input_scale=100"))
+      << AllWarnings(in_gauss);
+}
+
 // Two compasses interleaved row by row, as an ArduPilot MAG log has them (instance column I),
 // offsets 60 µT apart, in mG; `second` false: every row from the one compass.
 std::string ArduPilotCsv(bool second) {
