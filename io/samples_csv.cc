@@ -1,13 +1,9 @@
-// The reader's driver: the whole text at once (a file read whole, io/file_bytes.h, or a stream
-// read to its end), the
-// header (io/csv_header.h), the rows in ranges on ParallelThreads() threads (io/csv_rows.h),
-// and the ranges joined in order.
+// The reader's driver: the whole text at once (a file read whole by io/samples_reader.cc, or a
+// stream read to its end), the header (io/csv_header.h), the rows in ranges on
+// ParallelThreads() threads (io/csv_rows.h), and the ranges joined in order.
 #include "io/samples_csv.h"
 
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
-#include <fstream>
 #include <iostream>
 #include <string_view>
 #include <unordered_map>
@@ -18,7 +14,6 @@
 #include "io/csv_header.h"
 #include "io/csv_rows.h"
 #include "io/csv_tokens.h"
-#include "io/file_bytes.h"
 
 namespace ironfit {
 namespace {
@@ -323,21 +318,6 @@ Status ReadSamplesCsvText(std::string_view text, const std::string& source_name,
   *table = SampleTable();
   Reader reader(source_name, options, table);
   return reader.Read(text);
-}
-
-Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
-                          SampleTable* table) {
-  if (path == "-") return ReadSamplesCsv(std::cin, "stdin", options, table);
-  std::string bytes;
-  bool is_regular = false;
-  const Status status = ReadWholeFile(path, &bytes, &is_regular);
-  if (!status.ok()) return status;
-  if (is_regular) return ReadSamplesCsvText(bytes, path, options, table);
-  // A pipe or a device: read as a stream.
-  std::ifstream file(path, std::ios::binary);
-  if (!file)
-    return Status::BadInput(PrintableUtf8(path) + ": cannot open: " + std::strerror(errno));
-  return ReadSamplesCsv(file, path, options, table);
 }
 
 }  // namespace ironfit

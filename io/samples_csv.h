@@ -153,7 +153,7 @@ Status ReadSamplesCsv(std::istream& in, const std::string& source_name,
 // The same, of a text already in memory (io/samples_reader.h reads files and streams).
 Status ReadSamplesCsvText(std::string_view text, const std::string& source_name,
                           const SamplesCsvOptions& options, SampleTable* table);
-// "-" reads standard input.
+// "-" reads standard input. ReadSamplesFile (io/samples_reader.h) with the format CSV.
 Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
                           SampleTable* table);
 

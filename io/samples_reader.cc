@@ -1,5 +1,7 @@
 #include "io/samples_reader.h"
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <streambuf>
@@ -155,8 +157,18 @@ Status ReadSamplesFile(const std::string& path, const SamplesCsvOptions& options
   if (!status.ok()) return status;
   if (is_regular) return ReadSamplesBytes(bytes, path, options, table);
   std::ifstream stream(path, std::ios::binary);
-  if (!stream) return Status::BadInput(PrintableUtf8(path) + ": cannot open");
+  if (!stream) {
+    return Status::BadInput(PrintableUtf8(path) + ": cannot open: " + std::strerror(errno));
+  }
   return ReadSamplesStream(stream, path, options, table);
+}
+
+// Declared with the CSV reader (io/samples_csv.h); here so that files are read one way.
+Status ReadSamplesCsvFile(const std::string& path, const SamplesCsvOptions& options,
+                          SampleTable* table) {
+  SamplesCsvOptions csv = options;
+  csv.format = SamplesFormat::kCsv;
+  return ReadSamplesFile(path, csv, table);
 }
 
 }  // namespace ironfit
