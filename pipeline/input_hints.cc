@@ -25,20 +25,26 @@ std::vector<std::pair<std::string, double>> KnownChipScales() {
 
 bool InEarthRange(double field_ut) { return field_ut >= kEarthMinUt && field_ut <= kEarthMaxUt; }
 
-// A sphere through `points` by linear least squares (|p|² = 2c·p + k, R² = k + |c|²): no
+// A sphere through `points` by linear least squares (|q|² = 2c·q + k, R² = k + |c|², q the
+// points about their mean, which keeps the 4×4 normal equations well conditioned): no
 // iteration, and what the test needs, which compares residuals of one and of two spheres
 // alike. Returns the sum of squared geometric residuals |p − c| − R.
 double SphereRss(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d* centre,
                  double* radius) {
-  Eigen::MatrixXd a(points.size(), 4);
-  Eigen::VectorXd b(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    a.row(i) << 2.0 * points[i].transpose(), 1.0;
-    b[i] = points[i].squaredNorm();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d right = Eigen::Vector4d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d q = p - mean;
+    const Eigen::Vector4d row(2.0 * q.x(), 2.0 * q.y(), 2.0 * q.z(), 1.0);
+    normal.noalias() += row * row.transpose();
+    right += row * q.squaredNorm();
   }
-  const Eigen::Vector4d x = a.colPivHouseholderQr().solve(b);
-  *centre = x.head<3>();
-  *radius = std::sqrt(std::max(0.0, x[3] + centre->squaredNorm()));
+  const Eigen::Vector4d x = normal.ldlt().solve(right);
+  *centre = mean + x.head<3>();
+  *radius = std::sqrt(std::max(0.0, x[3] + x.head<3>().squaredNorm()));
   double rss = 0.0;
   for (const Eigen::Vector3d& p : points) rss += std::pow((p - *centre).norm() - *radius, 2);
   return rss;
@@ -146,11 +152,16 @@ std::vector<UnitCandidate> UnitCandidates(double values_radius) {
 std::optional<TwoSpheres> InterleavedSpheres(const ImuSamples& imu) {
   // In the sensor's space, not calibrated: the one fit of two sensors can be anything, while
   // one sensor's soft iron of a few % leaves both halves the same ellipsoid.
-  std::vector<Eigen::Vector3d> halves[2];
+  // Pairs of consecutive samples, evenly spread over at most kMaxSamples: two spheres show in a
+  // few thousand samples as well as in a million, at a fraction of the cost.
+  constexpr std::size_t kMaxSamples = 20000;
+  const std::size_t pair_step = std::max<std::size_t>(1, imu.field_ut.size() / kMaxSamples);
+  std::vector<Eigen::Vector3d> halves[2], all;
   for (std::size_t i = 0; i < imu.field_ut.size(); ++i) {
+    if ((i / 2) % pair_step != 0) continue;
     halves[imu.RowOf(i) % 2].push_back(imu.field_ut[i]);
+    all.push_back(imu.field_ut[i]);
   }
-  const std::vector<Eigen::Vector3d>& all = imu.field_ut;
   // A sphere has 4 parameters: each half needs several times as many samples.
   constexpr std::size_t kMinHalf = 20;
   if (halves[0].size() < kMinHalf || halves[1].size() < kMinHalf) return std::nullopt;

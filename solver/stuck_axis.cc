@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -41,10 +43,23 @@ double HalfInterdecileRange(std::vector<double>* values) {
   return 0.5 * ((*values)[high] - low_value);
 }
 
+// A hash of a double's bits, mixed by one multiplication: std::hash<double> hashes the bytes
+// (murmur), which took a tenth of a 1M-sample run here. 0.0 and -0.0 compare equal, so they
+// hash alike.
+struct ValueHash {
+  std::size_t operator()(double value) const {
+    uint64_t bits = 0;
+    if (value != 0.0) std::memcpy(&bits, &value, sizeof(bits));
+    bits *= 0x9E3779B97F4A7C15ull;
+    return static_cast<std::size_t>(bits ^ (bits >> 32));
+  }
+};
+
 // Rule 1 on one axis: the over-represented values with their neighbours' median count.
 std::vector<StuckAxisValue> OverRepresented(const std::vector<Eigen::Vector3d>& samples_ut,
                                             int axis) {
-  std::unordered_map<double, std::size_t> counts;
+  std::unordered_map<double, std::size_t, ValueHash> counts;
+  counts.reserve(4096);
   std::size_t runs = 0;  // Maximal runs of one value in file order.
   for (std::size_t i = 0; i < samples_ut.size(); ++i) {
     const double value = samples_ut[i][axis];
