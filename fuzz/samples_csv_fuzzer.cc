@@ -42,6 +42,7 @@
 
 #include "fuzz/fuzz_checks.h"
 #include "io/samples_csv.h"
+#include "io/samples_reader.h"
 #include "pipeline/imu_samples.h"
 #include "sensors/sensor_chain.h"
 
@@ -283,9 +284,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const Status file_status = ReadAsFile(text, options, &path, &from_file);
 
   // The same bytes as a stream, under the same name so that messages compare.
+  // Through the stream reader of io/samples_reader.h, as the file is read: both then add the
+  // same hints (a CSV that looks like a MotionCal stream says so).
   std::istringstream stream(text);
   SampleTable table;
-  const Status status = ReadSamplesCsv(stream, path, options, &table);
+  SamplesCsvOptions as_csv = options;
+  as_csv.format = SamplesFormat::kCsv;
+  const Status status = ReadSamplesStream(stream, path, as_csv, &table);
   fuzz::CheckStatus(status);
   FUZZ_CHECK(status.ok() || status.code() == Status::Code::kBadInput);
   FUZZ_CHECK(status.code() == file_status.code());
