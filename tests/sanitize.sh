@@ -20,7 +20,7 @@ fuzzers=($(sed -n 's/^set(IRONFIT_FUZZ_TARGETS \(.*\))$/\1/p' fuzz/targets.cmake
 # Input size limits: samples files of a few hundred rows keep a fit at milliseconds; the
 # calibration files that `fit --json` writes are 4-8 KB.
 declare -A max_len=([samples_csv_fuzzer]=4096 [calibration_file_fuzzer]=16384
-                    [fit_pipeline_fuzzer]=4096)
+                    [fit_pipeline_fuzzer]=4096 [motioncal_fuzzer]=4096 [ulog_fuzzer]=4096)
 
 # -O1: fast enough to run the suite, and frames stay readable. No NDEBUG (RelWithDebInfo's
 # default flags are replaced), so Eigen's index assertions and glog's DCHECKs are on too, and
