@@ -1,12 +1,16 @@
 #include "io/file_bytes.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <vector>
 
+#include "common/parallel_for.h"
 #include "common/utf8.h"
 
 namespace ironfit {
@@ -40,11 +44,49 @@ Status Changed(const std::string& shown, const char* how) {
                           "once it is complete, or read a copy");
 }
 
+// pread of [from, to) into data + from until done or the file ends; the errno of a failure, else
+// 0, with *got the bytes read.
+int ReadRange(int fd, std::size_t from, std::size_t to, char* data, std::size_t* got) {
+  *got = 0;
+  while (from + *got < to) {
+    const ssize_t n =
+        pread(fd, data + from + *got, to - from - *got, static_cast<off_t>(from + *got));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return errno;
+    if (n == 0) break;
+    *got += static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
 }  // namespace
 
+FileBytes::~FileBytes() {
+  if (data_ != nullptr) munmap(data_, capacity_);
+}
+
+bool FileBytes::Reserve(std::size_t capacity) {
+  if (data_ != nullptr) munmap(data_, capacity_);
+  data_ = nullptr;
+  capacity_ = size_ = 0;
+  void* memory = mmap(nullptr, std::max<std::size_t>(capacity, 1), PROT_READ | PROT_WRITE,
+                      MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+  if (memory == MAP_FAILED) return false;
+  data_ = static_cast<char*>(memory);
+  capacity_ = std::max<std::size_t>(capacity, 1);
+  return true;
+}
+
 Status ReadWholeFile(const std::string& path, std::string* bytes, bool* is_regular) {
+  FileBytes file;
+  const Status status = ReadWholeFile(path, &file, is_regular);
+  bytes->assign(file.view());
+  return status;
+}
+
+Status ReadWholeFile(const std::string& path, FileBytes* bytes, bool* is_regular) {
   const std::string shown = PrintableUtf8(path);
-  bytes->clear();
+  bytes->set_size(0);
   *is_regular = false;
   // A FIFO is not opened here: its opening pairs it with a writer, and the stream reader's own
   // opening would then wait for another one (a hang, found by tests/file_bytes_test.cc).
@@ -64,18 +106,41 @@ Status ReadWholeFile(const std::string& path, std::string* bytes, bool* is_regul
   const std::size_t size = static_cast<std::size_t>(before.st_size);
   if (read_hook != nullptr) read_hook(path);
   // One byte more than the file should hold: reading it means the file grew.
-  bytes->resize(size + 1);
+  if (!bytes->Reserve(size + 1)) {
+    return Status::BadInput(shown + ": cannot read: no memory for " + std::to_string(size) +
+                            " bytes");
+  }
+  // The copy out of the page cache is the cost of read(2) over a mapping: spread over the
+  // threads (pread of one range each, 4 MB at least) it costs what the parse's first pass does.
+  std::vector<std::size_t> got_in_range(ParallelForThreads(size, ParallelThreads(), 1 << 22), 0);
+  std::vector<int> error_in_range(got_in_range.size(), 0);
+  const std::size_t per_range = (size + got_in_range.size() - 1) / got_in_range.size();
+  ParallelFor(
+      got_in_range.size(), static_cast<int>(got_in_range.size()),
+      [&](int, std::size_t begin, std::size_t end) {
+        for (std::size_t k = begin; k < end; ++k) {
+          const std::size_t from = k * per_range, to = std::min(size, from + per_range);
+          error_in_range[k] = ReadRange(fd.get(), from, to, bytes->data(), &got_in_range[k]);
+        }
+      },
+      /*min_per_thread=*/1);
   std::size_t done = 0;
-  while (done < bytes->size()) {
-    const ssize_t got = read(fd.get(), bytes->data() + done, bytes->size() - done);
-    if (got < 0 && errno == EINTR) continue;
-    if (got < 0) return Status::BadInput(shown + ": cannot read: " + std::strerror(errno));
-    if (got == 0) break;
-    done += static_cast<std::size_t>(got);
+  for (std::size_t k = 0; k < got_in_range.size(); ++k) {
+    if (error_in_range[k] != 0) {
+      return Status::BadInput(shown + ": cannot read: " + std::strerror(error_in_range[k]));
+    }
+    done += got_in_range[k];
+  }
+  // One byte more than the file should hold: reading it means the file grew.
+  if (done == size) {
+    std::size_t extra = 0;
+    const int error = ReadRange(fd.get(), size, size + 1, bytes->data(), &extra);
+    if (error != 0) return Status::BadInput(shown + ": cannot read: " + std::strerror(error));
+    done += extra;
   }
   if (done < size) return Changed(shown, "shrank");
   if (done > size) return Changed(shown, "grew");
-  bytes->resize(size);
+  bytes->set_size(size);
   struct stat after = {};
   if (fstat(fd.get(), &after) != 0 || !SameVersion(before, after)) {
     return Changed(shown, "changed");

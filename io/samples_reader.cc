@@ -151,11 +151,11 @@ Status ReadSamplesStream(std::istream& in, const std::string& source_name,
 Status ReadSamplesFile(const std::string& path, const SamplesCsvOptions& options,
                        SampleTable* table) {
   if (path == "-") return ReadSamplesStream(std::cin, "stdin", options, table);
-  std::string bytes;
+  FileBytes bytes;
   bool is_regular = false;
   const Status status = ReadWholeFile(path, &bytes, &is_regular);
   if (!status.ok()) return status;
-  if (is_regular) return ReadSamplesBytes(bytes, path, options, table);
+  if (is_regular) return ReadSamplesBytes(bytes.view(), path, options, table);
   std::ifstream stream(path, std::ios::binary);
   if (!stream) {
     return Status::BadInput(PrintableUtf8(path) + ": cannot open: " + std::strerror(errno));
