@@ -13,6 +13,7 @@
 #include "io/samples_csv.h"
 #include "io/samples_reader.h"
 #include "tests/cli_run.h"
+#include "tests/samples_read_checks.h"
 #include "tests/testing.h"
 
 namespace ironfit {
@@ -25,17 +26,12 @@ Status Read(const std::string& text, SampleTable* table, SamplesCsvOptions optio
 }
 
 SampleTable ReadOk(const std::string& text, SamplesCsvOptions options = {}) {
-  SampleTable table;
-  const Status status = Read(text, &table, options);
-  EXPECT_TRUE(status.ok()) << status.message();
-  return table;
+  return ReadOkWith(Read, text, options);
 }
 
+// The message of a read that must fail with kBadInput.
 std::string ReadError(const std::string& text, SamplesCsvOptions options = {}) {
-  SampleTable table;
-  const Status status = Read(text, &table, options);
-  EXPECT_EQ(status.code(), Status::Code::kBadInput) << "read succeeded: " << text;
-  return status.message();
+  return ReadErrorWith(Read, text, options);
 }
 
 SamplesCsvOptions Skipping() {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common/parallel_for.h"
+#include "tests/samples_read_checks.h"
 
 namespace ironfit {
 namespace {
@@ -15,18 +16,12 @@ Status Read(const std::string& text, SampleTable* table, SamplesCsvOptions optio
 }
 
 SampleTable ReadOk(const std::string& text, SamplesCsvOptions options = {}) {
-  SampleTable table;
-  const Status status = Read(text, &table, options);
-  EXPECT_TRUE(status.ok()) << status.message();
-  return table;
+  return ReadOkWith(Read, text, options);
 }
 
 // The message of a read that must fail with kBadInput.
 std::string ReadError(const std::string& text, SamplesCsvOptions options = {}) {
-  SampleTable table;
-  const Status status = Read(text, &table, options);
-  EXPECT_EQ(status.code(), Status::Code::kBadInput) << "read succeeded: " << text;
-  return status.message();
+  return ReadErrorWith(Read, text, options);
 }
 
 TEST(SamplesCsvTest, ReadsCommaSeparatedWithLineNumbers) {
