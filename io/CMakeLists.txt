@@ -12,6 +12,7 @@ add_library(ironfit_io
   samples_csv.cc
   samples_reader.cc
   samples_writer.cc
+  sigbus_guard.cc
   text_file.cc
   truth_json.cc
   ulog_format.cc ulog_reader.cc ulog_samples.cc

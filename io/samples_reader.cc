@@ -155,7 +155,12 @@ Status ReadSamplesFile(const std::string& path, const SamplesCsvOptions& options
   bool is_regular = false;
   const Status status = ReadWholeFile(path, &bytes, &is_regular);
   if (!status.ok()) return status;
-  if (is_regular) return ReadSamplesBytes(bytes.view(), path, options, table);
+  if (is_regular) {
+    const Status read = ReadSamplesBytes(bytes.view(), path, options, table);
+    // A file changed under the reader makes any result of its bytes, a parse error too, moot.
+    const Status unchanged = bytes.CheckUnchanged();
+    return unchanged.ok() ? read : unchanged;
+  }
   std::ifstream stream(path, std::ios::binary);
   if (!stream) {
     return Status::BadInput(PrintableUtf8(path) + ": cannot open: " + std::strerror(errno));

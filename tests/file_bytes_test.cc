@@ -11,8 +11,10 @@
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "io/samples_reader.h"
+#include "io/sigbus_guard.h"
 #include "tests/cli_run.h"
 #include "tests/testing.h"
 
@@ -80,6 +82,42 @@ TEST_F(FileBytesTest, AFileThatShrinksGrowsOrChangesWhileReadIsRefused) {
               std::string::npos)
         << status.message();
   }
+}
+
+// Truncated to 10 bytes between the size and the mapping, a file of three pages: its second and
+// third pages are past the end, and touching them is a SIGBUS that the guard (io/sigbus_guard.h)
+// turns into zeros. Without the guard this test dies of the signal.
+TEST_F(FileBytesTest, PagesPastATruncatedEndReadAsZerosAndTheFileIsRefused) {
+  const std::string path = TempPath("pages.csv");
+  const std::size_t size = 3 * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  WriteFile(path, std::string(size, '7'));
+  change = Change::kTruncate;
+  FileBytes bytes;
+  bool is_regular = false;
+  ASSERT_TRUE(ReadWholeFile(path, &bytes, &is_regular).ok());
+  ASSERT_EQ(bytes.view().size(), size);
+  std::size_t zeros = 0;
+  for (const char byte : bytes.view()) zeros += byte == '\0';
+  EXPECT_GE(zeros, size - 10);
+  const Status status = bytes.CheckUnchanged();
+  EXPECT_NE(status.message().find("pages.csv: the file shrank while it was read"),
+            std::string::npos)
+      << status.message();
+}
+
+// With every guard slot taken (64 files read at once), the file is read by a copy instead, and
+// still checked.
+TEST_F(FileBytesTest, WithNoGuardSlotLeftTheFileIsCopiedAndStillChecked) {
+  std::vector<int> taken;
+  static const char kSomewhere[1] = {0};
+  for (int slot; (slot = RegisterGuardedMapping(kSomewhere, 1)) != kNoSlot;) taken.push_back(slot);
+  Status status;
+  EXPECT_EQ(ReadWith(Change::kNone, &status), "x,y,z\n1,2,3\n4,5,6\n");
+  EXPECT_TRUE(status.ok()) << status.message();
+  ReadWith(Change::kAppend, &status);
+  EXPECT_NE(status.message().find("the file grew"), std::string::npos) << status.message();
+  for (const int slot : taken) UnregisterGuardedMapping(slot);
+  EXPECT_FALSE(taken.empty());
 }
 
 TEST_F(FileBytesTest, AFifoIsReadAsAStream) {
