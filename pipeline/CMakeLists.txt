@@ -2,6 +2,8 @@
 add_library(ironfit_pipeline
   apply.cc
   calibration_run.cc
+  check.cc
+  check_text.cc
   declared_units.cc
   fit_parameters.cc
   imu_samples.cc

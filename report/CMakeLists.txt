@@ -9,6 +9,7 @@ add_library(ironfit_report
   svg_plots.cc
   text_report.cc
   text_table.cc
+  verdict.cc
   xml_writer.cc
 )
 target_link_libraries(ironfit_report PUBLIC ironfit_io PRIVATE fmt::fmt)

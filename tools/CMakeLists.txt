@@ -2,6 +2,7 @@
 # registrations in an unreferenced archive member would be dropped by the linker.
 add_executable(ironfit
   apply_command.cc
+  check_command.cc
   command_line.cc
   commands.cc
   fit_command.cc

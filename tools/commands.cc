@@ -42,8 +42,18 @@ const std::vector<Command>& CommandTable() {
        "  --calibration=PATH   the calibration file of `ironfit fit --json` (required)\n"
        "  --output=PATH        the CSV to write (default: stdout)\n"
        "  --columns, --imu_column, --hofl_column   as for fit (default: as in the calibration)\n"
+       "  --max_flagged_percent=50  --max_rms_percent=3   exit 4 beyond either (rows written)\n"
        "  --threads=N          threads for the run (default 0: one per core)\n",
        RunApplyCommand},
+
+      {"check", "check --calibration=CAL.json SAMPLES.csv",
+       "judge a calibration on another recording of the sensor",
+       "  --calibration=PATH   the calibration file of `ironfit fit --json` (required)\n"
+       "  --columns, --imu_column, --hofl_column   as for fit (default: as in the calibration)\n"
+       "  the quality gates of fit (exit 4 when one fails), on this recording's rows, and\n"
+       "  --max_flagged_percent=50   rows the calibration's outlier rule may flag (apply too)\n"
+       "  --threads=N          threads for the run (default 0: one per core)\n",
+       RunCheckCommand},
 
       {"synth", "synth [flags] --output=SAMPLES.csv [--truth_output=TRUTH.json]", "",
        "  --samples=N  --field_ut=F (48)  --offset_ut=X,Y,Z  --noise_ut=S (0.3)  --seed=N\n"

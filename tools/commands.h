@@ -24,6 +24,7 @@ const std::vector<Command>& CommandTable();
 
 int RunFitCommand(const std::vector<std::string>& arguments);      // fit_command.cc
 int RunApplyCommand(const std::vector<std::string>& arguments);    // apply_command.cc
+int RunCheckCommand(const std::vector<std::string>& arguments);    // check_command.cc
 int RunSynthCommand(const std::vector<std::string>& arguments);    // synth_command.cc
 int RunServeCommand(const std::vector<std::string>& arguments);    // serve_command.cc
 int RunSensorsCommand(const std::vector<std::string>& arguments);  // sensors_command.cc
