@@ -118,6 +118,9 @@ struct SampleTable {
   std::vector<std::string> imu_names;  // In order of first appearance.
   std::vector<uint8_t> overflow;       // 1 where the overflow flag is set; empty without one.
   std::string overflow_column;         // The overflow column used, if any.
+  // Per imu_names entry: the sensor's device id where the format has one (ULog sensor_mag
+  // device_id), −1 where not; empty for formats without.
+  std::vector<int64_t> imu_device_ids;
   // Accelerometer and gyroscope values of each sample, when the file has them (MotionCal, ULog,
   // --accel_columns); empty otherwise. accel_unit and gyro_unit say in what: "g", "m/s²",
   // "°/s", "rad/s", or "" for a CSV column's unknown unit.

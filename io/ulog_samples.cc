@@ -175,6 +175,7 @@ class TableBuilder {
       std::string name = message.subscription->topic + "." + std::to_string(multi_id);
       if (has_device) name += " (device_id " + std::to_string(device_id) + ")";
       table_->imu_names.push_back(std::move(name));
+      table_->imu_device_ids.push_back(has_device ? static_cast<int64_t>(device_id) : -1);
     }
     return known->second;
   }

@@ -47,6 +47,7 @@ Status CalibrateTable(SampleTable&& table, const FitSettings& settings, Calibrat
   const Status status = ChainForTable(table, settings, &run->chain);
   if (!status.ok()) return status;
   run->input = InputOf(table, settings);
+  run->device_ids = table.imu_device_ids;
   const HintContext hints = HintContextOf(table, settings);
   run->imus = SplitByImu(std::move(table), run->chain);
   run->results.clear();

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,6 +27,9 @@ struct CalibrationRun {
   SensorChain chain;
   std::vector<ImuSamples> imus;
   std::vector<ImuCalibration> results;  // One per IMU, in the same order.
+  // Per IMU: the device id the input gave it (SampleTable::imu_device_ids), −1 for none; empty
+  // when the format has none.
+  std::vector<int64_t> device_ids;
   // The worst of the IMUs' outcomes (common/outcome.h): kGateFailed when a calibration fails a
   // gate, kUndetermined when one could not be determined.
   Outcome outcome = Outcome::kCalibrated;

@@ -46,6 +46,10 @@ Status ResolveTemplates(const OutputTemplates& templates, const std::string& inp
   if (status.ok()) {
     status = OutputPath("report", templates.report, input, ".html", batch, &paths->report);
   }
+  if (status.ok()) {
+    status = OutputPath("ardupilot", templates.ardupilot, input, ".parm", batch, &paths->ardupilot);
+  }
+  if (status.ok()) status = OutputPath("px4", templates.px4, input, ".params", batch, &paths->px4);
   // A directory per input in a batch: DIR/NAME, or the {name} path.
   if (status.ok()) {
     status = OutputPath("plots", templates.plots, input, "", batch, &paths->plots_dir);
@@ -98,7 +102,8 @@ Status ResolveOutputPaths(const OutputTemplates& templates, const std::string& i
   const Status status = ResolveTemplates(templates, input, batch, paths);
   if (!status.ok()) return status;
   // Input files are never written: an output that names an input (by any path) is refused.
-  for (const std::string* output : {&paths->json, &paths->header, &paths->report}) {
+  for (const std::string* output :
+       {&paths->json, &paths->header, &paths->report, &paths->ardupilot, &paths->px4}) {
     if (SameFile(*output, input) || (!truth.empty() && SameFile(*output, truth))) {
       return Status::BadInput(*output + " is an input file; inputs are never written");
     }

@@ -10,13 +10,16 @@
 
 namespace ironfit {
 
-// The outputs as the user names them (the flags --json, --header, --report, --plots): a path,
-// a directory, or a path with {name}; empty: not written. json "-" is stdout.
+// The outputs as the user names them (the flags --json, --header, --report, --plots,
+// --ardupilot, --px4): a path, a directory, or a path with {name}; empty: not written. json "-"
+// is stdout.
 struct OutputTemplates {
   std::string json;
   std::string header;
   std::string report;
   std::string plots;
+  std::string ardupilot;  // .parm
+  std::string px4;        // .params
 };
 
 // Where the outputs of one input go; empty: not written.
@@ -25,6 +28,8 @@ struct OutputPaths {
   std::string header;
   std::string report;
   std::string plots_dir;
+  std::string ardupilot;
+  std::string px4;
 };
 
 // The input files: the arguments, with a directory standing for the .csv files in it (sorted).

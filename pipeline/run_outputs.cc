@@ -5,6 +5,7 @@
 #include "common/atomic_file.h"
 #include "io/calibration_json.h"
 #include "io/json_format.h"
+#include "report/autopilot_params.h"
 #include "report/firmware_header.h"
 #include "report/html_report.h"
 #include "report/svg_plots.h"
@@ -41,6 +42,28 @@ Status WritePlots(const std::string& dir, const RunOutputs& outputs) {
   return Status::Ok();
 }
 
+// The .parm and .params files asked for; on failure none of them.
+Status FormatAutopilotOutputs(const CalibrationRun& run, const OutputRequest& request,
+                              RunOutputs* outputs) {
+  AutopilotParamsOptions options;
+  options.compass_index = request.compass_index;
+  options.source = request.source;
+  options.date = request.date;
+  options.device_ids = run.device_ids;
+  Status status;
+  if (request.ardupilot) {
+    status = FormatArdupilotParams(run.results, options, &outputs->ardupilot_params);
+  }
+  if (status.ok() && request.px4) {
+    status = FormatPx4Params(run.results, options, &outputs->px4_params);
+  }
+  if (!status.ok()) {
+    outputs->ardupilot_params.clear();
+    outputs->px4_params.clear();
+  }
+  return status;
+}
+
 }  // namespace
 
 Status FormatRunOutputs(const CalibrationRun& run, const OutputRequest& request,
@@ -63,15 +86,18 @@ Status FormatRunOutputs(const CalibrationRun& run, const OutputRequest& request,
         FormatHtmlReport(request.source, chain, run.results, samples, request.date, run.input);
   }
   if (request.plots) AddPlots(run, outputs);
-  return Status::Ok();
+  return FormatAutopilotOutputs(run, request, outputs);
 }
 
-Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths,
-                       const std::string& date) {
+Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths, const std::string& date,
+                       int compass_index) {
   OutputRequest request;
   request.header = !paths.header.empty();
   request.html_report = !paths.report.empty();
   request.plots = !paths.plots_dir.empty();
+  request.ardupilot = !paths.ardupilot.empty();
+  request.px4 = !paths.px4.empty();
+  request.compass_index = compass_index;
   request.source = run.source;
   request.date = date;
   RunOutputs outputs;
@@ -79,7 +105,9 @@ Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths,
   const std::pair<const std::string*, std::string> files[] = {
       {&paths.json, FormatJson(outputs.calibration)},
       {&paths.header, std::move(outputs.header)},
-      {&paths.report, std::move(outputs.html_report)}};
+      {&paths.report, std::move(outputs.html_report)},
+      {&paths.ardupilot, std::move(outputs.ardupilot_params)},
+      {&paths.px4, std::move(outputs.px4_params)}};
   for (const auto& [path, text] : files) {
     if (status.ok() && !path->empty()) status = WriteFileAtomically(*path, text);
   }

@@ -21,6 +21,10 @@ struct OutputRequest {
   bool header = false;
   bool html_report = false;
   bool plots = false;
+  bool ardupilot = false;  // The .parm and .params files (report/autopilot_params.h).
+  bool px4 = false;
+  // Which IMU is which compass: AutopilotParamsOptions::compass_index.
+  int compass_index = 0;
   std::string source;  // How the header and the report name the samples: a path, "device SN".
   std::string date;    // When they were made (FormatUtcDate).
 };
@@ -29,21 +33,26 @@ struct RunOutputs {
   nlohmann::ordered_json calibration;  // The calibration file's document.
   std::string header;                  // The C header for firmware, when asked for.
   std::string html_report;             // When asked for.
+  std::string ardupilot_params;        // When asked for.
+  std::string px4_params;              // When asked for.
   // Each IMU's plots as (file name, SVG): imu<k>_<plot>.svg, by index, not by the IMU's name,
   // so that a name from the file cannot make a path.
   std::vector<std::pair<std::string, std::string>> plots;
 };
 
 // The calibration file always; fails only when an asked-for header cannot be made (a generic
-// sensor, no IMU: report/firmware_header.h), with the calibration made and the header empty.
+// sensor, no IMU: report/firmware_header.h) or an asked-for autopilot file (an IMU without a
+// fit, a calibration the autopilot would reject: report/autopilot_params.h), with the
+// calibration made and that output empty.
 // Every output describes run.chain, the chain the samples were read with.
 Status FormatRunOutputs(const CalibrationRun& run, const OutputRequest& request,
                         RunOutputs* outputs);
 
 // What `ironfit fit` writes for one input: each output that `paths` names, each written whole
-// or not at all (common/atomic_file.h); json "-" goes to stdout. `date` as in OutputRequest.
-Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths,
-                       const std::string& date);
+// or not at all (common/atomic_file.h); json "-" goes to stdout. `date` and `compass_index` as
+// in OutputRequest.
+Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths, const std::string& date,
+                       int compass_index = 0);
 
 }  // namespace ironfit
 

@@ -1,5 +1,6 @@
 # What people and firmware read: the text and HTML reports, SVG plots, the C header.
 add_library(ironfit_report
+  autopilot_params.cc
   c_text.cc
   firmware_header.cc
   html_report.cc

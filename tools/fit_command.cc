@@ -10,6 +10,7 @@
 #include "pipeline/calibration_run.h"
 #include "pipeline/output_paths.h"
 #include "pipeline/run_outputs.h"
+#include "report/autopilot_params.h"
 #include "report/firmware_header.h"
 #include "report/text_report.h"
 #include "tools/command_line.h"
@@ -22,6 +23,11 @@ DEFINE_string(json, "", "write the calibration file here ('-': stdout, the repor
 DEFINE_string(header, "", "write a C header for firmware here (counts sensors)");
 DEFINE_string(report, "", "write a self-contained HTML report with plots here");
 DEFINE_string(plots, "", "write each IMU's SVG plots into this directory (made if missing)");
+DEFINE_string(ardupilot, "", "write ArduPilot compass parameters (.parm) here");
+DEFINE_string(px4, "", "write PX4 magnetometer parameters (QGroundControl .params) here");
+DEFINE_int32(compass_index, 0,
+             "with --ardupilot/--px4: write compass N's parameters (1-3; PX4 1-4, as CAL_MAG<N-1>) "
+             "for the only IMU, or for the N-th IMU of several; 0: one compass per IMU");
 
 namespace ironfit {
 namespace {
@@ -108,7 +114,7 @@ FileResult FitFile(const std::string& file, const FitCommandSettings& settings,
     std::ostream& report_stream = paths.json == "-" ? std::cerr : std::cout;
     report_stream << FormatTextReport(run.source, run.chain, run.results, run.input) << std::flush;
   }
-  status = WriteRunOutputs(run, paths, FormatUtcDate(std::time(nullptr)));
+  status = WriteRunOutputs(run, paths, FormatUtcDate(std::time(nullptr)), FLAGS_compass_index);
   if (!status.ok()) return fail(status);
   for (const ImuCalibration& imu : run.results) {
     if (!imu.status.ok() && !settings.batch) {
@@ -134,7 +140,11 @@ Status SettingsFromFlags(FitCommandSettings* settings) {
   if (status.ok() && !FLAGS_header.empty()) {
     status = CheckFirmwareHeaderSensor(settings->fit.chain);
   }
-  settings->outputs = {FLAGS_json, FLAGS_header, FLAGS_report, FLAGS_plots};
+  if (status.ok()) {
+    status = CheckCompassIndex(FLAGS_compass_index, !FLAGS_ardupilot.empty(), !FLAGS_px4.empty());
+  }
+  settings->outputs = {FLAGS_json,  FLAGS_header,    FLAGS_report,
+                       FLAGS_plots, FLAGS_ardupilot, FLAGS_px4};
   return status;
 }
 
