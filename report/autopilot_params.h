@@ -19,6 +19,8 @@
 //    correct_field ignores a SCALE outside COMPASS_MIN..MAX_SCALE_FACTOR = 1/1.5..1.5
 //    (Compass::have_scale_factor); the arming check refuses a field outside
 //    AP_ARMING_COMPASS_MAGFIELD_MIN..MAX = 185..875 mG (libraries/AP_Arming/AP_Arming.cpp).
+//    ArduPilot corrects after rotating into the vehicle's frame (accumulate_sample calls
+//    rotate_field first), so the parameters hold in the frame of the samples: that frame.
 //
 //  PX4 (src/lib/sensor_calibration/Magnetometer.hpp, calibration::Magnetometer::Correct):
 //    corrected_gauss = R·(S_px4·(raw_gauss − OFF)), S_px4 diagonal CAL_MAGn_{X,Y,Z}SCALE and
