@@ -15,6 +15,7 @@ namespace ironfit {
 
 // The inputs as `check` reads them (CheckRequest), and the CSV to write.
 struct ApplyRequest : CheckRequest {
+  ApplyRequest() { command = "apply"; }
   std::string output;  // "-": standard output.
 };
 

@@ -48,24 +48,29 @@ SamplesCsvOptions CsvOptions(const CheckRequest& request, const CalibrationFile&
   return CsvOptionsForSensor(file.chain, csv);
 }
 
-// apply repeats its input's rows with calibrated columns after them, which only CSV has: a
-// MotionCal stream or a ULog is refused by name rather than with the CSV reader's message about
-// its header. `text` is what was read, which starts with the format's marks even when the CSV
-// read stopped early.
-Status RefuseOtherFormats(const std::string& source, const std::string& text, Status status) {
+// apply repeats its input's rows with calibrated columns after them, which only CSV has, and
+// check reads its input as apply does: a MotionCal stream or a ULog is refused by name rather
+// than with the CSV reader's message about its header. `text` is what was read, which starts
+// with the format's marks even when the CSV read stopped early.
+Status RefuseOtherFormats(const std::string& command, const std::string& source,
+                          const std::string& text, Status status) {
   const SamplesFormat format =
       DetectSamplesFormat(std::string_view(text).substr(0, kFormatProbeBytes));
   if (format == SamplesFormat::kCsv) return status;
+  const bool apply = command == "apply";
   return Status::BadInput(
       PrintableUtf8(source) + " is " +
-      (format == SamplesFormat::kUlog ? "a PX4 ULog" : "a MotionCal stream (Raw: lines)") +
-      ": apply writes its input's rows back as CSV with the calibrated field added, and reads "
-      "CSV only; write the samples as CSV (x,y,z columns) and apply the calibration to that");
+      (format == SamplesFormat::kUlog ? "a PX4 ULog" : "a MotionCal stream (Raw: lines)") + ": " +
+      (apply ? "apply writes its input's rows back as CSV with the calibrated field added, and "
+               "reads CSV only"
+             : "check reads CSV only, as apply does") +
+      "; write the samples as CSV (x,y,z columns) and " +
+      (apply ? "apply the calibration to that" : "check the calibration on that"));
 }
 
 // The whole input (the output repeats its rows), from a file or standard input ("-").
-Status ReadSamples(const std::string& source, const SamplesCsvOptions& csv, std::string* text,
-                   SampleTable* table) {
+Status ReadSamples(const std::string& command, const std::string& source,
+                   const SamplesCsvOptions& csv, std::string* text, SampleTable* table) {
   std::ifstream file;
   if (source != "-") {
     file.open(source, std::ios::binary);
@@ -73,7 +78,7 @@ Status ReadSamples(const std::string& source, const SamplesCsvOptions& csv, std:
   }
   const Status status = source == "-" ? ReadSamplesCsv(std::cin, "stdin", csv, text, table)
                                       : ReadSamplesCsv(file, source, csv, text, table);
-  return RefuseOtherFormats(source == "-" ? "stdin" : source, *text, status);
+  return RefuseOtherFormats(command, source == "-" ? "stdin" : source, *text, status);
 }
 
 // The calibration entry for the samples of IMU `name`; a file of one IMU read without an IMU
@@ -163,8 +168,8 @@ Status ReadCalibrationAndSamples(const CheckRequest& request, CalibrationAndSamp
   Status status = ReadCalibrationFile(request.calibration, &inputs->file);
   if (status.ok()) status = CheckSensor(request, inputs->file);
   if (status.ok()) {
-    status = ReadSamples(request.samples, CsvOptions(request, inputs->file), &inputs->text,
-                         &inputs->table);
+    status = ReadSamples(request.command, request.samples, CsvOptions(request, inputs->file),
+                         &inputs->text, &inputs->table);
   }
   if (!status.ok()) return status;
   inputs->imus = SplitByImu(inputs->table, inputs->file.chain);

@@ -24,8 +24,9 @@
 namespace ironfit {
 
 struct CheckRequest {
-  std::string calibration;  // The calibration file (`ironfit fit --json`).
-  std::string samples;      // The samples file; "-": standard input.
+  std::string command = "check";  // The command, for messages: "check" or "apply".
+  std::string calibration;        // The calibration file (`ironfit fit --json`).
+  std::string samples;            // The samples file; "-": standard input.
   // The sensor, when the user described it: it must be the calibration's. Only the members
   // given are compared (the model always).
   std::optional<FitParameters> sensor;

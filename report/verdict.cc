@@ -17,7 +17,8 @@ bool EndsWith(const std::string& text, const std::string& suffix) {
 std::string FormatGateValue(const std::string& gate, double value) {
   // Four significant digits: a limit of 3 prints as "3", a value as "41.23"; enough to see how
   // far past its limit a value is without reading noise digits.
-  const std::string number = std::isfinite(value) ? fmt::format("{:.4g}", value) : "not a number";
+  if (std::isnan(value)) return "not a number";
+  const std::string number = fmt::format("{:.4g}", value);
   if (EndsWith(gate, "_percent")) return number + " %";
   if (EndsWith(gate, "_deg")) return number + "°";
   if (EndsWith(gate, "_ut")) return number + " µT";

@@ -17,7 +17,8 @@ struct NamedVerdict {
 };
 
 // A gate's value or limit with its unit, from the gate's name: "41.2 %", "0.43", "0.52°",
-// "412 µT" (the names end in _percent, _deg or _ut; the coverage is a fraction).
+// "412 µT" (the names end in _percent, _deg or _ut; the coverage is a fraction); "not a number"
+// for NaN, which fails every gate.
 std::string FormatGateValue(const std::string& gate, double value);
 
 // "max_rms_percent 41.2 % > 3 %": a failed gate, its value, the side it failed on, its limit.

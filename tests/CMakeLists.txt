@@ -11,6 +11,7 @@ add_executable(ironfit_tests
   utf8_test.cc
   calibration_json_test.cc
   calibration_store_test.cc
+  check_cli_test.cc
   counts_fit_test.cc
   coverage_test.cc
   ellipsoid_cost_test.cc

@@ -1,5 +1,6 @@
 // End-to-end: `ironfit apply` round-trips `ironfit fit --json` to the fit's own residuals, keeps
-// every row as written, and refuses files it cannot apply; `ironfit fit` on several files.
+// every row as written, refuses files it cannot apply, and gives the verdict of its gates (exit
+// 4 on another board's recording, 0 on a held-out half); `ironfit fit` on several files.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "common/utf8.h"
+#include "tests/check_recordings.h"
 #include "tests/cli_run.h"
 
 namespace ironfit {
@@ -279,6 +281,54 @@ int main(void) {
     }
     RecordProperty("header_vs_apply_" + std::to_string(&c - cases.data()), std::to_string(worst));
   }
+}
+
+// The case: one board's calibration applied to another board's recording. Every row
+// is still written, flagged; the verdict line, before the summary, says why; the exit status
+// is 4. Only apply's two gates are judged: a recording in use need not cover the sphere.
+TEST(ApplyCliTest, ExitsFourOnARecordingOfAnotherBoard) {
+  const CheckCase other = AnotherBoard("apply_board");
+  const std::string applied = TempPath("board_applied.csv");
+  const CliRun run = Ironfit("apply --calibration=" + other.calibration + " --output=" + applied +
+                             " " + other.samples);
+  EXPECT_EQ(run.exit_status, 4) << run.out << run.err;
+  const std::vector<std::string> summary = Lines(run.out);
+  ASSERT_EQ(summary.size(), 2u) << run.out;
+  EXPECT_EQ(
+      summary[0].rfind("verdict: fails: max_flagged_percent 100 % > 5 %, max_rms_percent ", 0), 0u)
+      << summary[0];
+  EXPECT_EQ(summary[0].find("coverage"), std::string::npos) << summary[0];
+  EXPECT_EQ(summary[1].rfind("applied " + other.calibration + " to 22745 rows", 0), 0u)
+      << summary[1];
+  const std::vector<std::string> in = Lines(Slurp(other.samples));
+  const std::vector<std::string> out = Lines(Slurp(applied));
+  ASSERT_EQ(out.size(), in.size());
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    ASSERT_EQ(Fields(out[i]).back(), "outlier") << "row " << i << ": " << out[i];
+  }
+}
+
+// The calibration of the first half of a recording applied to the second half: the verdict
+// holds, on stderr before the summary when the CSV goes to stdout, and the exit status is 0;
+// the rms gate made to fail alone (a limit below the half's 1.3 %) makes it 4.
+TEST(ApplyCliTest, HoldsOnTheHeldOutHalfAndFailsTheRmsGateAlone) {
+  const CheckCase held_out = HeldOutHalf("apply_holds");
+  const CliRun run =
+      Ironfit("apply --calibration=" + held_out.calibration + " " + held_out.samples);
+  EXPECT_EQ(run.exit_status, 0) << run.err;
+  const std::vector<std::string> summary = Lines(run.err);
+  ASSERT_EQ(summary.size(), 2u) << run.err;
+  EXPECT_EQ(summary[0], "verdict: holds");
+  EXPECT_EQ(summary[1].rfind("applied ", 0), 0u) << summary[1];
+  EXPECT_EQ(FirstLine(run.out), "x,y,z,cal_x_ut,cal_y_ut,cal_z_ut,cal_norm_ut,cal_flag");
+  EXPECT_EQ(Lines(run.out).size(), 6001u);
+
+  const CliRun strict = Ironfit(
+      "apply --max_rms_percent=0.5 --calibration=" + held_out.calibration + " " + held_out.samples);
+  EXPECT_EQ(strict.exit_status, 4) << strict.err;
+  EXPECT_EQ(FirstLine(strict.err).rfind("verdict: fails: max_rms_percent ", 0), 0u) << strict.err;
+  EXPECT_EQ(FirstLine(strict.err).find(','), std::string::npos) << "one gate: " << strict.err;
+  EXPECT_EQ(strict.out, run.out) << "the rows are written whatever the verdict";
 }
 
 // Several files (here a directory): one line each, every file tried, the worst exit status,

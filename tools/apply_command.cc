@@ -23,7 +23,7 @@ int RunApplyCommand(const std::vector<std::string>& files) {
   if (status.ok()) status = CheckGatesFromFlags(&gates);
   if (!status.ok()) return ReportFailure(status);
   ApplyRequest request;
-  static_cast<CheckRequest&>(request) = CheckRequestFromFlags(files[0]);
+  static_cast<CheckRequest&>(request) = CheckRequestFromFlags("apply", files[0]);
   request.output = FLAGS_output.empty() ? "-" : FLAGS_output;
   ApplySummary summary;
   status = ApplyCalibrationFile(request, gates, &summary);

@@ -24,8 +24,9 @@ std::optional<std::string> GivenFlag(const char* name, const std::string& value)
 
 }  // namespace
 
-CheckRequest CheckRequestFromFlags(const std::string& samples) {
+CheckRequest CheckRequestFromFlags(const char* command, const std::string& samples) {
   CheckRequest request;
+  request.command = command;
   request.calibration = FLAGS_calibration;
   request.samples = samples;
   if (SensorFlagsGiven()) request.sensor = FitParametersFromFlags();
@@ -62,7 +63,7 @@ int RunCheckCommand(const std::vector<std::string>& files) {
   CheckGates gates;
   if (status.ok()) status = CheckGatesFromFlags(&gates);
   CheckResult result;
-  const CheckRequest request = CheckRequestFromFlags(files.empty() ? "" : files[0]);
+  const CheckRequest request = CheckRequestFromFlags("check", files.empty() ? "" : files[0]);
   if (status.ok()) status = CheckCalibrationFile(request, gates, &result);
   if (!status.ok()) return ReportFailure(status);
   std::cout << FormatCheckReport(request, result);

@@ -14,8 +14,9 @@ DECLARE_string(calibration);  // apply_command.cc
 
 namespace ironfit {
 
-// The calibration (--calibration), the samples file, the sensor and column flags given.
-CheckRequest CheckRequestFromFlags(const std::string& samples);
+// The calibration (--calibration), the samples file, the sensor and column flags given, for
+// `command` ("check" or "apply").
+CheckRequest CheckRequestFromFlags(const char* command, const std::string& samples);
 
 // fit's quality gates (--max_rms_percent, ...) and --max_flagged_percent.
 Status CheckGatesFromFlags(CheckGates* gates);
