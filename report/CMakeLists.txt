@@ -4,6 +4,7 @@ add_library(ironfit_report
   c_text.cc
   firmware_header.cc
   html_report.cc
+  lis2mdl_registers.cc
   report_model.cc
   svg_draw.cc
   svg_figures.cc

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cstdint>
 #include <functional>
 #include <map>
 
 #include "report/c_text.h"
 #include "report/firmware_header_template.h"
+#include "report/lis2mdl_registers.h"
 
 namespace ironfit {
 namespace {
@@ -49,6 +51,17 @@ std::vector<ImuPart> Parts(const std::vector<ImuCalibration>& results) {
   return parts;
 }
 
+// The chips whose firmware applies the legacy formula (solver/firmware_formula.h's variants):
+// only their headers have its constants.
+bool HasLegacyFormula(const SensorChain& chain) {
+  return chain.model() == SensorModel::kAk8963 || chain.model() == SensorModel::kLis2mdl;
+}
+
+// µT per raw count of each axis: the ASA adjustment times the sensitivity.
+Eigen::Vector3d UtPerCount(const SensorChain& chain) {
+  return chain.adjustment() * chain.sensitivity_ut_per_lsb();
+}
+
 // Spaces glued, so that a wrapped comment never breaks "fit 2.050 uT (4.16 %)".
 std::string Glued(std::string text) {
   for (char& c : text) {
@@ -61,8 +74,31 @@ std::string Rms(const std::string& label, const ResidualStats& stats) {
   return Glued(label + fmt::format(" {:.3f} uT ({:.2f} %)", stats.rms_ut, stats.rms_percent));
 }
 
+// LIS2MDL: the registers the header holds, from the fit, beside the min/max centre.
+std::string Lis2mdlRegisterSummary(const ImuPart& part, const SensorChain& chain) {
+  const Lis2mdlRegisters r = Lis2mdlOffsetRegisters(*part.imu, chain);
+  std::string text =
+      std::string("offset registers (counts): ") +
+      (r.from_fit ? "" : "as there is no full fit, the ") +
+      Glued(fmt::format("{} {}, {}, {}", r.from_fit ? "fit offset" : "min/max centre", r.counts[0],
+                        r.counts[1], r.counts[2]));
+  if (r.from_fit && r.has_minmax) {
+    const Eigen::Vector3d ut_per_count = UtPerCount(chain);
+    text += "; " + Glued(fmt::format("min/max centre {}, {}, {}", r.minmax_centre[0],
+                                     r.minmax_centre[1], r.minmax_centre[2]));
+    text += ", " +
+            Glued(fmt::format("{:.2f}, {:.2f}, {:.2f} uT",
+                              (r.minmax_centre[0] - r.counts[0]) * ut_per_count[0],
+                              (r.minmax_centre[1] - r.counts[1]) * ut_per_count[1],
+                              (r.minmax_centre[2] - r.counts[2]) * ut_per_count[2])) +
+            " away (for comparison; the legacy formula's rms above is with the min/max centre in "
+            "the registers)";
+  }
+  return WrappedComment("  ", text + ".", 4);
+}
+
 // The comment's lines about one IMU: counts, residuals, and what is missing.
-std::string ImuSummary(const ImuPart& part) {
+std::string ImuSummary(const ImuPart& part, const SensorChain& chain) {
   const ImuCalibration& imu = *part.imu;
   std::string out =
       " *\n" + WrappedComment(part.label + ": ",
@@ -89,6 +125,7 @@ std::string ImuSummary(const ImuPart& part) {
     }
     out += WrappedComment("  ", range, 4);
   }
+  if (chain.model() == SensorModel::kLis2mdl) out += Lis2mdlRegisterSummary(part, chain);
   if (!part.fit) {
     const std::string why =
         imu.status.ok() ? "its values are not finite in float" : imu.status.message();
@@ -98,7 +135,7 @@ std::string ImuSummary(const ImuPart& part) {
                               "0, 0, 0) for this IMU.",
                           4);
   }
-  if (!part.legacy) {
+  if (!part.legacy && HasLegacyFormula(chain)) {
     const char* why = !imu.minmax_ok              ? "min/max could not be computed"
                       : !imu.firmware.has_value() ? "the legacy formula was not evaluated"
                                                   : "its values are not finite in float";
@@ -117,14 +154,21 @@ std::string Summary(const std::string& source, const SensorChain& chain,
                     WrappedComment("sensor:  ", chain.Describe(), 12) +
                     " * IMUs:    " + std::to_string(parts.size()) + "\n" +
                     WrappedComment("date:    ", date, 12) + " *\n";
-  out += WrappedComment(
-      "",
-      "ironfit's full fit: calibrated_ut = soft_iron * (m_ut - offset_ut), with m_ut[i] = raw[i] "
-      "* adjustment[i] * sensitivity (the sensor chain); |calibrated_ut| is close to radius_ut "
-      "for every sample. Residual of a sample: |calibrated| - radius, over the samples the fit "
-      "used (saturated samples and outliers left out).",
-      0);
-  for (const ImuPart& part : parts) out += ImuSummary(part);
+  const std::string m_ut =
+      !chain.reads_counts()          ? "m_ut[i] = value[i] * ut_per_input_unit (--input_scale)"
+      : chain.centre_counts() != 0.0 ? "m_ut[i] = (raw[i] - zero_field_counts) * adjustment[i] * "
+                                       "sensitivity (the sensor chain)"
+                                     : "m_ut[i] = raw[i] * adjustment[i] * sensitivity (the "
+                                       "sensor chain)";
+  out += WrappedComment("",
+                        "ironfit's full fit: calibrated_ut = soft_iron * (m_ut - offset_ut), "
+                        "with " +
+                            m_ut +
+                            "; |calibrated_ut| is close to radius_ut for every sample. Residual "
+                            "of a sample: |calibrated| - radius, over the samples the fit used "
+                            "(saturated samples and outliers left out).",
+                        0);
+  for (const ImuPart& part : parts) out += ImuSummary(part, chain);
   return out;
 }
 
@@ -182,41 +226,41 @@ void AddLegacyValues(const SensorChain& chain, const std::vector<ImuPart>& parts
   });
 }
 
-std::string Lis2mdlRegisters(const std::vector<ImuPart>& parts) {
-  const auto registers = [](const ImuPart& p) {
-    return p.legacy ? p.imu->firmware->offset_registers : std::array<int16_t, 3>{0, 0, 0};
-  };
-  return FillTemplate(kLis2mdlRegistersTemplate,
-                      {{"registers", Rows(parts,
-                                          [&](const ImuPart& p) {
-                                            const std::array<int16_t, 3> v = registers(p);
-                                            return fmt::format("{{{}, {}, {}}}", v[0], v[1], v[2]);
-                                          })},
-                       {"register_bytes", Rows(parts, [&](const ImuPart& p) {
-                          std::string row;
-                          for (const int16_t value : registers(p)) {
-                            const uint16_t bits =
-                                static_cast<uint16_t>(value);  // Two's complement.
-                            row += fmt::format("{}0x{:02X}, 0x{:02X}", row.empty() ? "" : ", ",
-                                               bits & 0xFFu, bits >> 8);
-                          }
-                          return "{" + row + "}";
-                        })}});
+std::string Int16Row(const std::array<int16_t, 3>& v) {
+  return fmt::format("{{{}, {}, {}}}", v[0], v[1], v[2]);
 }
 
-void AddFitValues(const SensorChain& chain, const std::vector<ImuPart>& parts,
-                  std::map<std::string, std::string>* values) {
-  const Eigen::Vector3d ut_per_count = chain.adjustment() * chain.sensitivity_ut_per_lsb();
-  (*values)["chain_sensitivity"] = FloatLiteral(chain.sensitivity_ut_per_lsb());
-  (*values)["asa_comment"] = chain.model() == SensorModel::kAk8963
-                                 ? fmt::format("/* (ASA + 128) / 256 for ASA {}, {}, {} */\n",
-                                               chain.asa()[0], chain.asa()[1], chain.asa()[2])
-                                 : "";
-  (*values)["adjustment"] = FloatRow(chain.adjustment());
-  (*values)["ut_per_count"] = FloatRow(ut_per_count);
-  (*values)["saturation_low"] = fmt::format("{:.0f}", chain.saturation_low());
-  (*values)["saturation_high"] = fmt::format("{:.0f}", chain.saturation_high());
-  (*values)["fit_ok"] = Flags(parts, &ImuPart::fit);
+std::string Lis2mdlRegisterSection(const SensorChain& chain, const std::vector<ImuPart>& parts) {
+  const auto registers = [&](const ImuPart& p) { return Lis2mdlOffsetRegisters(*p.imu, chain); };
+  const auto bytes = [&](const ImuPart& p) {
+    std::string row;
+    for (const int16_t value : registers(p).counts) {
+      const uint16_t bits = static_cast<uint16_t>(value);  // Two's complement.
+      row += fmt::format("{}0x{:02X}, 0x{:02X}", row.empty() ? "" : ", ", bits & 0xFFu, bits >> 8);
+    }
+    return "{" + row + "}";
+  };
+  return FillTemplate(
+      kLis2mdlRegistersTemplate,
+      {{"registers", Rows(parts, [&](const ImuPart& p) { return Int16Row(registers(p).counts); })},
+       {"register_bytes", Rows(parts, bytes)},
+       {"minmax_centre",
+        Rows(parts, [&](const ImuPart& p) { return Int16Row(registers(p).minmax_centre); })}});
+}
+
+std::string LegacySection(const SensorChain& chain, const std::vector<ImuPart>& parts) {
+  if (!HasLegacyFormula(chain)) {
+    return FillTemplate(kNoLegacyTemplate, {{"sensor_name", chain.spec().chip}});
+  }
+  const bool lis2mdl = chain.model() == SensorModel::kLis2mdl;
+  std::map<std::string, std::string> values = {
+      {"sensor_name", lis2mdl ? "LIS2MDL" : "MPU9250 (AK8963)"},
+      {"legacy_constants_comment", lis2mdl ? kLis2mdlLegacyConstants : kAk8963LegacyConstants}};
+  AddLegacyValues(chain, parts, &values);
+  return FillTemplate(kLegacyTemplate, values);
+}
+
+std::string FitConstants(const std::vector<ImuPart>& parts) {
   static const Calibration kZero = [] {
     Calibration c;
     c.soft_iron.setZero();
@@ -225,35 +269,112 @@ void AddFitValues(const SensorChain& chain, const std::vector<ImuPart>& parts,
   const auto fit = [](const ImuPart& p) -> const Calibration& {
     return p.fit ? p.imu->fit.calibration : kZero;
   };
-  (*values)["offset_ut"] =
-      Rows(parts, [&](const ImuPart& p) { return FloatRow(fit(p).offset_ut); });
-  (*values)["offset_counts"] = Rows(parts, [&](const ImuPart& p) {
-    return FloatRow(fit(p).offset_ut.cwiseQuotient(ut_per_count));
-  });
-  (*values)["soft_iron"] = Rows(parts, [&](const ImuPart& p) {
+  std::map<std::string, std::string> values;
+  values["fit_ok"] = Flags(parts, &ImuPart::fit);
+  values["offset_ut"] = Rows(parts, [&](const ImuPart& p) { return FloatRow(fit(p).offset_ut); });
+  values["soft_iron"] = Rows(parts, [&](const ImuPart& p) {
     const Eigen::Matrix3d& s = fit(p).soft_iron;
     return "{" + FloatRow(Eigen::Vector3d(s.row(0).transpose())) + ",\n     " +
            FloatRow(Eigen::Vector3d(s.row(1).transpose())) + ",\n     " +
            FloatRow(Eigen::Vector3d(s.row(2).transpose())) + "}";
   });
-  (*values)["radius_ut"] =
+  values["radius_ut"] =
       Rows(parts, [&](const ImuPart& p) { return FloatLiteral(fit(p).radius_ut); });
+  return FillTemplate(kFitConstantsTemplate, values);
+}
+
+// What a chip's raw sample needs in C: int16_t where every code of the output fits, int32_t for
+// the 18-bit MMC5983MA code, its 16-bit unsigned code and the RM3100's 24 bits.
+bool FitsInt16(const SensorChain& chain) {
+  return chain.min_raw() >= -32768.0 && chain.max_raw() <= 32767.0;
+}
+
+// The comment's note on the chip's own overflow flag, which the counts alone do not show.
+std::string OverflowFlagNote(const SensorSpec& spec) {
+  switch (spec.overflow_column) {
+    case OverflowColumn::kHofl:
+      return " The chip's HOFL flag (ST2 bit 3) marks an overflow the counts may not show:\n"
+             " * check it too.";
+    case OverflowColumn::kOvl:
+      return " The chip's OVL flag (status register 06H bit 1) marks an overflow the counts\n"
+             " * may not show: check it too.";
+    case OverflowColumn::kNone:
+      break;
+  }
+  return "";
+}
+
+// The µT-per-count chain, saturation and ironfit_calibrate on a chip's register counts.
+std::string CountsFitSection(const SensorChain& chain, const std::vector<ImuPart>& parts) {
+  const SensorSpec& spec = chain.spec();
+  const bool lis2mdl = chain.model() == SensorModel::kLis2mdl;
+  const bool offset_binary = chain.centre_counts() != 0.0;
+  const bool int16 = FitsInt16(chain);
+  std::map<std::string, std::string> values = {
+      {"counts_expression",
+       offset_binary ? "(raw[i] - IRONFIT_ZERO_FIELD_COUNTS)" : std::string("raw[i]")},
+      {"axis_order", CommentText(spec.axis_order)},
+      {"chip", spec.chip},
+      {"raw_type", int16 ? "int16_t" : "int32_t"},
+      {"raw_type_reason",
+       int16 ? "int16_t: every output code fits"
+             : fmt::format("int32_t: the output codes {:.0f} .. {:.0f} do not fit int16_t",
+                           chain.min_raw(), chain.max_raw())},
+      {"zero_field", offset_binary ? fmt::format("/* The zero-field code of the offset-binary "
+                                                 "output. */\n#define IRONFIT_ZERO_FIELD_COUNTS "
+                                                 "{:.0f}\n",
+                                                 chain.centre_counts())
+                                   : ""},
+      {"chain_sensitivity", FloatLiteral(chain.sensitivity_ut_per_lsb())},
+      {"asa_comment", spec.has_asa ? fmt::format("/* (ASA + 128) / 256 for ASA {}, {}, {} */\n",
+                                                 chain.asa()[0], chain.asa()[1], chain.asa()[2])
+                                   : ""},
+      {"adjustment", FloatRow(chain.adjustment())},
+      {"ut_per_count", FloatRow(UtPerCount(chain))},
+      {"overflow", CommentText(spec.overflow)},
+      {"saturation_low", fmt::format("{:.0f}", chain.saturation_low())},
+      {"saturation_high", fmt::format("{:.0f}", chain.saturation_high())},
+      {"fit_constants", FitConstants(parts)},
+      {"offset_counts", Rows(parts,
+                             [&](const ImuPart& p) {
+                               const Eigen::Vector3d offset_counts =
+                                   p.imu->fit.calibration.offset_ut.cwiseQuotient(
+                                       UtPerCount(chain));
+                               return FloatRow(p.fit ? offset_counts : Eigen::Vector3d::Zero());
+                             })},
+      {"overflow_flag", OverflowFlagNote(spec)},
+      {"calibrate_input_comment", lis2mdl         ? kLis2mdlInputComment
+                                  : offset_binary ? kOffsetBinaryInputComment
+                                                  : kCountsInputComment},
+      {"calibrate_guard", lis2mdl ? "" : kNoRegistersGuard},
+      {"calibrate_counts", lis2mdl         ? kLis2mdlCounts
+                           : offset_binary ? kOffsetBinaryCounts
+                                           : kPlainCounts},
+      {"soft_iron_loop", kSoftIronLoop}};
+  return FillTemplate(kCountsFitTemplate, values);
+}
+
+std::string FieldFitSection(const SensorChain& chain, const std::vector<ImuPart>& parts) {
+  return FillTemplate(kFieldFitTemplate,
+                      {{"ut_per_input_unit", FloatLiteral(chain.sensitivity_ut_per_lsb())},
+                       {"fit_constants", FitConstants(parts)},
+                       {"calibrate_guard", kNoRegistersGuard},
+                       {"soft_iron_loop", kSoftIronLoop}});
+}
+
+// "LIS2MDL", "MMC5983MA_16BIT", "GENERIC": the registry's name as a macro suffix.
+std::string SensorMacro(const SensorChain& chain) {
+  std::string name = chain.spec().name;
+  for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return name;
 }
 
 }  // namespace
 
 Status CheckFirmwareHeaderSensor(const SensorChain& chain) {
-  if (!chain.reads_counts()) {
-    return Status::BadInput(
-        "--header needs raw int16 counts of a sensor with a firmware formula (--sensor=ak8963 "
-        "or --sensor=lis2mdl); a generic sensor's calibration is in --json");
-  }
-  if (chain.model() != SensorModel::kAk8963 && chain.model() != SensorModel::kLis2mdl) {
-    return Status::BadInput(
-        "--header is written for --sensor=ak8963 or --sensor=lis2mdl only, "
-        "not yet for the " +
-        SensorModelName(chain.model()) + "; its calibration is in --json");
-  }
+  // Every chain has a header (counts of every registry chip, or µT for generic input); the check
+  // stays so that the callers ask it before a long fit, where a future refusal would go.
+  (void)chain;
   return Status::Ok();
 }
 
@@ -265,21 +386,16 @@ Status FormatFirmwareHeader(const std::string& source, const SensorChain& chain,
   if (results.empty()) return Status::BadInput("--header: no IMU to write");
   const std::vector<ImuPart> parts = Parts(results);
   const bool lis2mdl = chain.model() == SensorModel::kLis2mdl;
-  const SensorPieces& pieces = lis2mdl ? kLis2mdlPieces : kAk8963Pieces;
   std::map<std::string, std::string> values = {
       {"version", IRONFIT_VERSION},
       {"summary", Summary(source, chain, parts, date)},
       {"num_imus", std::to_string(parts.size())},
-      {"sensor_macro", lis2mdl ? "LIS2MDL" : "AK8963"},
+      {"sensor_macro", SensorMacro(chain)},
       {"imu_names", Rows(parts, [](const ImuPart& p) { return CStringLiteral(p.imu->imu); })},
-      {"sensor_name", pieces.sensor_name},
-      {"legacy_constants_comment", pieces.legacy_constants_comment},
-      {"lis2mdl_registers", lis2mdl ? Lis2mdlRegisters(parts) : ""},
-      {"calibrate_input_comment", pieces.calibrate_input_comment},
-      {"calibrate_guard", pieces.calibrate_guard},
-      {"calibrate_counts", pieces.calibrate_counts}};
-  AddLegacyValues(chain, parts, &values);
-  AddFitValues(chain, parts, &values);
+      {"legacy_section", LegacySection(chain, parts)},
+      {"lis2mdl_registers", lis2mdl ? Lis2mdlRegisterSection(chain, parts) : ""},
+      {"fit_section",
+       chain.reads_counts() ? CountsFitSection(chain, parts) : FieldFitSection(chain, parts)}};
   *header = FillTemplate(kHeaderTemplate, values);
   return Status::Ok();
 }

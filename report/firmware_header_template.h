@@ -1,6 +1,7 @@
 // The C header of `ironfit fit --header`, as the C it becomes: @name@ holes are filled by
-// report/firmware_header.cc (FillTemplate). Only the parts that differ between sensors are
-// separate pieces.
+// report/firmware_header.cc (FillTemplate). The header is one outer template; the sections that
+// differ between sensors (the legacy firmware formula, the LIS2MDL's offset registers, counts or
+// µT input) are templates of their own, filled first and put into the outer one's holes.
 #ifndef IRONFIT_REPORT_FIRMWARE_HEADER_TEMPLATE_H_
 #define IRONFIT_REPORT_FIRMWARE_HEADER_TEMPLATE_H_
 
@@ -22,7 +23,13 @@ inline constexpr char kHeaderTemplate[] =
 /* Index k of every array below is the IMU of this name. */
 static const char* const ironfit_imu_names[IRONFIT_NUM_IMUS] = {
 @imu_names@};
+@legacy_section@@lis2mdl_registers@@fit_section@
+#endif /* IRONFIT_CALIBRATION_H_ */
+)";
 
+// The legacy firmware formula's constants: for the chips whose firmware applies it (AK8963 as
+// the MPU9250's, LIS2MDL).
+inline constexpr char kLegacyTemplate[] = R"(
 /* ---- The legacy firmware formula ------------------------------------------------------------
  * Today's @sensor_name@ firmware, per IMU k and axis i, on the raw int16 counts:
  *
@@ -47,6 +54,12 @@ static const char* const ironfit_imu_names[IRONFIT_NUM_IMUS] = {
  * the datasheet's 0.15 unless --sensitivity_ut says otherwise). ironfit_legacy_ok[k] is 0
  * where IMU k has no such constants: they are then offset 0, scale 1, factor 1, avg 0, so
  * that the formula gives 0, never a plausible field.
+ *
+ * These constants are written for the AK8963 (MPU9250) and the LIS2MDL only, the chips whose
+ * firmware applies this formula. It is per-axis min/max with a whole-uT result; it would carry
+ * over to another chip's int16 counts (factor 1, or the ASA factor on the AK8975), but no
+ * firmware of another chip uses it and ironfit does not judge it there: other chips' headers
+ * have ironfit_calibrate only.
  */
 static const int ironfit_legacy_ok[IRONFIT_NUM_IMUS] = {@legacy_ok@};
 static const float ironfit_legacy_sensitivity = @sensitivity@; /* uT/LSB */
@@ -74,108 +87,28 @@ static const float (*const factor)[3] = ironfit_legacy_factor;
 static const float* const avg = ironfit_legacy_avg;
 static const float* const avg_adjusted = ironfit_legacy_avg_adjusted;
 #endif /* IRONFIT_LEGACY_NAMES */
-@lis2mdl_registers@
-/* ---- ironfit's full fit ---------------------------------------------------------------------
- * m_ut[i] = raw[i] * ironfit_ut_per_count[i]            (the sensor chain)
- * calibrated_ut = ironfit_soft_iron[k] * (m_ut - ironfit_offset_ut[k])
- * |calibrated_ut| ~ ironfit_radius_ut[k]. Zeros where ironfit_fit_ok[k] is 0.
- */
-static const float ironfit_sensitivity_ut_per_lsb = @chain_sensitivity@;
-@asa_comment@static const float ironfit_adjustment[3] = @adjustment@;
-/* adjustment * sensitivity */
-static const float ironfit_ut_per_count[3] = @ut_per_count@;
-/* A count at or beyond these is saturated (the register clipped): leave it out. */
-#define IRONFIT_SATURATION_LOW_COUNTS (@saturation_low@)
-#define IRONFIT_SATURATION_HIGH_COUNTS @saturation_high@
-static const int ironfit_fit_ok[IRONFIT_NUM_IMUS] = {@fit_ok@};
-static const float ironfit_offset_ut[IRONFIT_NUM_IMUS][3] = {
-@offset_ut@};
-/* The same offset in raw counts: offset_ut / ut_per_count. */
-static const float ironfit_offset_counts[IRONFIT_NUM_IMUS][3] = {
-@offset_counts@};
-/* Symmetric, row-major. */
-static const float ironfit_soft_iron[IRONFIT_NUM_IMUS][3][3] = {
-@soft_iron@};
-static const float ironfit_radius_ut[IRONFIT_NUM_IMUS] = {
-@radius_ut@};
-
-/* 1 when any axis of a raw sample is at the register's limit (the legacy formula and
- * ironfit_calibrate would use it regardless). The AK8963's HOFL flag (ST2 bit 3) says
- * the same and should be checked too. */
-static inline int ironfit_saturated(const int16_t raw[3]) {
-  for (int i = 0; i < 3; ++i) {
-    if (raw[i] <= IRONFIT_SATURATION_LOW_COUNTS || raw[i] >= IRONFIT_SATURATION_HIGH_COUNTS) {
-      return 1;
-    }
-  }
-  return 0;
-}
-
-/* The calibrated field in uT of one raw sample of IMU k (0 .. IRONFIT_NUM_IMUS - 1), from
-@calibrate_input_comment@
- * Returns 1; or 0, writing 0, 0, 0, when k is out of range or IMU k has no full fit.
- * Float arithmetic only, no libm. */@calibrate_guard@
-static inline int ironfit_calibrate(int k, const int16_t raw[3], float calibrated_ut[3]) {
-  float d[3];
-  if (k < 0 || k >= IRONFIT_NUM_IMUS || !ironfit_fit_ok[k]) {
-    calibrated_ut[0] = calibrated_ut[1] = calibrated_ut[2] = 0.0f;
-    return 0;
-  }
-  for (int i = 0; i < 3; ++i) {
-@calibrate_counts@    d[i] = counts * ironfit_ut_per_count[i] - ironfit_offset_ut[k][i];
-  }
-  for (int i = 0; i < 3; ++i) {
-    calibrated_ut[i] = ironfit_soft_iron[k][i][0] * d[0] + ironfit_soft_iron[k][i][1] * d[1] +
-                       ironfit_soft_iron[k][i][2] * d[2];
-  }
-  return 1;
-}
-
-#endif /* IRONFIT_CALIBRATION_H_ */
 )";
 
-// The pieces that differ between the AK8963 (MPU9250) and the LIS2MDL.
-struct SensorPieces {
-  const char* sensor_name;
-  const char* legacy_constants_comment;
-  const char* calibrate_input_comment;
-  const char* calibrate_guard;
-  const char* calibrate_counts;
-};
+// Every other chip: why there are no legacy constants.
+inline constexpr char kNoLegacyTemplate[] = R"(
+/* No legacy firmware formula constants: they are written for the AK8963 (MPU9250) and the
+ * LIS2MDL, the chips whose firmware applies that formula. It is per-axis min/max with a
+ * whole-uT result; no firmware of the @sensor_name@ uses it and ironfit does not judge it
+ * there, so this header has ironfit_calibrate only (and no IRONFIT_LEGACY_NAMES). */
+)";
 
-inline constexpr SensorPieces kAk8963Pieces = {
-    "MPU9250 (AK8963)",
+// The legacy formula's constants, as the MPU9250's and the LIS2MDL's firmware take them.
+inline constexpr char kAk8963LegacyConstants[] =
     R"( *   offset[k][i] = (Magmaxval[k][i] + Magminval[k][i]) / 2      (MPU9250)
  *   factor[k][i] = (MagCal[k][i] + 128) / 256, MagCal = ASA      (MPU9250)
-)",
-    " * the counts as the register holds them.",
-    R"(
-#ifdef IRONFIT_OFFSET_REGISTERS_WRITTEN
-#error "IRONFIT_OFFSET_REGISTERS_WRITTEN: only the LIS2MDL has offset registers"
-#endif)",
-    R"(    const float counts = (float)raw[i];
-)"};
-
-inline constexpr SensorPieces kLis2mdlPieces = {
-    "LIS2MDL",
+)";
+inline constexpr char kLis2mdlLegacyConstants[] =
     R"( *   offset[k][i] = 0, factor[k][i] = 1                           (LIS2MDL)
  *
  * offset is 0 because the chip subtracts its offset registers (below) from every
  * reading: the counts this formula sees are raw - register, and scale and avg are
  * their half-ranges. Write the registers first.
-)",
-    R"( * the counts as the register holds them with the offset registers at 0, as when the samples
- * were recorded. Define IRONFIT_OFFSET_REGISTERS_WRITTEN before the include when the
- * firmware writes ironfit_lis2mdl_offset_register[k] into the chip: the registers are
- * then added back, so the result is the same.)",
-    "",
-    R"(#ifdef IRONFIT_OFFSET_REGISTERS_WRITTEN
-    /* Exact: whole counts below 2^24 add without rounding in float. */
-    const float counts = (float)raw[i] + (float)ironfit_lis2mdl_offset_register[k][i];
-#else
-    const float counts = (float)raw[i];
-#endif
-)"};
+)";
 
 inline constexpr char kLis2mdlRegistersTemplate[] = R"(
 /* ---- LIS2MDL hard-iron offset registers -----------------------------------------------------
@@ -185,9 +118,15 @@ inline constexpr char kLis2mdlRegistersTemplate[] = R"(
  * format is the same of output data raw: two's complement with 1LSb = 1.5mG. These
  * values act on the magnetic output data value in order to delete the environmental
  * offset"). So each value is the hard-iron offset in output counts (0.15 uT), with the
- * sign of the offset: the min/max centre (Magmaxval + Magminval) / 2, rounded, that the
- * legacy formula's offset 0 relies on. The bytes are in register order, low byte first,
- * for one 6-byte write from OFFSET_X_REG_L (0x45). Power-on value: 0.
+ * sign of the offset: ironfit's fit offset, ironfit_offset_ut / ironfit_ut_per_count
+ * rounded to whole counts (for an IMU without a full fit, the min/max centre). The bytes are
+ * in register order, low byte first, for one 6-byte write from OFFSET_X_REG_L (0x45).
+ * Power-on value: 0.
+ *
+ * ironfit_lis2mdl_minmax_centre_counts is the centre of the counts' range,
+ * (Magmaxval + Magminval) / 2 rounded, for comparison only: it is what the classic min/max
+ * method would write, and it is off by the soft iron and by how evenly the recording covered
+ * each axis' extremes (the comment on top says by how much per IMU).
  */
 #define IRONFIT_LIS2MDL_OFFSET_X_REG_L 0x45
 #define IRONFIT_LIS2MDL_OFFSET_X_REG_H 0x46
@@ -200,6 +139,138 @@ static const int16_t ironfit_lis2mdl_offset_register[IRONFIT_NUM_IMUS][3] = {
 /* X_L, X_H, Y_L, Y_H, Z_L, Z_H */
 static const uint8_t ironfit_lis2mdl_offset_register_bytes[IRONFIT_NUM_IMUS][6] = {
 @register_bytes@};
+/* For comparison only: not for the registers. */
+static const int16_t ironfit_lis2mdl_minmax_centre_counts[IRONFIT_NUM_IMUS][3] = {
+@minmax_centre@};
+)";
+
+// The fit's constants, the same for counts and µT input.
+inline constexpr char kFitConstantsTemplate[] =
+    R"(static const int ironfit_fit_ok[IRONFIT_NUM_IMUS] = {@fit_ok@};
+static const float ironfit_offset_ut[IRONFIT_NUM_IMUS][3] = {
+@offset_ut@};
+/* Symmetric, row-major. */
+static const float ironfit_soft_iron[IRONFIT_NUM_IMUS][3][3] = {
+@soft_iron@};
+static const float ironfit_radius_ut[IRONFIT_NUM_IMUS] = {
+@radius_ut@};
+)";
+
+// ironfit_calibrate's last part: the soft iron on the hard-iron corrected field d.
+inline constexpr char kSoftIronLoop[] = R"(  for (int i = 0; i < 3; ++i) {
+    calibrated_ut[i] = ironfit_soft_iron[k][i][0] * d[0] + ironfit_soft_iron[k][i][1] * d[1] +
+                       ironfit_soft_iron[k][i][2] * d[2];
+  }
+)";
+
+// A chip's register counts in: the sensor chain, saturation, and ironfit_calibrate on counts.
+inline constexpr char kCountsFitTemplate[] = R"(
+/* ---- ironfit's full fit ---------------------------------------------------------------------
+ * The sensor chain: m_ut[i] = @counts_expression@ * ironfit_ut_per_count[i]
+ * calibrated_ut = ironfit_soft_iron[k] * (m_ut - ironfit_offset_ut[k])
+ * |calibrated_ut| ~ ironfit_radius_ut[k]. Zeros where ironfit_fit_ok[k] is 0.
+ *
+ * The raw sample: @axis_order@ (@chip@).
+ * ironfit_raw_t is @raw_type_reason@.
+ */
+typedef @raw_type@ ironfit_raw_t;
+@zero_field@static const float ironfit_sensitivity_ut_per_lsb = @chain_sensitivity@;
+@asa_comment@static const float ironfit_adjustment[3] = @adjustment@;
+/* adjustment * sensitivity */
+static const float ironfit_ut_per_count[3] = @ut_per_count@;
+/* A count at or beyond these is saturated (the register clipped, or holds the chip's overflow
+ * value: @overflow@). */
+#define IRONFIT_SATURATION_LOW_COUNTS (@saturation_low@)
+#define IRONFIT_SATURATION_HIGH_COUNTS @saturation_high@
+@fit_constants@/* The same offset in counts from the zero-field count: offset_ut / ut_per_count. */
+static const float ironfit_offset_counts[IRONFIT_NUM_IMUS][3] = {
+@offset_counts@};
+
+/* 1 when any axis of a raw sample is at or beyond the register's limits.@overflow_flag@ */
+static inline int ironfit_saturated(const ironfit_raw_t raw[3]) {
+  for (int i = 0; i < 3; ++i) {
+    if (raw[i] <= IRONFIT_SATURATION_LOW_COUNTS || raw[i] >= IRONFIT_SATURATION_HIGH_COUNTS) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+/* The calibrated field in uT of one raw sample of IMU k (0 .. IRONFIT_NUM_IMUS - 1), from
+@calibrate_input_comment@
+ * Returns 1 when calibrated_ut is the field. Returns 0, writing 0, 0, 0, when k is out of
+ * range or IMU k has no full fit. Returns 0 for a saturated sample too (ironfit_saturated):
+ * calibrated_ut then holds the calibration of the clipped counts, as `ironfit apply` writes
+ * it beside cal_flag "saturated"; it is not the field, leave the sample out.
+ * Float arithmetic only, no libm. */@calibrate_guard@
+static inline int ironfit_calibrate(int k, const ironfit_raw_t raw[3], float calibrated_ut[3]) {
+  float d[3];
+  if (k < 0 || k >= IRONFIT_NUM_IMUS || !ironfit_fit_ok[k]) {
+    calibrated_ut[0] = calibrated_ut[1] = calibrated_ut[2] = 0.0f;
+    return 0;
+  }
+  for (int i = 0; i < 3; ++i) {
+@calibrate_counts@    d[i] = counts * ironfit_ut_per_count[i] - ironfit_offset_ut[k][i];
+  }
+@soft_iron_loop@  return !ironfit_saturated(raw);
+}
+)";
+
+// Generic input: the field in µT (the sensor's own driver scaled it), no register, no clipping.
+inline constexpr char kFieldFitTemplate[] = R"(
+/* ---- ironfit's full fit ---------------------------------------------------------------------
+ * The input is a field in uT, as the sensor's own driver delivers it: the recording's values
+ * times ironfit_ut_per_input_unit (--input_scale; 100 for values in gauss).
+ * calibrated_ut = ironfit_soft_iron[k] * (field_ut - ironfit_offset_ut[k])
+ * |calibrated_ut| ~ ironfit_radius_ut[k]. Zeros where ironfit_fit_ok[k] is 0.
+ */
+static const float ironfit_ut_per_input_unit = @ut_per_input_unit@;
+@fit_constants@
+/* The calibrated field in uT of one sample of IMU k (0 .. IRONFIT_NUM_IMUS - 1), from the
+ * field in uT. Returns 1; or 0, writing 0, 0, 0, when k is out of range or IMU k has no full
+ * fit. There is no saturation test: values already in uT say nothing of a register's limits.
+ * Float arithmetic only, no libm. */@calibrate_guard@
+static inline int ironfit_calibrate(int k, const float field_ut[3], float calibrated_ut[3]) {
+  float d[3];
+  if (k < 0 || k >= IRONFIT_NUM_IMUS || !ironfit_fit_ok[k]) {
+    calibrated_ut[0] = calibrated_ut[1] = calibrated_ut[2] = 0.0f;
+    return 0;
+  }
+  for (int i = 0; i < 3; ++i) d[i] = field_ut[i] - ironfit_offset_ut[k][i];
+@soft_iron_loop@  return 1;
+}
+)";
+
+// Every header but the LIS2MDL's: a firmware that believes it wrote offset registers is wrong.
+inline constexpr char kNoRegistersGuard[] = R"(
+#ifdef IRONFIT_OFFSET_REGISTERS_WRITTEN
+#error "IRONFIT_OFFSET_REGISTERS_WRITTEN: only the LIS2MDL's header has offset registers"
+#endif)";
+
+inline constexpr char kCountsInputComment[] =
+    " * the counts as the register holds them (ironfit_saturated tells a clipped one).";
+
+inline constexpr char kLis2mdlInputComment[] =
+    R"( * the counts as the register holds them with the offset registers at 0, as when the samples
+ * were recorded. Define IRONFIT_OFFSET_REGISTERS_WRITTEN before the include when the
+ * firmware writes ironfit_lis2mdl_offset_register[k] into the chip: the registers are
+ * then added back, so the result is the same.)";
+
+inline constexpr char kOffsetBinaryInputComment[] =
+    R"( * the unsigned output code as the registers hold it, 0 .. full code (offset binary: the zero
+ * field is IRONFIT_ZERO_FIELD_COUNTS, subtracted here in integers, exactly).)";
+
+inline constexpr char kPlainCounts[] = "    const float counts = (float)raw[i];\n";
+
+inline constexpr char kOffsetBinaryCounts[] =
+    "    const float counts = (float)(raw[i] - IRONFIT_ZERO_FIELD_COUNTS);\n";
+
+inline constexpr char kLis2mdlCounts[] = R"(#ifdef IRONFIT_OFFSET_REGISTERS_WRITTEN
+    /* Exact: whole counts below 2^24 add without rounding in float. */
+    const float counts = (float)raw[i] + (float)ironfit_lis2mdl_offset_register[k][i];
+#else
+    const float counts = (float)raw[i];
+#endif
 )";
 
 }  // namespace ironfit

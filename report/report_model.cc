@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "common/outcome.h"
+#include "report/lis2mdl_registers.h"
 #include "report/text_table.h"
 
 namespace ironfit {
@@ -145,7 +146,7 @@ void AddFitDetails(const ImuCalibration& imu, ImuReport* report) {
 
 // The legacy formula's constants as the firmware holds them, and what its order costs, in
 // words (solver/firmware_judgement.h has the derivation).
-void AddFirmware(const ImuCalibration& imu, ImuReport* report) {
+void AddFirmware(const ImuCalibration& imu, const SensorChain& chain, ImuReport* report) {
   const FirmwareJudgement& f = *imu.firmware;
   const FirmwareConstants& c = f.constants;
   const bool mpu = f.variant == FirmwareVariant::kMpu9250;
@@ -158,9 +159,16 @@ void AddFirmware(const ImuCalibration& imu, ImuReport* report) {
   row({"offset", "counts"}, {c.offset[0], c.offset[1], c.offset[2]}, 1);
   row({"scale", "counts"}, {c.scale[0], c.scale[1], c.scale[2]}, 1);
   row({"factor", ""}, {c.factor[0], c.factor[1], c.factor[2]}, 5);
+  // LIS2MDL: the registers take the fit's offset; the min/max centre beside it for comparison.
+  const Lis2mdlRegisters registers = Lis2mdlOffsetRegisters(imu, chain);
   if (!mpu) {
-    const std::array<int16_t, 3>& r = f.offset_registers;
-    row({"OFFSET_X/Y/Z_REG", "counts"}, {double(r[0]), double(r[1]), double(r[2])}, 0);
+    const std::array<int16_t, 3>& r = registers.counts;
+    const std::array<int16_t, 3>& c = registers.minmax_centre;
+    row({registers.from_fit ? "OFFSET_X/Y/Z_REG (fit offset)" : "OFFSET_X/Y/Z_REG (min/max)",
+         "counts"},
+        {double(r[0]), double(r[1]), double(r[2])}, 0);
+    row({"min/max centre, for comparison", "counts"}, {double(c[0]), double(c[1]), double(c[2])},
+        0);
   }
   const Eigen::Vector3d& axis = f.axis_radius_ut;
   row({"axis radius after the formula", "µT"}, {axis[0], axis[1], axis[2]}, 2);
@@ -185,11 +193,16 @@ void AddFirmware(const ImuCalibration& imu, ImuReport* report) {
         axis[0], axis[1], axis[2], 100.0 * (axis.maxCoeff() - axis.minCoeff()) / f.radius_ut,
         f.avg_adjusted, c.avg);
   } else {
+    const std::array<int16_t, 3>& r = registers.counts;
+    const std::array<int16_t, 3>& c = registers.minmax_centre;
     order = fmt::format(
         "Offset 0 because the chip subtracts the hard-iron offset itself: write "
-        "OFFSET_X/Y/Z_REG (0x45-0x4A) = {}, {}, {} counts; the formula is judged on the counts "
-        "the chip then delivers.",
-        f.offset_registers[0], f.offset_registers[1], f.offset_registers[2]);
+        "OFFSET_X/Y/Z_REG (0x45-0x4A) = {}, {}, {} counts, {}. The min/max centre {}, {}, {} "
+        "is shown for comparison only; the formula's rms here is judged on the counts the chip "
+        "delivers with the min/max centre in the registers.",
+        r[0], r[1], r[2],
+        registers.from_fit ? "the fit's hard-iron offset" : "the min/max centre (no full fit)",
+        c[0], c[1], c[2]);
   }
   report->firmware_notes.push_back(order);
   // The corrected formula is min/max in µT but for the cast: their difference is the cast's.
@@ -217,7 +230,7 @@ std::optional<ReportTable> TruthTable(const ImuCalibration& imu) {
   return table;
 }
 
-ImuReport BuildImu(const ImuCalibration& imu) {
+ImuReport BuildImu(const ImuCalibration& imu, const SensorChain& chain) {
   ImuReport report;
   report.name = imu.imu;
   report.calibrated = imu.status.ok();
@@ -238,7 +251,7 @@ ImuReport BuildImu(const ImuCalibration& imu) {
   report.coverage = "coverage (100 equal-area cells): min/max " +
                     Percent(imu.minmax_coverage.fraction) +
                     (imu.fit_ok ? ", fit " + Percent(imu.coverage.fraction) : "");
-  if (imu.firmware) AddFirmware(imu, &report);
+  if (imu.firmware) AddFirmware(imu, chain, &report);
   report.truth = TruthTable(imu);
   return report;
 }
@@ -349,7 +362,7 @@ ReportModel BuildReportModel(const std::string& source, const SensorChain& chain
                              const std::vector<ImuCalibration>& results,
                              const CalibrationInput& input) {
   ReportModel model{source, chain.Describe(), RunVerdict(results), InputNotes(input), {}};
-  for (const ImuCalibration& imu : results) model.imus.push_back(BuildImu(imu));
+  for (const ImuCalibration& imu : results) model.imus.push_back(BuildImu(imu, chain));
   return model;
 }
 

@@ -5,8 +5,10 @@
 // must give ApplyFirmwareFormula's int16 exactly.
 //
 // The reference for ironfit_calibrate is LibraryReference below (Calibration::Apply of
-// chain.ToMicrotesla(raw), in double). Once `ironfit apply` exists, its calibrated x,y,z per
-// row of the same file can replace it: the rows, their order and the comparison stay as they are.
+// chain.ToMicrotesla(raw), in double) for the AK8963 and LIS2MDL cases with several IMUs;
+// FirmwareHeaderChipTest takes every registry chip (and generic µT input) end to end through
+// the binary: `ironfit synth`, `ironfit fit --header`, the header compiled and run on the
+// file's rows, against `ironfit apply` on the same rows.
 #include "report/firmware_header.h"
 
 #include <gtest/gtest.h>
@@ -21,14 +23,17 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 
 #include "io/samples_csv.h"
 #include "pipeline/imu_samples.h"
+#include "sensors/sensor_registry.h"
 #include "solver/firmware_formula.h"
 #include "solver/imu_calibration.h"
 #include "solver/synthetic.h"
+#include "tests/cli_run.h"
 #include "tests/test_chain.h"
 #include "tests/testing.h"
 
@@ -98,6 +103,7 @@ int main(void) {
     printf("registers %d", k);
     for (int i = 0; i < 3; ++i) printf(" %d", ironfit_lis2mdl_offset_register[k][i]);
     for (int b = 0; b < 6; ++b) printf(" %d", ironfit_lis2mdl_offset_register_bytes[k][b]);
+    for (int i = 0; i < 3; ++i) printf(" %d", ironfit_lis2mdl_minmax_centre_counts[k][i]);
     printf("\n");
 #endif
   }
@@ -339,7 +345,8 @@ Deviation CheckSamples(const SensorChain& chain, const std::vector<ImuCalibratio
     }
     EXPECT_EQ(s.saturated, chain.IsSaturated(row.raw) ? 1 : 0) << "row " << r;
     if (reference[r]) {
-      EXPECT_EQ(s.ok, 1) << "row " << r;
+      // A saturated sample is calibrated but flagged not usable, as apply flags it.
+      EXPECT_EQ(s.ok, chain.IsSaturated(row.raw) ? 0 : 1) << "row " << r;
       // Float rounding bound: ut_per_count, offset and soft iron are rounded once each, and the
       // product, difference, three products and two sums once each, every error at most 2^-24
       // of the terms' magnitudes Σ_j |S_ij|·(|m_j| + |b_j|): under 7·2^-24 = 3.5·FLT_EPSILON.
@@ -617,9 +624,10 @@ TEST(FirmwareHeaderTest, SeveralImusWithFailuresAndAwkwardNames) {
   }
 }
 
-// LIS2MDL: the seed formula runs on the chip's output after it subtracted the offset registers,
-// the registers are the min/max centre in two's complement, and ironfit_calibrate gives the same
-// result from the chip's output once IRONFIT_OFFSET_REGISTERS_WRITTEN says they were written.
+// LIS2MDL: the legacy formula runs on the chip's output after it subtracted the offset
+// registers, the registers are the fit's hard-iron offset in two's complement output counts
+// (the min/max centre beside them, for comparison), and ironfit_calibrate gives the same result
+// from the chip's output once IRONFIT_OFFSET_REGISTERS_WRITTEN says they were written.
 TEST(FirmwareHeaderTest, Lis2mdlOffsetRegisters) {
   const SensorChain chain = MakeChain(SensorModel::kLis2mdl);
   // A hard iron of hundreds of µT, negative on y: the registers' high bytes and sign matter.
@@ -639,6 +647,14 @@ TEST(FirmwareHeaderTest, Lis2mdlOffsetRegisters) {
   for (int i = 0; i < 3; ++i)
     centre[i] = static_cast<int>(std::round((raw_min[i] + raw_max[i]) / 2));
   ASSERT_LT(centre[1], -256) << "the test needs a negative offset beyond one byte";
+  // The fit's offset in output counts (LIS2MDL datasheet table 2: 1.5 mG = 0.15 µT per LSB).
+  std::array<int, 3> fit_counts;
+  for (int i = 0; i < 3; ++i) {
+    fit_counts[i] = static_cast<int>(std::round(results[0].fit.calibration.offset_ut[i] / 0.15));
+  }
+  // The rotated soft iron and the noisy extremes put the min/max centre off the fit's offset by
+  // counts: the registers must say which they hold.
+  ASSERT_NE(fit_counts, centre) << "the test needs the two offsets apart";
 
   std::string header;
   ASSERT_TRUE(FormatFirmwareHeader("lis.csv", chain, results, "today", &header).ok());
@@ -659,14 +675,21 @@ TEST(FirmwareHeaderTest, Lis2mdlOffsetRegisters) {
               worst.ut, worst.of_tolerance);
 
   const std::vector<double>& registers = output.lines.at("registers").at(0);
-  ASSERT_EQ(registers.size(), 1u + 3 + 6);
+  ASSERT_EQ(registers.size(), 1u + 3 + 6 + 3);
   for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(registers[1 + i], centre[i]) << "axis " << i;
+    EXPECT_EQ(registers[1 + i], fit_counts[i]) << "axis " << i;
     // Low byte first, two's complement.
     const int low = static_cast<int>(registers[4 + 2 * i]);
     const int high = static_cast<int>(registers[5 + 2 * i]);
-    EXPECT_EQ(static_cast<int16_t>(static_cast<uint16_t>(low | (high << 8))), centre[i]);
+    EXPECT_EQ(static_cast<int16_t>(static_cast<uint16_t>(low | (high << 8))), fit_counts[i]);
+    EXPECT_EQ(registers[10 + i], centre[i]) << "axis " << i;
   }
+  // The comment on top says both.
+  const auto triple = [](const std::array<int, 3>& v) {
+    return std::to_string(v[0]) + ", " + std::to_string(v[1]) + ", " + std::to_string(v[2]);
+  };
+  EXPECT_NE(header.find("fit offset " + triple(fit_counts)), std::string::npos) << header;
+  EXPECT_NE(header.find("min/max centre " + triple(centre)), std::string::npos) << header;
   EXPECT_EQ(output.lines.at("addresses").at(0),
             (std::vector<double>{0x45, 0x46, 0x47, 0x48, 0x49, 0x4A}));
 
@@ -677,7 +700,8 @@ TEST(FirmwareHeaderTest, Lis2mdlOffsetRegisters) {
   ASSERT_TRUE(CompileAndRun(
       dir2.path(), header, "-DIRONFIT_OFFSET_REGISTERS_WRITTEN", rows, results,
       [&](const Row& row) {
-        return Eigen::Vector3d(row.raw - Eigen::Vector3d(centre[0], centre[1], centre[2]));
+        return Eigen::Vector3d(row.raw -
+                               Eigen::Vector3d(fit_counts[0], fit_counts[1], fit_counts[2]));
       },
       &written));
   ASSERT_EQ(written.samples.size(), output.samples.size());
@@ -708,22 +732,258 @@ TEST(FirmwareHeaderTest, Ak8963HeaderRefusesTheLis2mdlRegisterMacro) {
   EXPECT_NE(Slurp(dir.path() + "/error.log").find("only the LIS2MDL"), std::string::npos);
 }
 
-TEST(FirmwareHeaderTest, GenericSensorAndNoImuAreRefused) {
+// Every sensor has a header now (counts of every registry chip, µT for generic input); a run
+// without an IMU is still refused and leaves the output as it was.
+TEST(FirmwareHeaderTest, EverySensorHasAHeaderAndNoImuIsRefused) {
+  for (const SensorSpec& spec : SensorTable()) {
+    EXPECT_TRUE(CheckFirmwareHeaderSensor(MakeChain(spec.model)).ok()) << spec.name;
+  }
   const SensorChain generic = MakeChain(SensorModel::kGeneric);
-  const Status check = CheckFirmwareHeaderSensor(generic);
-  EXPECT_EQ(check.code(), Status::Code::kBadInput);
-  EXPECT_NE(check.message().find("--sensor=ak8963"), std::string::npos);
-  ImuCalibration imu;
-  imu.imu = "0";
-  std::string header = "untouched";
-  EXPECT_EQ(FormatFirmwareHeader("g.csv", generic, {imu}, "today", &header).code(),
+  const SampleTable table =
+      CountsTable(generic, Synthetic({1, 2, 3}, {1, 1, 1}, {0, 0, 0}, 9).field_ut);
+  std::string header;
+  ASSERT_TRUE(
+      FormatFirmwareHeader("g.csv", generic, CalibrateAll(table, generic), "today", &header).ok());
+  EXPECT_NE(header.find("ironfit_calibrate(int k, const float field_ut[3]"), std::string::npos);
+  EXPECT_EQ(header.find("ironfit_raw_t"), std::string::npos) << "µT input has no raw type";
+  EXPECT_EQ(header.find("ironfit_legacy_"), std::string::npos);
+  header = "untouched";
+  EXPECT_EQ(FormatFirmwareHeader("g.csv", generic, {}, "today", &header).code(),
             Status::Code::kBadInput);
   EXPECT_EQ(header, "untouched");
-  EXPECT_TRUE(CheckFirmwareHeaderSensor(MakeChain(SensorModel::kLis2mdl)).ok());
   EXPECT_EQ(
       FormatFirmwareHeader("g.csv", MakeChain(SensorModel::kAk8963), {}, "today", &header).code(),
       Status::Code::kBadInput);
+  EXPECT_EQ(header, "untouched");
 }
+
+// ---- Every chip, end to end: `ironfit synth`, `ironfit fit --header`, `ironfit apply` ----------
+
+// One run of the chain test: the flags synth and fit take, and the registry row they name.
+struct ChipCase {
+  std::string label;  // The test's name: "ak8963", "lis3mdl_16g", ...
+  std::string flags;  // "--sensor=lis3mdl --sensor_range=16"
+  std::string sensor;
+};
+
+std::ostream& operator<<(std::ostream& out, const ChipCase& c) { return out << c.flags; }
+
+// Every row of the registry (so a new chip is tested without a new line here), and settings
+// beyond a chip's default: the header must carry the scale of the range used.
+std::vector<ChipCase> ChipCases() {
+  std::vector<ChipCase> cases;
+  for (const SensorSpec& spec : SensorTable()) {
+    cases.push_back({spec.name, std::string("--sensor=") + spec.name, spec.name});
+  }
+  cases.push_back({"ak8963_asa", "--sensor=ak8963 --asa=176,178,165", "ak8963"});
+  cases.push_back({"ak8963_14bit", "--sensor=ak8963 --ak8963_bits=14", "ak8963"});
+  cases.push_back({"ak8975_asa", "--sensor=ak8975 --asa=120,140,200", "ak8975"});
+  cases.push_back({"lis3mdl_16g", "--sensor=lis3mdl --sensor_range=16", "lis3mdl"});
+  cases.push_back({"lsm9ds1_8g", "--sensor=lsm9ds1 --sensor_range=8", "lsm9ds1"});
+  cases.push_back({"hmc5883l_8g", "--sensor=hmc5883l --sensor_range=8.1", "hmc5883l"});
+  cases.push_back({"qmc5883l_8g", "--sensor=qmc5883l --sensor_range=8", "qmc5883l"});
+  return cases;
+}
+
+// Reads the samples CSV as synth writes it (a header line, then x,y,z first on each row),
+// calibrates each row with IMU 0 and prints "ok saturated cx cy cz".
+constexpr char kCountsCsvDriver[] = R"(#include <stdio.h>
+#include "cal.h"
+
+int main(void) {
+  char line[512];
+  if (!fgets(line, sizeof line, stdin)) return 1;
+  while (fgets(line, sizeof line, stdin)) {
+    long x, y, z;
+    if (sscanf(line, "%ld,%ld,%ld", &x, &y, &z) != 3) return 2;
+    const ironfit_raw_t raw[3] = {(ironfit_raw_t)x, (ironfit_raw_t)y, (ironfit_raw_t)z};
+    float calibrated_ut[3];
+    const int ok = ironfit_calibrate(0, raw, calibrated_ut);
+    printf("%d %d %.9g %.9g %.9g\n", ok, ironfit_saturated(raw), (double)calibrated_ut[0],
+           (double)calibrated_ut[1], (double)calibrated_ut[2]);
+  }
+  return 0;
+}
+)";
+
+// The same for µT input (generic): the values as floats, times the header's µT per unit.
+constexpr char kFieldCsvDriver[] = R"(#include <stdio.h>
+#include "cal.h"
+
+int main(void) {
+  char line[512];
+  if (!fgets(line, sizeof line, stdin)) return 1;
+  while (fgets(line, sizeof line, stdin)) {
+    float v[3];
+    if (sscanf(line, "%f,%f,%f", &v[0], &v[1], &v[2]) != 3) return 2;
+    const float field_ut[3] = {v[0] * ironfit_ut_per_input_unit, v[1] * ironfit_ut_per_input_unit,
+                               v[2] * ironfit_ut_per_input_unit};
+    float calibrated_ut[3];
+    const int ok = ironfit_calibrate(0, field_ut, calibrated_ut);
+    printf("%d 0 %.9g %.9g %.9g\n", ok, (double)calibrated_ut[0], (double)calibrated_ut[1],
+           (double)calibrated_ut[2]);
+  }
+  return 0;
+}
+)";
+
+// The comma-separated fields of a line, an empty last one (apply's cal_flag) included.
+std::vector<std::string> CsvFields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::size_t start = 0;
+  for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1) {
+    fields.push_back(line.substr(start, comma - start));
+  }
+  fields.push_back(line.substr(start));
+  return fields;
+}
+
+std::vector<std::string> TextLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// The header's textual promises for the chip: its macro, the legacy constants only where that
+// firmware exists, and the raw type that holds every code (µT in for generic input).
+void ExpectChipHeader(const std::string& header, const ChipCase& c, const SensorSpec& spec) {
+  EXPECT_TRUE(IsAscii(header));
+  ExpectLegacyWording(header);
+  std::string name = c.sensor;
+  for (char& ch : name) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  EXPECT_NE(header.find("#define IRONFIT_SENSOR_" + name + " 1"), std::string::npos) << name;
+  const bool legacy_chip =
+      spec.model == SensorModel::kAk8963 || spec.model == SensorModel::kLis2mdl;
+  EXPECT_EQ(header.find("ironfit_legacy_offset") != std::string::npos, legacy_chip);
+  if (spec.model == SensorModel::kGeneric) {
+    EXPECT_NE(header.find("ironfit_calibrate(int k, const float field_ut[3]"), std::string::npos);
+    return;
+  }
+  const bool wide = spec.ranges[0].min_raw < -32768 || spec.ranges[0].max_raw > 32767;
+  EXPECT_NE(header.find(wide ? "typedef int32_t ironfit_raw_t;" : "typedef int16_t ironfit_raw_t;"),
+            std::string::npos);
+}
+
+// Compiles the driver with the header in `dir`: with the issue's flags exactly, then with the
+// stricter set firmware builds use; runs it on the samples file into dir/out.txt.
+bool CompileAndRunOnCsv(const std::string& dir, const std::string& header, const char* driver,
+                        const std::string& samples) {
+  WriteFile(dir + "/cal.h", header);
+  WriteFile(dir + "/driver.c", driver);
+  const std::string source = " '" + dir + "/driver.c'";
+  if (!RunShell("cc -std=c99 -Wall -Wextra -Werror -pedantic -c -o /dev/null" + source,
+                dir + "/issue_flags.log")) {
+    ADD_FAILURE() << Slurp(dir + "/issue_flags.log");
+    return false;
+  }
+  if (!RunShell(std::string("cc ") + kCFlags + " -o '" + dir + "/driver'" + source,
+                dir + "/compile.log")) {
+    ADD_FAILURE() << Slurp(dir + "/compile.log");
+    return false;
+  }
+  if (!RunShell("'" + dir + "/driver' < '" + samples + "'", dir + "/out.txt")) {
+    ADD_FAILURE() << "the driver failed: " << Slurp(dir + "/out.txt");
+    return false;
+  }
+  return true;
+}
+
+class FirmwareHeaderChipTest : public ::testing::TestWithParam<ChipCase> {};
+
+// The header of `ironfit fit --header` for the chip's counts, compiled as firmware compiles it,
+// gives what `ironfit apply` writes for every row of the same file: the calibrated field to
+// float rounding, and "not usable" (0) exactly on the rows apply flags saturated.
+TEST_P(FirmwareHeaderChipTest, CompiledHeaderGivesWhatApplyWrites) {
+  const ChipCase& c = GetParam();
+  const SensorSpec* spec = FindSensor(c.sensor);
+  ASSERT_NE(spec, nullptr) << c.sensor;
+  const bool counts = spec->model != SensorModel::kGeneric;
+  const std::string samples = TempPath("samples.csv");
+  const std::string json = TempPath("cal.json");
+  const std::string header_path = TempPath("cal.h");
+  const std::string applied = TempPath("applied.csv");
+  // Saturated rows (counts sensors) and spikes, so that both of apply's flags occur.
+  CliRun run =
+      RunIronfit("synth " + c.flags + " --samples=1500 --axis_scales=1.08,1,0.93 " +
+                     "--rotation_deg=20,-30,45 --outlier_fraction=0.01 " +
+                     (counts ? "--saturated_fraction=0.02 " : "") + "--seed=11 --output=" + samples,
+                 "synth");
+  ASSERT_EQ(run.exit_status, 0) << run.err;
+  run = RunIronfit(
+      "fit " + c.flags + " --json=" + json + " --header=" + header_path + " " + samples, "fit");
+  ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
+  run = RunIronfit("apply --calibration=" + json + " --output=" + applied + " " + samples, "apply");
+  ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
+  const std::string header = Slurp(header_path);
+  ExpectChipHeader(header, c, *spec);
+
+  if (!HaveCommand("cc")) IRONFIT_SKIP_OR_FAIL_IN_CI("no C compiler 'cc' on PATH");
+  TempDirectory dir;
+  ASSERT_FALSE(dir.path().empty());
+  ASSERT_TRUE(
+      CompileAndRunOnCsv(dir.path(), header, counts ? kCountsCsvDriver : kFieldCsvDriver, samples));
+
+  const nlohmann::json cal = nlohmann::json::parse(Slurp(json));
+  const nlohmann::json& fit = cal["imus"][0]["fit"];
+  const nlohmann::json& sensor = cal["sensor"];
+  Eigen::Vector3d ut_per_count;
+  for (int j = 0; j < 3; ++j) {
+    // The file has an adjustment only for a chip with a fuse ROM (1 otherwise).
+    const double adjustment =
+        sensor.contains("adjustment") ? sensor["adjustment"][j].get<double>() : 1.0;
+    ut_per_count[j] = counts ? sensor["sensitivity_ut_per_lsb"].get<double>() * adjustment
+                             : sensor["input_scale_ut_per_unit"].get<double>();
+  }
+  const std::vector<std::string> rows = TextLines(Slurp(applied));
+  const std::vector<std::string> printed = TextLines(Slurp(dir.path() + "/out.txt"));
+  ASSERT_EQ(printed.size() + 1, rows.size());
+  std::size_t saturated = 0, outliers = 0;
+  double worst = 0.0;
+  for (std::size_t r = 0; r < printed.size(); ++r) {
+    const std::vector<std::string> f = CsvFields(rows[r + 1]);
+    ASSERT_GE(f.size(), 8u) << rows[r + 1];
+    const std::string& flag = f.back();
+    std::istringstream c_line(printed[r]);
+    int ok = -1, c_saturated = -1;
+    Eigen::Vector3d c_ut;
+    ASSERT_TRUE(c_line >> ok >> c_saturated >> c_ut[0] >> c_ut[1] >> c_ut[2]) << printed[r];
+    saturated += flag == "saturated";
+    outliers += flag == "outlier";
+    // Only the counts can say saturated here: synth writes no HOFL or OVL column.
+    EXPECT_EQ(c_saturated, flag == "saturated" ? 1 : 0) << "line " << r + 2;
+    EXPECT_EQ(ok, flag == "saturated" ? 0 : 1) << "line " << r + 2;
+    for (int i = 0; i < 3; ++i) {
+      // Float rounding: the header's ut_per_count, offset and soft iron are each rounded once,
+      // and the product, difference, three products and two sums once each (the counts and
+      // their integer zero-field subtraction are exact below 2^24; a µT input's float parse is
+      // one more rounding): each error at most 2^-24 of Σ_j |S_ij|·(|m_j| + |b_j|), 8 of them,
+      // under 4·FLT_EPSILON of it. apply prints 6 decimals: 5e-7 µT more.
+      double magnitude = 0.0;
+      for (int j = 0; j < 3; ++j) {
+        const double m_ut = (std::stod(f[j]) - spec->centre_counts) * ut_per_count[j];
+        magnitude += std::abs(fit["soft_iron"][i][j].get<double>()) *
+                     (std::abs(m_ut) + std::abs(fit["offset_ut"][j].get<double>()));
+      }
+      const double tolerance = 4 * FLT_EPSILON * magnitude + 5e-7;
+      const double deviation = std::abs(c_ut[i] - std::stod(f[f.size() - 5 + i]));
+      EXPECT_LE(deviation, tolerance) << "line " << r + 2 << " axis " << i;
+      worst = std::max(worst, deviation / tolerance);
+    }
+  }
+  // The file exercised both flags (synth's fractions) where the chip can saturate.
+  EXPECT_GT(outliers, 0u);
+  if (counts) {
+    EXPECT_GT(saturated, 0u);
+  }
+  std::printf("%s: %zu rows, largest deviation from apply %.3f of the float bound\n",
+              c.label.c_str(), printed.size(), worst);
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryChip, FirmwareHeaderChipTest, ::testing::ValuesIn(ChipCases()),
+                         [](const ::testing::TestParamInfo<ChipCase>& info) {
+                           return info.param.label;
+                         });
 
 TEST(FirmwareHeaderTest, FormatUtcDate) {
   EXPECT_EQ(FormatUtcDate(0), "1970-01-01 00:00:00 UTC");

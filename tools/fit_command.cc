@@ -20,7 +20,7 @@
 DEFINE_string(model, "full", "soft-iron model: full, diagonal, sphere, or auto");
 DEFINE_string(loss, "cauchy", "robust loss for samples far off the ellipsoid: cauchy, huber, none");
 DEFINE_string(json, "", "write the calibration file here ('-': stdout, the report goes to stderr)");
-DEFINE_string(header, "", "write a C header for firmware here (counts sensors)");
+DEFINE_string(header, "", "write a C header for firmware here (every sensor)");
 DEFINE_string(report, "", "write a self-contained HTML report with plots here");
 DEFINE_string(plots, "", "write each IMU's SVG plots into this directory (made if missing)");
 DEFINE_string(ardupilot, "", "write ArduPilot compass parameters (.parm) here");
