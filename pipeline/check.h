@@ -93,9 +93,11 @@ struct ImuCheck {
   double offset_ut = 0.0;  // |offset| of the calibration.
   // How far the calibration's directions are from this recording's own fit, over the sphere
   // (CompareDirections); unset, with why, when this recording cannot be fitted on its own.
-  // Shown, not gated: fit's direction gate judges the fit's own 1σ uncertainty (0.03–0.3° on
-  // the real recordings), while two fits of halves of one good recording differ by 1.1–1.5°
-  // at most (docs/cli.md, "check"): the same limit would fail every good calibration.
+  // Shown, not gated: fit's direction gate judges the fit's own 1σ uncertainty (0.015–0.3° on
+  // the real recordings), while the fits of the two halves of a real recording differ by
+  // 1.1–1.5° at most over the sphere where the first half passes fit's gates (0.05° on
+  // synthetic samples with 0.3 µT noise; docs/cli.md, "check"): real recordings are not
+  // ellipsoids to that precision, and the same limit would fail every good calibration.
   std::optional<DirectionDifference> direction_spread;
   std::string direction_spread_missing;
   Verdict verdict;

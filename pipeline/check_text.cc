@@ -56,7 +56,7 @@ std::string ImuTable(const ImuCheck& imu) {
   AddRow(&table, "rows", std::to_string(imu.rows));
   AddRow(&table, "saturated (left out)", std::to_string(imu.saturated));
   AddRow(&table, "flagged as outliers",
-         fmt::format("{} ({:.1f} %)", imu.outliers, imu.flagged_percent),
+         fmt::format("{} ({:.2f} %)", imu.outliers, imu.flagged_percent),
          GateCells(v, {"max_flagged_percent"}));
   const double radius_ut = imu.radius_ut;
   // The rms gate judges the kept rows, or every row when none is kept (JudgedResiduals).
@@ -104,10 +104,10 @@ std::string FormatCheckReport(const CheckRequest& request, const CheckResult& re
   std::string text = CheckVerdictLine(result) + "\n";
   text += fmt::format("checked {} on {} rows of {}\n", PrintableUtf8(request.calibration), rows,
                       PrintableUtf8(request.samples));
+  // Said once above the tables: the spread is not fit's direction gate (ImuCheck).
   text +=
-      "direction spread: the angle between where the calibration and this recording's own "
-      "fit point, over the sphere (fit's direction gate judges the fit's own uncertainty: "
-      "not here)\n";
+      "direction spread: how far the calibration and this recording's own fit point apart "
+      "over the sphere (shown, not a gate)\n";
   for (const ImuCheck& imu : result.imus) text += "\n" + ImuTable(imu);
   return text;
 }

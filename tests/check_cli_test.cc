@@ -149,7 +149,7 @@ TEST(CheckCliTest, EachFailedGateIsNamedWithItsValueAndLimit) {
     const CliRun run = Ironfit("check " + c.flag + " --calibration=" + held_out.calibration + " " +
                                held_out.samples);
     EXPECT_EQ(run.exit_status, 4) << run.out << run.err;
-    ASSERT_NE(RowOf(run.out, "flagged as outliers").find(" 0 (0.0 %)"), std::string::npos)
+    ASSERT_NE(RowOf(run.out, "flagged as outliers").find(" 0 (0.00 %)"), std::string::npos)
         << run.out;
     const std::vector<FailedGate> failed = FailedGates(FirstLine(run.out));
     ASSERT_EQ(failed.size(), 1u) << run.out;

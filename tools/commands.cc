@@ -42,7 +42,7 @@ const std::vector<Command>& CommandTable() {
        "  --calibration=PATH   the calibration file of `ironfit fit --json` (required)\n"
        "  --output=PATH        the CSV to write (default: stdout)\n"
        "  --columns, --imu_column, --hofl_column   as for fit (default: as in the calibration)\n"
-       "  --max_flagged_percent=50  --max_rms_percent=3   exit 4 beyond either (rows written)\n"
+       "  --max_flagged_percent=5  --max_rms_percent=3   exit 4 beyond either (rows written)\n"
        "  --threads=N          threads for the run (default 0: one per core)\n",
        RunApplyCommand},
 
@@ -51,7 +51,7 @@ const std::vector<Command>& CommandTable() {
        "  --calibration=PATH   the calibration file of `ironfit fit --json` (required)\n"
        "  --columns, --imu_column, --hofl_column   as for fit (default: as in the calibration)\n"
        "  the quality gates of fit (exit 4 when one fails), on this recording's rows, and\n"
-       "  --max_flagged_percent=50   rows the calibration's outlier rule may flag (apply too)\n"
+       "  --max_flagged_percent=5    rows the calibration's outlier rule may flag (apply too)\n"
        "  --threads=N          threads for the run (default 0: one per core)\n",
        RunCheckCommand},
 
