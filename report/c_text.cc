@@ -67,6 +67,9 @@ std::string CommentText(const std::string& text) {
     } else if (text.compare(i, 2, "\xC3\x97") == 0) {  // ×
       out += 'x';
       ++i;
+    } else if (text.compare(i, 2, "\xC2\xB1") == 0) {  // ± (the registry's ranges)
+      out += "+/-";
+      ++i;
     } else if (c < 0x20 || c == 0x7F) {
       out += ' ';
     } else if (c >= 0x80) {

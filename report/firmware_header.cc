@@ -293,11 +293,11 @@ bool FitsInt16(const SensorChain& chain) {
 std::string OverflowFlagNote(const SensorSpec& spec) {
   switch (spec.overflow_column) {
     case OverflowColumn::kHofl:
-      return " The chip's HOFL flag (ST2 bit 3) marks an overflow the counts may not show:\n"
-             " * check it too.";
+      return "\n * The chip's HOFL flag (ST2 bit 3) marks an overflow the counts may not show:"
+             "\n * check it too.";
     case OverflowColumn::kOvl:
-      return " The chip's OVL flag (status register 06H bit 1) marks an overflow the counts\n"
-             " * may not show: check it too.";
+      return "\n * The chip's OVL flag (status register 06H bit 1) marks an overflow the counts"
+             "\n * may not show: check it too.";
     case OverflowColumn::kNone:
       break;
   }
