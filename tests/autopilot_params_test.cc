@@ -427,6 +427,26 @@ TEST(AutopilotParamsCliTest, RefusedCalibrationWritesNothingAndExits2) {
   EXPECT_FALSE(std::filesystem::exists(json)) << "one run's outputs are written together or not";
 }
 
+// The outputs' common rules hold for the new two: never over an input, a path per input in a
+// batch.
+TEST(AutopilotParamsCliTest, OutputPathsFollowTheOtherOutputsRules) {
+  const std::string samples = TempPath("autopilot_input.csv");
+  ASSERT_EQ(RunIronfit("synth --seed=2 --output=" + samples, "autopilot_input_synth").exit_status,
+            0);
+  const std::string before = Slurp(samples);
+  const CliRun over_input =
+      RunIronfit("fit --px4=" + samples + " " + samples, "autopilot_over_input");
+  EXPECT_EQ(over_input.exit_status, 2);
+  EXPECT_NE(over_input.err.find("is an input file"), std::string::npos) << over_input.err;
+  EXPECT_EQ(Slurp(samples), before);
+  const CliRun batch =
+      RunIronfit("fit --ardupilot=one.parm " + samples + " " + Dataset("wwr-magcal/samples.csv"),
+                 "autopilot_batch");
+  EXPECT_EQ(batch.exit_status, 2);
+  EXPECT_NE(batch.err.find("--ardupilot=one.parm: with several input files"), std::string::npos)
+      << batch.err;
+}
+
 TEST(AutopilotParamsCliTest, CompassIndexIsCheckedBeforeReading) {
   const CliRun too_high =
       RunIronfit("fit --ardupilot=x.parm --compass_index=4 /nonexistent.csv", "autopilot_idx");
