@@ -29,6 +29,8 @@
 
 #include "io/samples_csv.h"
 #include "pipeline/imu_samples.h"
+#include "report/html_report.h"
+#include "report/text_report.h"
 #include "sensors/sensor_registry.h"
 #include "solver/firmware_formula.h"
 #include "solver/imu_calibration.h"
@@ -708,6 +710,51 @@ TEST(FirmwareHeaderTest, Lis2mdlOffsetRegisters) {
   for (std::size_t r = 0; r < output.samples.size(); ++r) {
     // Exactly: the registers are added back as whole counts.
     EXPECT_EQ(written.samples[r].calibrated_ut, output.samples[r].calibrated_ut) << "row " << r;
+  }
+}
+
+// The text and HTML reports tell a LIS2MDL user to write the fit's offset into the registers,
+// and show the min/max centre beside it only for comparison (the issue found them 3 µT apart).
+TEST(FirmwareHeaderTest, Lis2mdlReportsShowTheFitRegistersAndTheMinMaxCentre) {
+  const SensorChain chain = MakeChain(SensorModel::kLis2mdl);
+  const SyntheticSamples data = Synthetic({310, -455, 12}, {1.08, 0.95, 1.0}, {15, 25, -35}, 7);
+  const SampleTable table = CountsTable(chain, data.field_ut);
+  const std::vector<ImuCalibration> results = CalibrateAll(table, chain);
+  ASSERT_EQ(results.size(), 1u);
+  ASSERT_TRUE(results[0].fit_ok && results[0].firmware.has_value());
+  // Both offsets found here without the library: the fit's in output counts (0.15 µT per LSB,
+  // LIS2MDL datasheet table 2) and the centre of the counts' range.
+  Eigen::Vector3d raw_min = table.values[0], raw_max = table.values[0];
+  for (const Eigen::Vector3d& raw : table.values) {
+    raw_min = raw_min.cwiseMin(raw);
+    raw_max = raw_max.cwiseMax(raw);
+  }
+  std::string fit_text, centre_text;
+  for (int i = 0; i < 3; ++i) {
+    const long fit = std::lround(results[0].fit.calibration.offset_ut[i] / 0.15);
+    const long centre = std::lround((raw_min[i] + raw_max[i]) / 2);
+    fit_text += (i ? ", " : "") + std::to_string(fit);
+    centre_text += (i ? ", " : "") + std::to_string(centre);
+  }
+  ASSERT_NE(fit_text, centre_text) << "the test needs the two offsets apart";
+  const std::string text = FormatTextReport("lis.csv", chain, results);
+  EXPECT_NE(text.find("OFFSET_X/Y/Z_REG (fit offset)"), std::string::npos) << text;
+  EXPECT_NE(text.find("min/max centre, for comparison"), std::string::npos) << text;
+  const std::vector<const std::vector<Eigen::Vector3d>*> no_plots;
+  const std::string html = FormatHtmlReport("lis.csv", chain, results, no_plots, "");
+  // The notes are wrapped in the text report: compared with runs of white space as one space.
+  const auto words = [](const std::string& report) {
+    std::istringstream in(report);
+    std::string out;
+    for (std::string word; in >> word;) out += (out.empty() ? "" : " ") + word;
+    return out;
+  };
+  for (const std::string& report : {words(text), words(html)}) {
+    EXPECT_NE(report.find("(0x45-0x4A) = " + fit_text + " counts, the fit"), std::string::npos)
+        << report;
+    EXPECT_NE(report.find("The min/max centre " + centre_text + " is shown for comparison"),
+              std::string::npos)
+        << report;
   }
 }
 
