@@ -121,6 +121,14 @@ void AddDirectionSpread(const ImuSamples& samples, const CalibrationFileImu& cal
   check->direction_spread = CompareDirections(calibration.fit, own.fit.calibration);
 }
 
+// The calibration with its radius moved by the judged rows' mean residual: its MeasuredFieldUt
+// is the field this recording measures through it.
+Calibration AtJudgedRadius(const Calibration& fit, const ImuCheck& check) {
+  Calibration moved = fit;
+  moved.radius_ut += JudgedResiduals(check).mean_ut;
+  return moved;
+}
+
 // The gates of `fit`, by its own ApplyQualityGates on what this recording shows under the
 // calibration, after the share of flagged rows. The direction gate is fit's alone: it judges
 // the fit's covariance, which this recording does not have (ImuCheck::direction_spread).
@@ -133,18 +141,16 @@ Verdict GatesVerdict(const ImuCheck& check, const CalibrationFileImu& calibratio
                              v <= gates.max_flagged_percent});  // Written so that NaN fails.
   }
   QualityGates quality = gates.quality;
-  if (scope == CheckScope::kApplyGates) {
-    quality = QualityGates{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    quality.max_rms_percent = gates.quality.max_rms_percent;
-  }
   quality.max_direction_error_deg = 0.0;
+  if (scope == CheckScope::kApplyGates) {  // Of fit's gates, the rms only.
+    quality.min_coverage = quality.min_field_ut = quality.max_field_ut = 0.0;
+    quality.max_offset_ut = 0.0;
+  }
   ImuCalibration seen;
   seen.fit_ok = true;
   seen.fit_residuals = JudgedResiduals(check);
   seen.coverage = check.coverage;
-  // MeasuredFieldUt of the calibration with its radius moved by the judged rows' mean residual.
-  seen.fit.calibration = calibration.fit;
-  seen.fit.calibration.radius_ut += seen.fit_residuals.mean_ut;
+  seen.fit.calibration = AtJudgedRadius(calibration.fit, check);
   const Verdict fit_gates = ApplyQualityGates(seen, quality);
   verdict.gates.insert(verdict.gates.end(), fit_gates.gates.begin(), fit_gates.gates.end());
   for (const GateResult& gate : verdict.gates) verdict.pass = verdict.pass && gate.passed;
@@ -212,9 +218,7 @@ ImuCheck JudgeImu(const ImuSamples& samples, const CalibrationFileImu& calibrati
   check.kept = ComputeResidualStats(kept_ut, fit.radius_ut, ParallelThreads());
   check.every = ComputeResidualStats(every_ut, fit.radius_ut, ParallelThreads());
   check.coverage = ComputeCoverage(judged_calibrated_ut);
-  Calibration measured = fit;
-  measured.radius_ut += JudgedResiduals(check).mean_ut;
-  check.measured_field_ut = MeasuredFieldUt(measured);
+  check.measured_field_ut = MeasuredFieldUt(AtJudgedRadius(fit, check));
   check.offset_ut = fit.offset_ut.norm();
   if (scope == CheckScope::kEveryGate) AddDirectionSpread(samples, calibration, &check);
   check.verdict = GatesVerdict(check, calibration, gates, scope);
