@@ -16,6 +16,8 @@ constexpr double kFalseAlarm = 1e-3;           // Over all values tested.
 constexpr double kMovingNoiseSteps = 10.0;     // Rule 2.
 constexpr double kMaxNoiseResolutions = 10.0;  // Rule 2.
 constexpr std::size_t kMinRepeats = 3;         // Below, no run is remarkable at all.
+constexpr double kGlitchSpread = 5.0;          // Rule 1b: times the 90th percentile.
+constexpr std::size_t kPercentileSamples = 100000;
 
 // ln P(X ≥ k) for X Poisson with mean lambda, bounded from above (Chernoff), k > lambda.
 double LogPoissonTailBound(double k, double lambda) {
@@ -55,9 +57,17 @@ struct ValueHash {
   }
 };
 
-// Rule 1 on one axis: the over-represented values with their neighbours' median count.
-std::vector<StuckAxisValue> OverRepresented(const std::vector<Eigen::Vector3d>& samples_ut,
-                                            int axis) {
+// One axis's exact values and how often each occurs, sorted by value, and the mean length of a
+// run of one value in file order.
+struct AxisValues {
+  std::vector<std::pair<double, std::size_t>> sorted;  // (value, count)
+  // The values seen more than once: a value seen once (an unquantised spike, say) between two
+  // grid values of a quantised axis says nothing about how often a grid value occurs.
+  std::vector<std::pair<double, std::size_t>> repeated;
+  double run_length = 1.0;
+};
+
+AxisValues CountValues(const std::vector<Eigen::Vector3d>& samples_ut, int axis) {
   std::unordered_map<double, std::size_t, ValueHash> counts;
   counts.reserve(4096);
   std::size_t runs = 0;  // Maximal runs of one value in file order.
@@ -66,36 +76,142 @@ std::vector<StuckAxisValue> OverRepresented(const std::vector<Eigen::Vector3d>& 
     if (std::isfinite(value)) ++counts[value];
     runs += i == 0 || value != samples_ut[i - 1][axis];
   }
+  AxisValues values;
   // Samples come in runs (a logger faster than the sensor, a filter): the test counts runs, not
   // samples, so that a value held by slow data is not taken for a stuck one.
-  const double run_length = static_cast<double>(samples_ut.size()) / std::max<std::size_t>(1, runs);
-  std::vector<std::pair<double, std::size_t>> sorted(counts.begin(), counts.end());
-  std::sort(sorted.begin(), sorted.end());
-  const double log_alpha = std::log(kFalseAlarm / (3.0 * std::max<std::size_t>(1, sorted.size())));
-  // The values seen more than once: a value seen once (an unquantised spike, say) between two
-  // grid values of a quantised axis says nothing about how often a grid value occurs.
-  std::vector<std::pair<double, std::size_t>> repeated;
-  for (const auto& value_count : sorted) {
-    if (value_count.second > 1) repeated.push_back(value_count);
+  values.run_length = static_cast<double>(samples_ut.size()) / std::max<std::size_t>(1, runs);
+  values.sorted.assign(counts.begin(), counts.end());
+  std::sort(values.sorted.begin(), values.sorted.end());
+  for (const auto& value_count : values.sorted) {
+    if (value_count.second > 1) values.repeated.push_back(value_count);
   }
+  return values;
+}
+
+// The counts of the kNeighbours repeated values on each side of repeated[i] (1 without any:
+// unquantised values occur once).
+std::vector<double> NeighbourCounts(const AxisValues& values, int i) {
+  const int n = static_cast<int>(values.repeated.size());
+  std::vector<double> neighbours;
+  for (int j = std::max(0, i - kNeighbours); j <= std::min(n - 1, i + kNeighbours); ++j) {
+    if (j != i) neighbours.push_back(static_cast<double>(values.repeated[j].second));
+  }
+  if (neighbours.empty()) neighbours.push_back(1.0);
+  return neighbours;
+}
+
+double Mean(const std::vector<double>& values) {
+  return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+}
+
+double LogAlpha(std::size_t tested) {
+  return std::log(kFalseAlarm / (3.0 * static_cast<double>(std::max<std::size_t>(1, tested))));
+}
+
+// Rule 1 on one axis: the over-represented values with their neighbours' mean count.
+std::vector<StuckAxisValue> OverRepresented(const AxisValues& values, int axis) {
+  const double log_alpha = LogAlpha(values.sorted.size());
   std::vector<StuckAxisValue> found;
-  const int n = static_cast<int>(repeated.size());
-  for (int i = 0; i < n; ++i) {
-    const double k = static_cast<double>(repeated[i].second);
-    if (repeated[i].second < kMinRepeats) continue;
-    std::vector<double> neighbours;
-    for (int j = std::max(0, i - kNeighbours); j <= std::min(n - 1, i + kNeighbours); ++j) {
-      if (j != i) neighbours.push_back(static_cast<double>(repeated[j].second));
-    }
-    // Without repeated neighbours (unquantised values), a value occurs once.
-    if (neighbours.empty()) neighbours.push_back(1.0);
+  for (int i = 0; i < static_cast<int>(values.repeated.size()); ++i) {
+    const double k = static_cast<double>(values.repeated[i].second);
+    if (values.repeated[i].second < kMinRepeats) continue;
+    const std::vector<double> neighbours = NeighbourCounts(values, i);
     const double lambda = *std::max_element(neighbours.begin(), neighbours.end());
     if (k <= lambda) continue;
-    if (LogPoissonTailBound(k / run_length, lambda / run_length) < log_alpha) {
-      const double mean = std::accumulate(neighbours.begin(), neighbours.end(), 0.0) /
-                          static_cast<double>(neighbours.size());
-      found.push_back({axis, repeated[i].first, repeated[i].second, mean});
+    if (LogPoissonTailBound(k / values.run_length, lambda / values.run_length) < log_alpha) {
+      found.push_back(
+          {axis, values.repeated[i].first, values.repeated[i].second, Mean(neighbours)});
     }
+  }
+  return found;
+}
+
+// Rule 1b's glitches: samples off the midpoint of their two neighbours in file order, on one axis
+// alone, by more than that axis's threshold: kMovingNoiseSteps noise steps and kGlitchSpread times
+// the 90th percentile of that offset. Why the percentile: a recording whose turn is coarsely
+// sampled has natural offsets of many noise steps at each reversal (datasets/wwr-magcal: up to 18
+// steps, 5.6 times the 90th percentile on x; the other bundled recordings 2.5 times); the 90th
+// percentile stays a natural offset up to 10 % of stuck samples.
+struct Glitches {
+  std::unordered_map<double, std::size_t, ValueHash> by_value[3];
+  std::size_t count[3] = {0, 0, 0};
+};
+
+Eigen::Vector3d MidpointOffset(const std::vector<Eigen::Vector3d>& samples_ut, std::size_t i) {
+  return (samples_ut[i] - 0.5 * (samples_ut[i - 1] + samples_ut[i + 1])).cwiseAbs();
+}
+
+Eigen::Vector3d GlitchThresholds(const std::vector<Eigen::Vector3d>& samples_ut,
+                                 const Eigen::Vector3d& noise_steps) {
+  // A strided subset of at most kPercentileSamples offsets: the percentile, not every sample.
+  const std::size_t stride = std::max<std::size_t>(1, samples_ut.size() / kPercentileSamples);
+  std::vector<double> offsets[3];
+  for (std::size_t i = 1; i + 1 < samples_ut.size(); i += stride) {
+    const Eigen::Vector3d off = MidpointOffset(samples_ut, i);
+    for (int axis = 0; axis < 3; ++axis)
+      offsets[axis].push_back(std::isfinite(off[axis]) ? off[axis] : 0);
+  }
+  Eigen::Vector3d thresholds = kMovingNoiseSteps * noise_steps;
+  for (int axis = 0; axis < 3 && !offsets[axis].empty(); ++axis) {
+    const auto p90 = offsets[axis].begin() + offsets[axis].size() * 9 / 10;
+    std::nth_element(offsets[axis].begin(), p90, offsets[axis].end());
+    thresholds[axis] = std::max(thresholds[axis], kGlitchSpread * *p90);
+  }
+  return thresholds;
+}
+
+Glitches FindGlitches(const std::vector<Eigen::Vector3d>& samples_ut,
+                      const Eigen::Vector3d& noise_steps) {
+  const Eigen::Vector3d thresholds = GlitchThresholds(samples_ut, noise_steps);
+  Glitches glitches;
+  for (std::size_t i = 1; i + 1 < samples_ut.size(); ++i) {
+    const Eigen::Vector3d off = MidpointOffset(samples_ut, i);
+    const Eigen::Array3i beyond = (off.array() > thresholds.array()).cast<int>();
+    if (beyond.sum() != 1) continue;
+    int axis = 0;
+    beyond.maxCoeff(&axis);
+    if (!std::isfinite(samples_ut[i][axis])) continue;
+    ++glitches.count[axis];
+    ++glitches.by_value[axis][samples_ut[i][axis]];
+  }
+  return glitches;
+}
+
+// How often `value_ut` occurs naturally on `axis`: the mean count of the kNeighbours grid values
+// on each side of it (`resolution_ut` apart), those never seen included. Rule 1 takes its
+// repeated neighbours instead, an overestimate where most grid values occur once or never (1139
+// samples over 670 grid values in datasets/wwr-magcal): right for a test that should err toward
+// not flagging, too many samples given back once the value is known to be stuck.
+double NaturalCount(const std::vector<Eigen::Vector3d>& samples_ut, int axis, double value_ut,
+                    double resolution_ut) {
+  const double reach_ut = (kNeighbours + 0.5) * resolution_ut;
+  std::size_t near = 0;
+  for (const Eigen::Vector3d& m : samples_ut) {
+    near += m[axis] != value_ut && std::abs(m[axis] - value_ut) < reach_ut;
+  }
+  return static_cast<double>(near) / (2.0 * kNeighbours);
+}
+
+// Rule 1b on one axis: the values held by more glitches than the axis's glitch rate explains.
+std::vector<StuckAxisValue> HeldByGlitches(const std::vector<Eigen::Vector3d>& samples_ut,
+                                           const Glitches& glitches, const AxisValues& values,
+                                           int axis, double resolution_ut) {
+  const double glitch_rate = static_cast<double>(glitches.count[axis]) /
+                             static_cast<double>(std::max<std::size_t>(1, samples_ut.size()));
+  const double log_alpha = LogAlpha(glitches.by_value[axis].size());
+  std::vector<StuckAxisValue> found;
+  for (const auto& [value, held] : glitches.by_value[axis]) {
+    if (held < kMinRepeats) continue;
+    const auto at = std::lower_bound(values.repeated.begin(), values.repeated.end(),
+                                     std::make_pair(value, std::size_t{0}));
+    if (at == values.repeated.end() || at->first != value) continue;
+    const double lambda = static_cast<double>(at->second) * glitch_rate;
+    if (static_cast<double>(held) <= lambda) continue;
+    if (LogPoissonTailBound(static_cast<double>(held), lambda) >= log_alpha) continue;
+    // The natural holders are at most those that are not glitches.
+    const double natural = std::min(NaturalCount(samples_ut, axis, value, resolution_ut),
+                                    static_cast<double>(at->second - held));
+    found.push_back({axis, value, at->second, natural});
   }
   return found;
 }
@@ -104,8 +220,10 @@ std::vector<StuckAxisValue> OverRepresented(const std::vector<Eigen::Vector3d>& 
 // the smallest non-zero one (the axis's resolution) and at most kMaxNoiseResolutions of those
 // (samples not in time order, as a synthetic set, have consecutive differences of the field's
 // size; rule 1 only finds a stationary device whose axis's noise is within a count or two).
-Eigen::Vector3d NoiseSteps(const std::vector<Eigen::Vector3d>& samples_ut) {
+Eigen::Vector3d NoiseSteps(const std::vector<Eigen::Vector3d>& samples_ut,
+                           Eigen::Vector3d* resolutions) {
   Eigen::Vector3d steps = Eigen::Vector3d::Zero();
+  resolutions->setZero();
   if (samples_ut.size() < 2) return steps;
   std::vector<double> differences(samples_ut.size() - 1);
   for (int axis = 0; axis < 3; ++axis) {
@@ -117,6 +235,7 @@ Eigen::Vector3d NoiseSteps(const std::vector<Eigen::Vector3d>& samples_ut) {
     }
     const double median = Median(differences);
     if (!std::isfinite(resolution)) resolution = 0.0;
+    (*resolutions)[axis] = resolution;
     steps[axis] = std::max(resolution, std::min(median, kMaxNoiseResolutions * resolution));
   }
   return steps;
@@ -156,12 +275,23 @@ bool OthersMove(const std::vector<Eigen::Vector3d>& samples_ut, const StuckAxisV
 StuckAxisSamples FindStuckAxisSamples(const std::vector<Eigen::Vector3d>& samples_ut) {
   StuckAxisSamples result;
   result.stuck.assign(samples_ut.size(), 0);
+  Eigen::Vector3d resolutions;
+  const Eigen::Vector3d noise_steps = NoiseSteps(samples_ut, &resolutions);
+  const Glitches glitches = FindGlitches(samples_ut, noise_steps);
   std::vector<StuckAxisValue> candidates;
   for (int axis = 0; axis < 3; ++axis) {
-    for (const StuckAxisValue& v : OverRepresented(samples_ut, axis)) candidates.push_back(v);
+    const AxisValues values = CountValues(samples_ut, axis);
+    std::vector<StuckAxisValue> found = OverRepresented(values, axis);
+    for (const StuckAxisValue& v :
+         HeldByGlitches(samples_ut, glitches, values, axis, resolutions[axis])) {
+      const bool already = std::any_of(found.begin(), found.end(), [&v](const StuckAxisValue& f) {
+        return f.value_ut == v.value_ut;
+      });
+      if (!already) found.push_back(v);
+    }
+    candidates.insert(candidates.end(), found.begin(), found.end());
   }
   if (candidates.empty()) return result;
-  const Eigen::Vector3d noise_steps = NoiseSteps(samples_ut);
   Eigen::Vector3d low_ut, high_ut;
   InteriorRanges(samples_ut, &low_ut, &high_ut);
   for (const StuckAxisValue& candidate : candidates) {

@@ -19,6 +19,13 @@
 //     the device lingers and a quantised axis repeats, and at a peak of the histogram (the largest
 //     neighbour, not their median, so that a smooth peak is not a spike); 1e-3 keeps the chance of
 //     flagging a clean recording at about one in a thousand.
+//  1b. Or: a value is held by k ≥ 3 glitches, samples off the midpoint of their two neighbours in
+//     file order on that axis alone (by more than 10 noise steps and 5 times that axis's 90th
+//     percentile of the offset), where P(X ≥ k) for X Poisson with mean (its count × the axis's
+//     glitch rate) is below 1e-3 over all glitch values. Why: a latched read scattered over a
+//     recording too short for rule 1 (6 of 1139 samples against a natural count of 3) breaks the
+//     path of the turn at each of its samples, which a turn itself never does on one axis alone;
+//     a recording not in time order has glitches everywhere, a high rate, and finds nothing.
 //  2. The other two axes move in those samples: half the range of the middle 80 % of at least
 //     one of them among those samples exceeds 10 times its own noise step (the median absolute
 //     difference between consecutive samples, at least the axis's resolution and at most 10
@@ -29,15 +36,16 @@
 //     a wrong value stay within the noise of the ellipsoid; beyond, the fit's residual makes
 //     it an outlier anyway, and a fixed value far outside (an overflow sentinel such as the
 //     HMC5883L's −4096) is a gross value of its own kind, not a stuck axis.
-// Every sample with that value on that axis is flagged. About `expected` (the neighbours' mean
-// count) of them hold it naturally; once a fit without any of them exists, GiveBackNatural
-// returns that many of them, those nearest its ellipsoid, to the fit, so that the outlier count
-// is the stuck samples' alone; the stuck samples it returns by mistake are those within the
-// noise of the ellipsoid, which do not bias the fit.
+// Every sample with that value on that axis is flagged. About `expected` of them hold it naturally
+// (rule 1: the neighbours' mean count; rule 1b: the mean count of the 2 grid values on each side,
+// those never seen included, and at most the samples that are not glitches); once a fit without any
+// of them exists, GiveBackNatural returns that many of them, those nearest its ellipsoid, to the
+// fit, so that the outlier count is the stuck samples' alone; the stuck samples it returns by
+// mistake are those within the noise of the ellipsoid, which do not bias the fit.
 //
 // Cost: one pass per axis to count values in a hash map, a sort of the distinct values, one
-// pass for the noise steps (nth_element) and one to mark: linear in the samples, about 70 ms
-// at 1M samples on one core. Where a value is stuck, CalibrateImu fits twice (before and after
+// pass for the noise steps (nth_element), one for the glitches and one to mark: linear in the
+// samples. Where a value is stuck, CalibrateImu fits twice (before and after
 // GiveBackNatural).
 #ifndef IRONFIT_SOLVER_STUCK_AXIS_H_
 #define IRONFIT_SOLVER_STUCK_AXIS_H_

@@ -162,6 +162,29 @@ TEST(StuckAxisTest, NoisyRecordingWithStuckAxisAtFivePercentCalibratesAsIfAbsent
                       << r.truth;
 }
 
+// Rule 1b of solver/stuck_axis.h: six rows of a 1139-row recording stuck at a value that the
+// recording holds about three times naturally are too few for the count test, but each breaks
+// the path of the turn on x alone. The clean recording, whose coarse sampling makes natural
+// offsets of up to 18 noise steps, has no stuck value.
+TEST(StuckAxisTest, AStuckValueTooRareToCountIsFoundByTheTurnsItBreaks) {
+  Recording recording;
+  ASSERT_TRUE(LoadRecording(std::string(IRONFIT_SOURCE_DIR) + "/datasets/wwr-magcal/samples.csv",
+                            "wwr-magcal", 1.0, 0.15, &recording));
+  EXPECT_EQ(FindStuckAxisSamples(recording.FieldUt()).count, 0u);
+  const ImuCalibration clean = CalibrateClean(recording.FieldUt());
+  ASSERT_TRUE(clean.fit_ok) << clean.status.message();
+  const Contaminated stuck_rows = InjectGross(recording, GrossKind::kStuck, 0.005, clean, 12);
+  ASSERT_EQ(stuck_rows.injected_count, 6u);
+  const StuckAxisSamples stuck = FindStuckAxisSamples(stuck_rows.field_ut);
+  ASSERT_EQ(stuck.values.size(), 1u);
+  EXPECT_EQ(stuck.values[0].axis, 0);
+  std::size_t injected_flagged = 0;
+  for (std::size_t i = 0; i < stuck.stuck.size(); ++i) {
+    injected_flagged += stuck.stuck[i] && stuck_rows.injected[i];
+  }
+  EXPECT_EQ(injected_flagged, 6u);
+}
+
 // A clean recording has no stuck axis, and neither has a device held still: there all three
 // axes repeat (exactly, or within a count of noise), and the other axes do not move.
 TEST(StuckAxisTest, CleanRecordingAndStationaryRunsAreNotFlagged) {
