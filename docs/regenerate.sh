@@ -89,6 +89,13 @@ sample apply \
   "build/ironfit fit --sensor=ak8963 --json=cal.json datasets/wwr-magcal/samples.csv > /dev/null" \
   "build/ironfit apply --calibration=cal.json --output=calibrated.csv datasets/wwr-magcal/samples.csv" \
   "head -4 calibrated.csv"
+sample check "head -6001 datasets/ckexplorer-lsm9ds1/samples.csv > first.csv" \
+  "(head -1 first.csv; tail -6000 datasets/ckexplorer-lsm9ds1/samples.csv) > second.csv" \
+  "build/ironfit fit --input_scale=100 --json=first.json first.csv > /dev/null" \
+  "build/ironfit check --calibration=first.json second.csv" \
+  "build/ironfit fit --sensor=ak8963 --json=akm.json datasets/wwr-magcal/samples.csv > /dev/null" \
+  "build/ironfit check --calibration=akm.json datasets/tomisuarez-qmc5883l-filtered/samples.csv" \
+  "build/ironfit apply --calibration=akm.json --output=wrong.csv datasets/tomisuarez-qmc5883l-filtered/samples.csv"
 mkdir -p recordings
 build/ironfit synth --samples=3000 --sensor=ak8963 --asa=176,178,165 --axis_scales=1.1,1,0.92 \
   --outlier_fraction=0.02 --output=recordings/a.csv > /dev/null
@@ -108,6 +115,21 @@ sample fit-auto "build/ironfit fit --input_scale=100 --model=auto datasets/ckexp
 sample header \
   "build/ironfit fit --sensor=ak8963 --header=cal.h datasets/wwr-magcal/samples.csv > /dev/null" \
   "cat cal.h"
+
+sample header-mmc5983ma \
+  "build/ironfit synth --sensor=mmc5983ma --samples=2000 --seed=5 --output=mmc.csv" \
+  "build/ironfit fit --sensor=mmc5983ma --header=mmc.h mmc.csv > /dev/null" \
+  "grep -A8 'full fit ----' mmc.h; grep 'ZERO_FIELD_COUNTS [0-9]' mmc.h"
+sample header-lis2mdl \
+  "build/ironfit fit --sensor=lis2mdl --header=lis.h datasets/wwr-magcal/samples.csv > /dev/null" \
+  "grep -A2 'offset registers (counts)' lis.h" \
+  "grep -A1 'ironfit_lis2mdl_offset_register_bytes\\[' lis.h"
+sample ardupilot \
+  "build/ironfit fit --sensor=ak8963 --ardupilot=compass.parm datasets/wwr-magcal/samples.csv > /dev/null" \
+  "cat compass.parm"
+sample px4 \
+  "build/ironfit fit --sensor=ak8963 --px4=mag.params datasets/wwr-magcal/samples.csv > /dev/null" \
+  "cat mag.params"
 
 # ---- docs/robustness.md ----------------------------------------------------------------------
 printf 'x,y,z\n1,2,3\n4,nan,6\n' > nan.csv

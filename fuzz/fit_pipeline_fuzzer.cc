@@ -254,14 +254,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   // both; making the plots twice would cost a fifth of the run.
   CheckMarkup(FormatHtmlReport(source, settings.chain, results, samples, "2025-01-01 00:00 UTC"));
 
-  if (settings.chain.reads_counts()) {
-    std::string header;
-    const Status status =
-        FormatFirmwareHeader(source, settings.chain, results, "2025-01-01 00:00:00 UTC", &header);
-    FUZZ_CHECK(status.ok());
-    for (const char c : header) {
-      FUZZ_CHECK(c == '\n' || (c >= 0x20 && c < 0x7F));
-    }
+  // Every sensor has a header (a generic one takes µT), and it is C source: printable ASCII.
+  std::string header;
+  const Status status =
+      FormatFirmwareHeader(source, settings.chain, results, "2025-01-01 00:00:00 UTC", &header);
+  FUZZ_CHECK(status.ok());
+  for (const char c : header) {
+    FUZZ_CHECK(c == '\n' || (c >= 0x20 && c < 0x7F));
   }
   return 0;
 }

@@ -658,8 +658,6 @@ std::vector<BadInputCase> Cases() {
       Case("FieldBeyondAnyMagnetometer", "fit --field_ut=1e300 --json={out} {in}",
            [] { return Good(); })
           .Expect(2, {"--field_ut=1e+300 µT is beyond any magnetometer"}),
-      Case("HeaderForAGenericSensor", "fit --header={out} {in}", [] { return Good(); })
-          .Expect(2, {"--header needs raw int16 counts"}),
 
       // --- Truth files (fit --truth) ------------------------------------------------------
       Case("TruthValid", "fit --truth={aux} {in}", [] { return Good(); })

@@ -289,7 +289,7 @@ TEST_F(ServiceTest, GetRoutesAnswerWhatWasStored) {
   const httplib::Result format = Get("/v1/calibrations/" + std::to_string(id) + "?format=xml");
   ASSERT_TRUE(format);
   EXPECT_EQ(format->status, 400);
-  // A generic sensor's calibration has no header.
+  // A generic sensor's calibration has the float header, which takes µT.
   const httplib::Result generic = Post(
       "device=SN-9", "x,y,z\n" + [] {
         std::string rows;
@@ -301,9 +301,12 @@ TEST_F(ServiceTest, GetRoutesAnswerWhatWasStored) {
       }());
   ASSERT_TRUE(generic);
   ASSERT_EQ(generic->status, 201) << generic->body;
-  const httplib::Result no_header = Get(generic->get_header_value("Location") + "?format=header");
-  ASSERT_TRUE(no_header);
-  EXPECT_EQ(no_header->status, 404);
+  const httplib::Result float_header =
+      Get(generic->get_header_value("Location") + "?format=header");
+  ASSERT_TRUE(float_header);
+  EXPECT_EQ(float_header->status, 200);
+  EXPECT_NE(float_header->body.find("const float field_ut[3]"), std::string::npos)
+      << float_header->body;
 }
 
 // The value of one series in Prometheus text, or -1 when absent.
