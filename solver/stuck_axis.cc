@@ -225,12 +225,17 @@ Eigen::Vector3d NoiseSteps(const std::vector<Eigen::Vector3d>& samples_ut,
   Eigen::Vector3d steps = Eigen::Vector3d::Zero();
   resolutions->setZero();
   if (samples_ut.size() < 2) return steps;
-  std::vector<double> differences(samples_ut.size() - 1);
+  // The median of a strided subset of at most kPercentileSamples differences; the resolution,
+  // a minimum, of every one.
+  const std::size_t stride = std::max<std::size_t>(1, samples_ut.size() / kPercentileSamples);
+  std::vector<double> differences;
+  differences.reserve(samples_ut.size() / stride + 1);
   for (int axis = 0; axis < 3; ++axis) {
     double resolution = std::numeric_limits<double>::infinity();
+    differences.clear();
     for (std::size_t i = 1; i < samples_ut.size(); ++i) {
       const double d = std::abs(samples_ut[i][axis] - samples_ut[i - 1][axis]);
-      differences[i - 1] = std::isfinite(d) ? d : 0.0;
+      if (i % stride == 0) differences.push_back(std::isfinite(d) ? d : 0.0);
       if (d > 0.0 && d < resolution) resolution = d;
     }
     const double median = Median(differences);
