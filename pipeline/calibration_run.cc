@@ -8,6 +8,7 @@
 #include "pipeline/declared_units.h"
 #include "pipeline/input_hints.h"
 #include "solver/quality_gates.h"
+#include "solver/rms_causes.h"
 
 namespace ironfit {
 
@@ -63,6 +64,13 @@ Status CalibrateTable(SampleTable&& table, const FitSettings& settings, Calibrat
     if (result.fit_ok) result.verdict = ApplyQualityGates(result, settings.gates);
     for (std::string& hint : InputHints(result, imu, run->chain, hints)) {
       result.warnings.push_back(std::move(hint));
+    }
+    if (RmsGateFailed(result)) {  // What the data say the failure comes from (rms_causes.h).
+      const RmsInputCauses input = InputCausesOfRms(result, imu, run->chain, hints);
+      for (std::string& cause : RmsGateCauses(FitResidualSeries(result, imu.field_ut),
+                                              input.wrong_chain, input.two_sensors)) {
+        result.warnings.push_back(std::move(cause));
+      }
     }
     run->outcome = Worse(run->outcome, ImuOutcome(result));
     VLOG(1) << "IMU " << imu.name << " calibrated";

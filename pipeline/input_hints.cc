@@ -182,6 +182,12 @@ std::optional<TwoSpheres> InterleavedSpheres(const ImuSamples& imu) {
   return two;
 }
 
+RmsInputCauses InputCausesOfRms(const ImuCalibration& result, const ImuSamples& imu,
+                                const SensorChain& chain, const HintContext& context) {
+  const std::optional<TwoSpheres> two = InterleavedSpheres(imu);
+  return {UnitHint(result, imu, chain, context), two ? ColumnHint(context, two) : ""};
+}
+
 std::vector<std::string> InputHints(const ImuCalibration& result, const ImuSamples& imu,
                                     const SensorChain& chain, const HintContext& context) {
   std::vector<std::string> hints;

@@ -63,6 +63,15 @@ struct TwoSpheres {
 // noise.
 std::optional<TwoSpheres> InterleavedSpheres(const ImuSamples& imu);
 
+// The hints that explain a failed rms gate, each empty when it does not apply: the unit hint
+// (the radius is outside Earth's field) and the interleaved-spheres evidence (two sensors).
+struct RmsInputCauses {
+  std::string wrong_chain;
+  std::string two_sensors;
+};
+RmsInputCauses InputCausesOfRms(const ImuCalibration& result, const ImuSamples& imu,
+                                const SensorChain& chain, const HintContext& context);
+
 // The warnings for `result`, to append to its warnings.
 std::vector<std::string> InputHints(const ImuCalibration& result, const ImuSamples& imu,
                                     const SensorChain& chain, const HintContext& context);

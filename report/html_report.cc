@@ -1,5 +1,7 @@
 #include "report/html_report.h"
 
+#include <algorithm>
+
 #include "report/html_style.h"
 #include "report/report_model.h"
 #include "report/svg_plots.h"
@@ -163,11 +165,38 @@ std::string Columns(const ImuReport& imu) {
   left.AddMarkup(RenderTable(*imu.parameters));
   if (!imu.fit_details.empty()) left.AddMarkup(FitDetails(imu));
   Element right("div");
-  for (const auto* table : {&imu.residuals, &imu.directions, &imu.gates}) {
+  for (const auto* table : {&imu.residuals, &imu.directions, &imu.heading, &imu.gates}) {
     if (*table) right.AddMarkup(RenderTable(**table));
   }
   right.Add(Element("p").Text(Capitalised(imu.coverage))).AddMarkup("\n");
   return Element("div").Attr("class", "columns").Add(left).Add(right).Str() + "\n";
+}
+
+// The page's verdict, above everything else: a green PASS only when every IMU is calibrated
+// and passes every gate, else a red FAIL (or NOT CALIBRATED) with each failed gate, its value
+// and its limit, so that a failed calibration never looks like a good one.
+std::string VerdictBanner(const ReportModel& model) {
+  const bool gate_failed = std::any_of(model.imus.begin(), model.imus.end(),
+                                       [](const auto& imu) { return imu.gate_failed; });
+  const bool all_calibrated = std::all_of(model.imus.begin(), model.imus.end(),
+                                          [](const auto& imu) { return imu.calibrated; });
+  const char* word = model.verdict_pass              ? "PASS"
+                     : gate_failed && all_calibrated ? "FAIL: a quality gate failed"
+                                                     : "NOT CALIBRATED";
+  Element banner("section");
+  banner.Attr("class", model.verdict_pass ? "banner pass" : "banner fail")
+      .Attr("id", "verdict")
+      .Attr("role", "status")
+      .Add(Element("p").Attr("class", "word").Text(word))
+      .Add(Element("span").Attr("class", "verdict").Text(model.verdict));
+  if (!model.verdict_failures.empty()) {
+    Element list("ul");
+    for (const std::string& failure : model.verdict_failures) {
+      list.Add(Element("li").Text(failure));
+    }
+    banner.Add(list);
+  }
+  return banner.Str() + "\n";
 }
 
 // index makes the section's id: IMU names come from the file and may hold spaces.
@@ -198,7 +227,6 @@ std::string ImuSection(std::size_t index, const ImuReport& imu, const ImuCalibra
 std::string PageHeader(const ReportModel& model, const std::string& generated_at) {
   Element meta("p");
   meta.Attr("class", "meta")
-      .Add(Element("span").Attr("class", "verdict").Text(model.verdict))
       .Add(Element("span").Text("sensor: " + model.sensor))
       .Add(Element("span").Text(std::to_string(model.imus.size()) +
                                 (model.imus.size() == 1 ? " IMU" : " IMUs")))
@@ -221,7 +249,7 @@ std::string FormatHtmlReport(const std::string& source, const SensorChain& chain
                              const std::vector<const std::vector<Eigen::Vector3d>*>& samples_ut,
                              const std::string& generated_at, const CalibrationInput& input) {
   const ReportModel model = BuildReportModel(source, chain, results, input);
-  std::string main = "\n" + PageHeader(model, generated_at);
+  std::string main = "\n" + PageHeader(model, generated_at) + VerdictBanner(model);
   for (const std::string& note : model.input_notes) main += Note(Capitalised(note)).Str() + "\n";
   if (model.imus.empty()) main += Note("No IMU in the file.").Str() + "\n";
   for (std::size_t k = 0; k < model.imus.size(); ++k) {

@@ -21,6 +21,12 @@ code, .mono { font-family: ui-monospace, "DejaVu Sans Mono", Menlo, Consolas, mo
 .file { background: #e4e9ef; border-radius: 4px; padding: 1px 6px; word-break: break-all; }
 .meta { color: var(--muted); margin: 0; }
 .meta span + span::before { content: "\00B7"; margin: 0 8px; color: #9aa5b1; }
+.banner { border-radius: 10px; padding: 14px 20px; margin-top: 18px; border: 2px solid; }
+.banner.pass { background: #e3f4e8; border-color: #1e6b34; color: #1e6b34; }
+.banner.fail { background: var(--err-bg); border-color: var(--err); color: var(--err); }
+.banner .word { font-size: 24px; font-weight: 750; margin: 0; letter-spacing: 0.02em; }
+.banner .verdict { display: block; color: var(--ink); margin-top: 2px; }
+.banner ul { margin: 6px 0 0; padding-left: 20px; color: var(--ink); font-weight: 600; }
 section.imu { background: #fff; border: 1px solid var(--line); border-radius: 10px;
   padding: 22px 26px 26px; margin-top: 22px; box-shadow: 0 1px 3px rgba(31, 41, 51, 0.06); }
 .badge { display: inline-block; vertical-align: 3px; margin-left: 8px; font-size: 12px;

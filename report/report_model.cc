@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "common/outcome.h"
 #include "report/lis2mdl_registers.h"
 #include "report/text_table.h"
+#include "report/verdict.h"
 
 namespace ironfit {
 namespace {
@@ -108,6 +110,35 @@ ReportTable DirectionTable(const ImuCalibration& imu) {
       row("corrected order away from the fit by", imu.firmware->corrected_vs_fit, 2);
     }
   }
+  return table;
+}
+
+// The heading error of one calibrated sample: its scatter σ (the residuals' standard deviation,
+// |B| − R, taken as the noise across the field too) turns the horizontal field by σ / B_h
+// radians. Without a field model the horizontal field is assumed, and the table says so: the
+// radius at a 60° inclination (mid latitudes; nearer the poles B_h is smaller and the error
+// larger), and the whole radius, the best case (a horizontal field, at the magnetic equator).
+ReportTable HeadingTable(const ImuCalibration& imu) {
+  constexpr double kAssumedInclinationDeg = 60.0;
+  constexpr double kDegPerRad = 180.0 / M_PI;
+  const double sigma_ut = imu.fit_residuals.stddev_ut;
+  const double radius_ut = imu.fit.calibration.radius_ut;
+  const double horizontal_ut = radius_ut * std::cos(kAssumedInclinationDeg / kDegPerRad);
+  ReportTable table{"heading",
+                    "heading error to expect from one sample (1σ)",
+                    {{"horizontal field assumed", ""}, {"field", "µT"}, {"heading", "°"}}};
+  table.rows.push_back({{fmt::format("{:.0f}° inclination: radius · cos {:.0f}°",
+                                     kAssumedInclinationDeg, kAssumedInclinationDeg),
+                         ""},
+                        Numbers({horizontal_ut, kDegPerRad * sigma_ut / horizontal_ut}, 2),
+                        true});
+  table.rows.push_back({{"best case, the whole radius (σ / |B|)", ""},
+                        Numbers({radius_ut, kDegPerRad * sigma_ut / radius_ut}, 2)});
+  table.note = fmt::format(
+      "σ_heading ≈ σ / B_h, with σ = {:.3g} µT, the residuals' standard deviation: what one "
+      "reading scatters by. The fit's own uncertainty (direction error) is how well the "
+      "calibration itself is known; it shrinks with more samples, this does not.",
+      sigma_ut);
   return table;
 }
 
@@ -247,6 +278,7 @@ ImuReport BuildImu(const ImuCalibration& imu, const SensorChain& chain) {
   if (imu.fit_ok) AddFitDetails(imu, &report);
   report.residuals = ResidualTable(imu);
   if (imu.fit_ok) report.directions = DirectionTable(imu);
+  if (imu.fit_ok && imu.fit.calibration.radius_ut > 0.0) report.heading = HeadingTable(imu);
   if (imu.verdict) report.gates = GatesTable(*imu.verdict);
   report.coverage = "coverage (100 equal-area cells): min/max " +
                     Percent(imu.minmax_coverage.fraction) +
@@ -256,19 +288,13 @@ ImuReport BuildImu(const ImuCalibration& imu, const SensorChain& chain) {
   return report;
 }
 
-// One IMU's part of the verdict: what failed ("IMU 0 fails max_rms_percent"), or nothing.
-std::string ImuVerdict(const ImuCalibration& imu, Outcome outcome) {
+// One IMU's part of the verdict when it was not calibrated, or nothing.
+std::string ImuFailure(const ImuCalibration& imu, Outcome outcome) {
   const std::string name = "IMU " + imu.imu;
   switch (outcome) {
     case Outcome::kCalibrated:
+    case Outcome::kGateFailed:
       return "";
-    case Outcome::kGateFailed: {
-      std::string failed;
-      for (const GateResult& gate : imu.verdict->gates) {
-        if (!gate.passed) failed += (failed.empty() ? "" : ", ") + gate.gate;
-      }
-      return name + " fails " + failed;
-    }
     case Outcome::kUndetermined:
       return name + " cannot be calibrated from these samples";
     case Outcome::kBadInput:
@@ -278,33 +304,59 @@ std::string ImuVerdict(const ImuCalibration& imu, Outcome outcome) {
   return name + " was not calibrated";
 }
 
-std::string RunVerdict(const std::vector<ImuCalibration>& results) {
+// The verdict line and the items the HTML lists under it: each failed gate with its value and
+// limit as `check` and `apply` print them (report/verdict.h), each IMU that was not calibrated.
+void SetVerdict(const std::vector<ImuCalibration>& results, ReportModel* model) {
   Outcome worst = Outcome::kCalibrated;
-  std::string failures;
+  std::vector<NamedVerdict> gated;
+  std::string not_calibrated;
   for (const ImuCalibration& imu : results) {
     const Outcome outcome = ImuOutcome(imu);
     worst = Worse(worst, outcome);
-    const std::string part = ImuVerdict(imu, outcome);
-    if (!part.empty()) failures += (failures.empty() ? "" : "; ") + part;
+    if (imu.verdict) gated.push_back({imu.imu, *imu.verdict});
+    const std::string part = ImuFailure(imu, outcome);
+    if (part.empty()) continue;
+    not_calibrated += (not_calibrated.empty() ? "" : "; ") + part;
+    model->verdict_failures.push_back(part);
   }
+  for (const NamedVerdict& named : gated) {
+    for (const GateResult& gate : named.verdict.gates) {
+      if (gate.passed) continue;
+      model->verdict_failures.push_back((results.size() > 1 ? "IMU " + named.imu + ": " : "") +
+                                        FormatFailedGate(gate));
+    }
+  }
+  model->verdict_pass = worst == Outcome::kCalibrated && !results.empty();
   const std::string exit_status = " (exit " + std::to_string(ExitStatus(worst)) + ")";
-  if (results.empty()) return "verdict: NOT CALIBRATED, no IMU" + exit_status;
-  if (worst == Outcome::kCalibrated) {
-    const bool gated = std::all_of(results.begin(), results.end(), [](const ImuCalibration& imu) {
-      return imu.verdict.has_value();
-    });
-    return std::string("verdict: calibrated") + (gated ? ", every quality gate passes" : "") +
-           exit_status;
+  if (results.empty()) {
+    model->verdict = "verdict: NOT CALIBRATED, no IMU" + exit_status;
+  } else if (worst == Outcome::kCalibrated) {
+    const bool every_gated = gated.size() == results.size();
+    model->verdict = std::string("verdict: calibrated") +
+                     (every_gated ? ", every quality gate passes" : "") + exit_status;
+  } else if (worst == Outcome::kGateFailed) {
+    model->verdict = FormatVerdictLine(gated) + exit_status;
+  } else {
+    // An IMU without a calibration outweighs a failed gate; the gates that failed follow.
+    std::string failures = not_calibrated;
+    for (const NamedVerdict& named : gated) {
+      if (named.verdict.pass) continue;
+      std::string gates;
+      for (const GateResult& gate : named.verdict.gates) {
+        if (!gate.passed) gates += (gates.empty() ? "" : ", ") + FormatFailedGate(gate);
+      }
+      failures += "; IMU " + named.imu + " fails " + gates;
+    }
+    model->verdict = "verdict: NOT CALIBRATED, " + failures + exit_status;
   }
-  const char* word = worst == Outcome::kGateFailed ? "FAIL" : "NOT CALIBRATED";
-  return std::string("verdict: ") + word + ", " + failures + exit_status;
 }
 
 }  // namespace
 
 std::vector<const ReportTable*> ImuReport::Tables() const {
   std::vector<const ReportTable*> tables;
-  for (const auto* table : {&parameters, &residuals, &directions, &gates, &firmware, &truth}) {
+  for (const auto* table :
+       {&parameters, &residuals, &directions, &heading, &gates, &firmware, &truth}) {
     if (*table) tables.push_back(&**table);
   }
   return tables;
@@ -361,7 +413,11 @@ std::vector<std::string> InputNotes(const CalibrationInput& input) {
 ReportModel BuildReportModel(const std::string& source, const SensorChain& chain,
                              const std::vector<ImuCalibration>& results,
                              const CalibrationInput& input) {
-  ReportModel model{source, chain.Describe(), RunVerdict(results), InputNotes(input), {}};
+  ReportModel model;
+  model.source = source;
+  model.sensor = chain.Describe();
+  SetVerdict(results, &model);
+  model.input_notes = InputNotes(input);
   for (const ImuCalibration& imu : results) model.imus.push_back(BuildImu(imu, chain));
   return model;
 }

@@ -58,6 +58,7 @@ struct ImuReport {
   std::vector<std::string> fit_notes;                            // "auto: ..." reasons.
   std::optional<ReportTable> residuals;
   std::optional<ReportTable> directions;
+  std::optional<ReportTable> heading;  // One sample's heading error, from the residual σ.
   std::optional<ReportTable> gates;
   std::string coverage;          // "coverage (100 equal-area cells): min/max 97 %, fit 97 %".
   std::string firmware_heading;  // Empty: no legacy firmware formula.
@@ -74,8 +75,13 @@ struct ReportModel {
   std::string source;
   std::string sensor;  // SensorChain::Describe().
   // The run's verdict in one line, first in every view: "verdict: calibrated, every quality
-  // gate passes (exit 0)", or what failed, for which IMU, and the exit status.
+  // gate passes (exit 0)", or "verdict: fails: " and each failed gate with its value and limit
+  // as `check` prints it (report/verdict.h), or the IMUs not calibrated; then the exit status.
   std::string verdict;
+  bool verdict_pass = false;  // Every IMU calibrated and every gate passes (exit 0).
+  // What failed, one item each: "max_rms_percent 2.41 % > 1 %" ("IMU 0: " before it when there
+  // are several IMUs), "IMU 1 cannot be calibrated from these samples".
+  std::vector<std::string> verdict_failures;
   // How the file was read, when there is something to say: its format and declared unit, the
   // rows skipped under --bad_rows=skip, the lines that are not samples. Sentences in lower case.
   std::vector<std::string> input_notes;

@@ -74,7 +74,7 @@ std::string RenderImu(const ImuReport& imu) {
   }
   if (imu.parameters) out += RenderTable(*imu.parameters);
   if (!imu.fit_details.empty()) out += RenderFit(imu);
-  for (const auto* table : {&imu.residuals, &imu.directions, &imu.gates}) {
+  for (const auto* table : {&imu.residuals, &imu.directions, &imu.heading, &imu.gates}) {
     if (*table) out += RenderTable(**table);
   }
   if (!imu.coverage.empty()) out += "\n  " + imu.coverage + "\n";

@@ -15,6 +15,7 @@ add_executable(ironfit_tests
   counts_fit_test.cc
   coverage_test.cc
   ellipsoid_cost_test.cc
+  rms_causes_test.cc
   ellipsoid_fit_test.cc
   extremes_test.cc
   firmware_formula_test.cc

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +16,8 @@
 #include "report/svg_plots.h"
 #include "report/text_report.h"
 #include "report/text_table.h"
+#include "report/verdict.h"
+#include "solver/quality_gates.h"
 #include "solver/synthetic.h"
 #include "tests/test_chain.h"
 #include "tests/testing.h"
@@ -180,23 +183,35 @@ TEST_F(HtmlReportTest, SurvivesNonFiniteSamples) {
   }
 }
 
-// Headless Chromium renders the page into a picture (CI installs it; skipped elsewhere without it).
-TEST_F(HtmlReportTest, RendersInChromium) {
+// The headless browser on PATH, or empty.
+std::string ChromiumOnPath() {
   std::string browser;
   for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
     if (HaveCommand(name)) browser = name;
   }
+  return browser;
+}
+
+// The browser's command line for a page, with a profile of its own.
+std::string ChromiumCommand(const std::string& browser, const std::string& profile,
+                            const std::string& what, const std::string& html) {
+  return "timeout 120 " + browser +
+         " --headless --no-sandbox --disable-gpu --hide-scrollbars"
+         " --user-data-dir='" +
+         profile + "' " + what + " --window-size=1200,2400 'file://" + html + "'";
+}
+
+// Headless Chromium renders the page into a picture (CI installs it; skipped elsewhere without it).
+TEST_F(HtmlReportTest, RendersInChromium) {
+  const std::string browser = ChromiumOnPath();
   if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
   const std::string html = TempPath("render.html");
   const std::string png = TempPath("render.png");
   const std::string profile = TempPath("chromium_profile");
   WriteFile(html, Report());
   std::filesystem::remove(png);
-  const std::string command = "timeout 120 " + browser +
-                              " --headless --no-sandbox --disable-gpu --hide-scrollbars"
-                              " --user-data-dir='" +
-                              profile + "' --screenshot='" + png +
-                              "' --window-size=1200,2400 'file://" + html + "' > /dev/null 2>&1";
+  const std::string command =
+      ChromiumCommand(browser, profile, "--screenshot='" + png + "'", html) + " > /dev/null 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   ASSERT_TRUE(std::filesystem::exists(png));
   std::ifstream in(png, std::ios::binary);
@@ -205,6 +220,60 @@ TEST_F(HtmlReportTest, RendersInChromium) {
   // A blank 1200×2400 page compresses to a few kB; tables and plots do not.
   EXPECT_GT(bytes.size(), 50000u);
   std::filesystem::remove_all(profile);
+}
+
+// The verdict as Chromium parsed the page: the DOM it dumps holds the page-level banner first
+// in <main>, green PASS for a calibration that passes every gate, red FAIL with the failed gate,
+// its value and its limit for one that fails (the same samples judged by a 0.1 % rms gate,
+// below their 0.3 µT noise, 0.6 % of 48 µT), and never the other's class.
+TEST_F(HtmlReportTest, ChromiumShowsThePageVerdict) {
+  const std::string browser = ChromiumOnPath();
+  if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
+  SyntheticOptions o;
+  o.samples = 3000;
+  o.seed = 4;
+  const std::vector<Eigen::Vector3d> samples = MakeSyntheticSamples(o).field_ut;
+  ImuCalibration result = Calibrate("0", samples, CalibrateOptions());
+  ASSERT_TRUE(result.fit_ok);
+  QualityGates strict;
+  strict.max_rms_percent = 0.1;
+  struct Case {
+    QualityGates gates;
+    std::string banner;  // The class and the word Chromium must show.
+    std::string word;
+  };
+  for (const Case& c : {Case{QualityGates(), "banner pass", "PASS"},
+                        Case{strict, "banner fail", "FAIL: a quality gate failed"}}) {
+    result.verdict = ApplyQualityGates(result, c.gates);
+    const std::string html = TempPath("verdict.html");
+    const std::string dom = TempPath("verdict_dom.html");
+    const std::string profile = TempPath("chromium_verdict_profile");
+    WriteFile(html, FormatHtmlReport("samples.csv", chain_, {result}, {&samples}, ""));
+    const std::string command =
+        ChromiumCommand(browser, profile, "--dump-dom", html) + " > '" + dom + "' 2>/dev/null";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    const std::string page = Slurp(dom);
+    const std::size_t main = page.find("<main>");
+    const std::size_t banner = page.find("<section class=\"" + c.banner + "\" id=\"verdict\"");
+    ASSERT_NE(banner, std::string::npos) << page.substr(0, 2000);
+    EXPECT_LT(main, banner);
+    EXPECT_LT(banner, page.find("<section class=\"imu\""));
+    EXPECT_NE(page.find("<p class=\"word\">" + c.word + "</p>", banner), std::string::npos);
+    EXPECT_EQ(page.find(c.word == "PASS" ? "banner fail" : "banner pass"), std::string::npos);
+    if (c.word != "PASS") {
+      const auto rms =
+          std::find_if(result.verdict->gates.begin(), result.verdict->gates.end(),
+                       [](const GateResult& g) { return g.gate == "max_rms_percent"; });
+      ASSERT_NE(rms, result.verdict->gates.end());
+      ASSERT_FALSE(rms->passed);
+      EXPECT_NE(page.find("<li>" + XmlEscape(FormatFailedGate(*rms)) + "</li>", banner),
+                std::string::npos)
+          << page.substr(banner, 1500);
+    } else {
+      EXPECT_TRUE(result.verdict->pass);
+    }
+    std::filesystem::remove_all(profile);
+  }
 }
 
 // The one model behind both reports: every caption, row label and number of every table of
