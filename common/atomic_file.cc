@@ -5,12 +5,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
-#include <vector>
+#include <set>
+#include <utility>
 
 namespace ironfit {
 namespace {
@@ -19,23 +22,58 @@ Status Failure(const std::string& path, const char* what) {
   return Status::BadInput(path + ": cannot " + what + ": " + std::strerror(errno));
 }
 
-// The temporary file being written, for the signal handler: a fixed buffer and a flag, since
-// a handler may only touch what is async-signal-safe (no std::string, no locks). One output is
-// written at a time.
-constexpr std::size_t kMaxTempPath = 4096;
-char g_temp_path[kMaxTempPath];
-volatile std::sig_atomic_t g_temp_active = 0;
+// The temporary files being written, for the signal handler: a fixed table of C strings, since
+// a handler may only touch what is async-signal-safe (no std::string, no locks; lock-free
+// atomics are). A set of more files than this is cleaned up on a signal as far as the table
+// goes; its other temporaries are still removed on every error path.
+constexpr std::size_t kMaxTemps = 256;
+std::atomic<char*> g_temps[kMaxTemps];
 
-void RegisterTemp(const std::string& path) {
-  if (path.size() >= kMaxTempPath) return;  // Too long to register: cleanup is best effort.
-  std::memcpy(g_temp_path, path.c_str(), path.size() + 1);
-  g_temp_active = 1;
+std::function<Status()>& CommitHook() {
+  static std::function<Status()> hook;
+  return hook;
 }
 
-void UnregisterTemp() { g_temp_active = 0; }
+// Holds SIGINT, SIGTERM and SIGHUP in this thread while it lives: around a table change, so
+// that no signal finds a temporary file that no slot knows of, and around a commit's renames.
+class HeldCleanupSignals {
+ public:
+  HeldCleanupSignals() {
+    sigset_t signals;
+    sigemptyset(&signals);
+    for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&signals, signal_number);
+    pthread_sigmask(SIG_BLOCK, &signals, &previous_);
+  }
+  ~HeldCleanupSignals() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
 
-extern "C" void RemoveTempAndDie(int signal_number) {
-  if (g_temp_active) unlink(g_temp_path);
+ private:
+  sigset_t previous_;
+};
+
+void RegisterTemp(const std::string& path) {
+  char* copy = strdup(path.c_str());
+  for (std::atomic<char*>& slot : g_temps) {
+    char* empty = nullptr;
+    if (copy != nullptr && slot.compare_exchange_strong(empty, copy)) return;
+  }
+  std::free(copy);  // The table is full: cleanup on a signal is best effort.
+}
+
+void UnregisterTemp(const std::string& path) {
+  for (std::atomic<char*>& slot : g_temps) {
+    char* held = slot.load();
+    if (held != nullptr && path == held && slot.compare_exchange_strong(held, nullptr)) {
+      std::free(held);
+      return;
+    }
+  }
+}
+
+extern "C" void RemoveTempsAndDie(int signal_number) {
+  for (std::atomic<char*>& slot : g_temps) {
+    char* held = slot.load();
+    if (held != nullptr) unlink(held);
+  }
   // The default action, so that the parent sees the signal in the exit status.
   std::signal(signal_number, SIG_DFL);
   raise(signal_number);
@@ -55,12 +93,149 @@ bool WriteAll(int fd, const std::string& contents) {
   return true;
 }
 
+// A target that is there and is not a regular file, written as it is (see Stage).
+Status WriteInPlace(const std::string& path, const std::string& contents) {
+  if (path == "-") {
+    std::cout << contents << std::flush;
+    return std::cout ? Status::Ok() : Status::BadInput("stdout: write failed");
+  }
+  const int fd = open(path.c_str(), O_WRONLY);
+  if (fd < 0) return Failure(path, "open");
+  if (!WriteAll(fd, contents)) {
+    Status status = Failure(path, "write");
+    close(fd);
+    return status;
+  }
+  return close(fd) == 0 ? Status::Ok() : Failure(path, "write");
+}
+
+// `contents` in a new, synced temporary file beside `path`, registered for the signal handler:
+// its name in *temp.
+Status WriteTemp(const std::string& path, const std::string& contents, std::string* temp) {
+  // mkstemp in the target's directory: rename() is atomic only within one file system.
+  std::string pattern = path + ".tmp.XXXXXX";
+  int fd = -1;
+  {
+    const HeldCleanupSignals held;
+    fd = mkstemp(pattern.data());
+    if (fd >= 0) RegisterTemp(pattern);
+  }
+  if (fd < 0) return Failure(path, "create");
+  *temp = pattern;
+  // mkstemp creates 0600; an output file should be as readable as any other the user writes.
+  const mode_t mask = umask(0);
+  umask(mask);
+  fchmod(fd, 0666 & ~mask);
+  int error = 0;  // The errno of the first step that failed, for the message.
+  if (!WriteAll(fd, contents) || fsync(fd) != 0) error = errno;
+  if (close(fd) != 0 && error == 0) error = errno;
+  if (error == 0) return Status::Ok();
+  errno = error;
+  return Failure(path, "write");  // The caller removes *temp.
+}
+
+// Syncs a directory after renames into it, so that the new names survive a power loss too.
+void SyncDirectoryOf(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+  const int fd = open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;  // Best effort: the files themselves are whole either way.
+  fsync(fd);
+  close(fd);
+}
+
 }  // namespace
+
+void SetOutputCommitHookForTesting(std::function<Status()> hook) { CommitHook() = std::move(hook); }
+
+OutputSet::~OutputSet() { Discard(); }
+
+void OutputSet::Discard() {
+  for (Entry& entry : entries_) {
+    if (entry.temp.empty()) continue;
+    unlink(entry.temp.c_str());
+    const HeldCleanupSignals held;
+    UnregisterTemp(entry.temp);
+  }
+  entries_.clear();
+}
+
+Status OutputSet::Stage(const std::string& path, const std::string& contents) {
+  Entry entry;
+  entry.path = path;
+  struct stat target;
+  if (path != "-" && stat(path.c_str(), &target) == 0 && S_ISDIR(target.st_mode)) {
+    errno = EISDIR;
+    return Failure(path, "write");
+  }
+  if (path == "-" || (stat(path.c_str(), &target) == 0 && !S_ISREG(target.st_mode))) {
+    entry.contents = contents;
+  } else {
+    std::string temp;
+    const Status status = WriteTemp(path, contents, &temp);
+    if (!temp.empty()) entry.temp = temp;
+    entries_.push_back(std::move(entry));  // Even on failure: Discard removes the temporary.
+    return status;
+  }
+  entries_.push_back(std::move(entry));
+  return Status::Ok();
+}
+
+void OutputSet::RemoveAtCommit(const std::string& path) {
+  Entry entry;
+  entry.path = path;
+  entry.remove = true;
+  entries_.push_back(std::move(entry));
+}
+
+Status OutputSet::Commit() {
+  if (CommitHook()) {
+    const Status status = CommitHook()();
+    if (!status.ok()) {
+      Discard();
+      return status;
+    }
+  }
+  std::string replaced;  // For the message of a rename that fails midway.
+  std::set<std::string> renamed;
+  Status status;
+  {
+    const HeldCleanupSignals held;  // A Ctrl-C now acts once the set is whole.
+    for (Entry& entry : entries_) {
+      if (!status.ok()) break;
+      if (entry.remove) {
+        if (unlink(entry.path.c_str()) != 0 && errno != ENOENT)
+          status = Failure(entry.path, "remove");
+      } else if (entry.temp.empty()) {
+        status = WriteInPlace(entry.path, entry.contents);
+      } else if (rename(entry.temp.c_str(), entry.path.c_str()) != 0) {
+        status = Failure(entry.path, "replace");
+      } else {
+        UnregisterTemp(entry.temp);
+        entry.temp.clear();
+        renamed.insert(entry.path);
+        replaced += (replaced.empty() ? "" : ", ") + entry.path;
+      }
+    }
+  }
+  for (const std::string& path : renamed) SyncDirectoryOf(path);
+  Discard();
+  if (!status.ok() && !replaced.empty()) {
+    return Status::BadInput(status.message() + " (already replaced: " + replaced + ")");
+  }
+  return status;
+}
+
+Status WriteFileAtomically(const std::string& path, const std::string& contents) {
+  OutputSet set;
+  const Status status = set.Stage(path, contents);
+  return status.ok() ? set.Commit() : status;
+}
 
 void InstallOutputCleanup() {
   for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
     struct sigaction action {};
-    action.sa_handler = RemoveTempAndDie;
+    action.sa_handler = RemoveTempsAndDie;
     sigemptyset(&action.sa_mask);
     sigaction(signal_number, &action, nullptr);
   }
@@ -71,73 +246,6 @@ bool SameFile(const std::string& a, const std::string& b) {
   struct stat sa, sb;
   return a != "-" && b != "-" && stat(a.c_str(), &sa) == 0 && stat(b.c_str(), &sb) == 0 &&
          sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
-
-Status WriteFileAtomically(const std::string& path, const std::string& contents) {
-  if (path == "-") {
-    std::cout << contents << std::flush;
-    return std::cout ? Status::Ok() : Status::BadInput("stdout: write failed");
-  }
-  // A target that exists and is not a regular file (/dev/null, /dev/stdout, a FIFO) is written
-  // in place: renaming a file over a device node would replace the device for everyone.
-  struct stat target;
-  if (stat(path.c_str(), &target) == 0 && !S_ISREG(target.st_mode)) {
-    if (S_ISDIR(target.st_mode)) {
-      errno = EISDIR;
-      return Failure(path, "write");
-    }
-    const int fd = open(path.c_str(), O_WRONLY);
-    if (fd < 0) return Failure(path, "open");
-    if (!WriteAll(fd, contents)) {
-      Status status = Failure(path, "write");
-      close(fd);
-      return status;
-    }
-    return close(fd) == 0 ? Status::Ok() : Failure(path, "write");
-  }
-  // mkstemp in the target's directory: rename() is atomic only within one file system.
-  std::vector<char> temp_name(path.begin(), path.end());
-  const std::string suffix = ".tmp.XXXXXX";
-  temp_name.insert(temp_name.end(), suffix.begin(), suffix.end());
-  temp_name.push_back('\0');
-  // The cleanup signals wait while the file is made and registered: one arriving between
-  // mkstemp and RegisterTemp would leave a temporary file that no handler knows of.
-  sigset_t cleanup_signals, previous_mask;
-  sigemptyset(&cleanup_signals);
-  for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&cleanup_signals, signal_number);
-  pthread_sigmask(SIG_BLOCK, &cleanup_signals, &previous_mask);
-  const int fd = mkstemp(temp_name.data());
-  const std::string temp(temp_name.data());
-  if (fd >= 0) RegisterTemp(temp);
-  pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
-  if (fd < 0) return Failure(path, "create");
-  // Unregistered once the temporary file is gone: unlinked on failure or renamed into place.
-  struct Unregister {
-    ~Unregister() { UnregisterTemp(); }
-  } unregister;
-  if (!WriteAll(fd, contents)) {
-    Status status = Failure(path, "write");
-    close(fd);
-    unlink(temp.c_str());
-    return status;
-  }
-  // mkstemp creates 0600; an output file should be as readable as any other the user writes.
-  const mode_t mask = umask(0);
-  umask(mask);
-  fchmod(fd, 0666 & ~mask);
-  const bool synced = fsync(fd) == 0;
-  const bool closed = close(fd) == 0;
-  if (!synced || !closed) {
-    Status status = Failure(path, "write");
-    unlink(temp.c_str());
-    return status;
-  }
-  if (rename(temp.c_str(), path.c_str()) != 0) {
-    Status status = Failure(path, "replace");
-    unlink(temp.c_str());
-    return status;
-  }
-  return Status::Ok();
 }
 
 }  // namespace ironfit

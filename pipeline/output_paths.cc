@@ -50,8 +50,11 @@ Status ResolveTemplates(const OutputTemplates& templates, const std::string& inp
     status = OutputPath("ardupilot", templates.ardupilot, input, ".parm", batch, &paths->ardupilot);
   }
   if (status.ok()) status = OutputPath("px4", templates.px4, input, ".params", batch, &paths->px4);
-  // A directory per input in a batch: DIR/NAME, or the {name} path.
-  if (status.ok()) {
+  // One input: the directory given, made if missing, whose plots a second run replaces (not
+  // DIR/NAME once DIR exists). A batch: a directory per input, DIR/NAME, or the {name} path.
+  const bool plots_dir_as_given = !batch && templates.plots.find("{name}") == std::string::npos;
+  if (status.ok() && plots_dir_as_given) paths->plots_dir = templates.plots;
+  if (status.ok() && !plots_dir_as_given) {
     status = OutputPath("plots", templates.plots, input, "", batch, &paths->plots_dir);
   }
   return status;

@@ -1,6 +1,8 @@
 #include "pipeline/run_outputs.h"
 
 #include <filesystem>
+#include <regex>
+#include <set>
 
 #include "common/atomic_file.h"
 #include "io/calibration_json.h"
@@ -29,16 +31,32 @@ void AddPlots(const CalibrationRun& run, RunOutputs* outputs) {
   }
 }
 
-Status WritePlots(const std::string& dir, const RunOutputs& outputs) {
+// Whether `name` is one of the plots a run writes (AddPlots): imu<k>_<plot>.svg.
+bool IsPlotName(const std::string& name) {
+  static const std::regex plot(R"(imu[0-9]+_(raw|minmax|fit|residuals|coverage)\.svg)");
+  return std::regex_match(name, plot);
+}
+
+// The plots staged into `dir`, and the plots of an earlier run there that this one has not
+// (an IMU fewer) removed at the commit: DIR then holds this run's plots, and the user's other
+// files as they were.
+Status StagePlots(const std::string& dir, const RunOutputs& outputs, OutputSet* set) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) {
     return Status::BadInput("--plots=" + dir + ": cannot make the directory: " + error.message());
   }
+  std::set<std::string> names;
   for (const auto& [name, svg] : outputs.plots) {
-    const Status status = WriteFileAtomically((std::filesystem::path(dir) / name).string(), svg);
+    names.insert(name);
+    const Status status = set->Stage((std::filesystem::path(dir) / name).string(), svg);
     if (!status.ok()) return status;
   }
+  for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
+    const std::string name = entry.path().filename().string();
+    if (IsPlotName(name) && names.count(name) == 0) set->RemoveAtCommit(entry.path().string());
+  }
+  if (error) return Status::BadInput("--plots=" + dir + ": cannot list: " + error.message());
   return Status::Ok();
 }
 
@@ -102,17 +120,21 @@ Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths, cons
   request.date = date;
   RunOutputs outputs;
   Status status = FormatRunOutputs(run, request, &outputs);
+  // Every output staged before any is renamed, and the calibration JSON last, as the set's
+  // commit marker: a new JSON means the whole set is new (common/atomic_file.h says what a
+  // crash in the renames can leave).
+  OutputSet set;
+  if (status.ok() && request.plots) status = StagePlots(paths.plots_dir, outputs, &set);
   const std::pair<const std::string*, std::string> files[] = {
-      {&paths.json, FormatJson(outputs.calibration)},
-      {&paths.header, std::move(outputs.header)},
       {&paths.report, std::move(outputs.html_report)},
+      {&paths.header, std::move(outputs.header)},
       {&paths.ardupilot, std::move(outputs.ardupilot_params)},
-      {&paths.px4, std::move(outputs.px4_params)}};
+      {&paths.px4, std::move(outputs.px4_params)},
+      {&paths.json, FormatJson(outputs.calibration)}};
   for (const auto& [path, text] : files) {
-    if (status.ok() && !path->empty()) status = WriteFileAtomically(*path, text);
+    if (status.ok() && !path->empty()) status = set.Stage(*path, text);
   }
-  if (status.ok() && request.plots) status = WritePlots(paths.plots_dir, outputs);
-  return status;
+  return status.ok() ? set.Commit() : status;  // On failure the set removes its temporaries.
 }
 
 }  // namespace ironfit

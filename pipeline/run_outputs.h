@@ -48,9 +48,11 @@ struct RunOutputs {
 Status FormatRunOutputs(const CalibrationRun& run, const OutputRequest& request,
                         RunOutputs* outputs);
 
-// What `ironfit fit` writes for one input: each output that `paths` names, each written whole
-// or not at all (common/atomic_file.h); json "-" goes to stdout. `date` and `compass_index` as
-// in OutputRequest.
+// What `ironfit fit` writes for one input: each output that `paths` names, replaced together
+// as one OutputSet (common/atomic_file.h): all written to temporaries, then renamed with the
+// calibration JSON last; on any failure none is replaced. json "-" goes to stdout. --plots=DIR
+// leaves DIR holding this run's plots: an earlier run's imu<k>_<plot>.svg that this run has
+// not is removed, other files are left. `date` and `compass_index` as in OutputRequest.
 Status WriteRunOutputs(const CalibrationRun& run, const OutputPaths& paths, const std::string& date,
                        int compass_index = 0);
 

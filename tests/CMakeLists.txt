@@ -3,6 +3,7 @@ include(GoogleTest)
 add_executable(ironfit_tests
   apply_cli_test.cc
   atomic_output_test.cc
+  output_set_test.cc
   autopilot_params_test.cc
   bad_input_cases.cc
   bad_input_test.cc
