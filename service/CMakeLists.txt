@@ -13,6 +13,7 @@ add_library(ironfit_service
   service_metrics.cc
   service_responses.cc
   service_routes.cc
+  stored_outputs.cc
 )
 target_link_libraries(ironfit_service PUBLIC ironfit_pipeline ironfit_store PkgConfig::HTTPLIB
   Threads::Threads PRIVATE glog::glog)

@@ -1,12 +1,17 @@
 // The GET routes of `ironfit serve`: a device's latest calibration and its history, one
-// calibration by id (as JSON, the firmware header or the samples), health and metrics.
+// calibration by id (as JSON, the firmware header, the samples, or made again from the samples:
+// the HTML report and the ArduPilot and PX4 files, stored_outputs.h), health and metrics.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "common/outcome.h"
+#include "pipeline/calibration_run.h"
+#include "pipeline/fit_parameters.h"
+#include "report/autopilot_params.h"
 #include "service/calibration_service.h"
 #include "service/service_responses.h"
+#include "service/stored_outputs.h"
 
 // Last: see calibration_service.h.
 #include <httplib.h>
@@ -36,6 +41,39 @@ bool AnswerStore(const Status& status, bool found, const std::string& missing,
   }
   if (!found) SendError(response, 404, missing);
   return found;
+}
+
+// A stored output as a file: its Content-Type and a Content-Disposition filename.
+void SendFile(httplib::Response& response, int64_t id, const StoredFormat& format,
+              const std::string& body) {
+  response.set_header("Content-Disposition", ContentDisposition(id, format));
+  response.set_content(body, format.content_type);
+}
+
+// ?compass_index=N, for the autopilot files as `fit --compass_index` (0 when not given).
+Status ReadCompassIndex(const httplib::Request& request, const std::string& format,
+                        int* compass_index) {
+  *compass_index = 0;
+  if (!request.has_param("compass_index")) return Status::Ok();
+  const std::string text = request.get_param_value("compass_index");
+  if (text.size() != 1 || text[0] < '0' || text[0] > '9') {
+    return Status::BadInput("compass_index: '" + Printable(text) + "' is not a compass number");
+  }
+  *compass_index = text[0] - '0';
+  if (format != "parm" && format != "params") {
+    return Status::BadInput("compass_index is for format=parm or format=params");
+  }
+  return CheckCompassIndex(*compass_index, format == "parm", format == "params");
+}
+
+// An output made again from the stored samples, or its refusal as JSON (stored_outputs.h).
+void SendMadeAgain(const StoredCalibration& stored, const StoredFormat& format,
+                   const CalibrationRun& run, int compass_index, httplib::Response& response) {
+  int http_status = 500;
+  std::string text;
+  const Status status = MakeStoredOutput(stored, format, run, compass_index, &http_status, &text);
+  if (!status.ok()) return SendError(response, http_status, status.message());
+  SendFile(response, stored.id, format, text);
 }
 
 }  // namespace
@@ -89,29 +127,38 @@ void CalibrationService::GetCalibration(const httplib::Request& request,
   }
   if (!number)
     return SendError(response, 404, "no calibration has the id '" + Printable(text) + "'");
-  const std::string format =
+  const std::string format_name =
       request.has_param("format") ? request.get_param_value("format") : "json";
-  if (format != "json" && format != "header" && format != "csv") {
+  const StoredFormat* format = FindStoredFormat(format_name);
+  if (format == nullptr) {
     return SendError(response, 400,
-                     "format: '" + Printable(format) + "' is not json, header or csv");
+                     "format: '" + Printable(format_name) + "' is not " + StoredFormatNames());
   }
+  int compass_index = 0;
+  Status status = ReadCompassIndex(request, format_name, &compass_index);
+  if (!status.ok()) return SendError(response, 400, status.message());
   StoredCalibration stored;
   bool found = false;
-  Status status = store_->Get(id, /*with_samples=*/format == "csv", &stored, &found);
+  status = store_->Get(id, format->needs_samples, &stored, &found);
   if (!AnswerStore(status, found, "no calibration has the id " + text, response)) return;
-  if (format == "header") {
-    if (stored.header.empty()) {
-      return SendError(response, 404,
-                       "calibration " + text +
-                           " has no firmware header: headers are for counts sensors (ak8963, "
-                           "lis2mdl)");
-    }
-    response.set_content(stored.header, "text/x-c; charset=utf-8");
-    return;
+  if (format->made_again) {
+    FitSettings settings;
+    CalibrationRun run;
+    status = StoredFitSettings(stored, &settings);
+    if (!status.ok()) return SendError(response, 500, status.message());
+    // The stored samples calibrated again, in a fit slot as a POST is (stored_outputs.h).
+    if (!Calibrate(stored.samples_csv, settings, &run, response)) return;
+    return SendMadeAgain(stored, *format, run, compass_index, response);
   }
-  if (format == "csv") {
-    response.set_content(stored.samples_csv, "text/csv; charset=utf-8");
-    return;
+  if (format_name == "header" && stored.header.empty()) {
+    return SendError(response, 404,
+                     "calibration " + text +
+                         " has no firmware header: it was stored by an ironfit that made none "
+                         "for its sensor");
+  }
+  if (format_name == "header" || format_name == "csv") {
+    return SendFile(response, stored.id, *format,
+                    format_name == "header" ? stored.header : stored.samples_csv);
   }
   Json answer;
   status = StoredToJson(stored, &answer);

@@ -309,6 +309,140 @@ TEST_F(ServiceTest, GetRoutesAnswerWhatWasStored) {
       << float_header->body;
 }
 
+// `text` with every spelling of the samples' name and every date as one placeholder: what
+// `fit` names by the file's path and the run's time, the service names "device SERIAL" and
+// "request body" and dates by the calibration's time.
+std::string Normalized(std::string text, const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    for (std::size_t at = text.find(name); at != std::string::npos; at = text.find(name, at)) {
+      text.replace(at, name.size(), "SOURCE");
+    }
+  }
+  return std::regex_replace(text, std::regex(R"(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d UTC)"), "DATE");
+}
+
+// The "NAME VALUE" lines of a .parm and the tab-separated ones of a .params, comments left out.
+std::map<std::string, double> ParameterValues(const std::string& text) {
+  std::map<std::string, double> values;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::vector<std::string> words;
+    for (std::string word; fields >> word;) words.push_back(word);
+    if (words.size() == 2) values[words[0]] = std::stod(words[1]);  // .parm
+    if (words.size() == 5) values[words[2]] = std::stod(words[3]);  // .params
+  }
+  return values;
+}
+
+// ?format=html|parm|params: what `fit --report`, `--ardupilot` and `--px4` write for the stored
+// samples and query, made again by the service (service/stored_outputs.h).
+TEST_F(ServiceTest, AStoredCalibrationAsTheReportAndTheAutopilotFiles) {
+  const httplib::Result posted = Post("device=SN-R&" + std::string(LoadQuery()), GoodBody());
+  ASSERT_TRUE(posted);
+  ASSERT_EQ(posted->status, 201) << posted->body;
+  const Json stored = ParseJson(posted->body);
+  const std::string id = std::to_string(stored["id"].get<int64_t>());
+  const std::string location = posted->get_header_value("Location");
+  // The command line on one thread, as the service fits: the same numbers to the last bit.
+  const std::string samples = dir_ + "/samples.csv";
+  WriteFile(samples, GoodBody());
+  const CliRun fit = RunIronfit(
+      "fit --threads=1 --sensor=ak8963 --asa=176,178,165 --report=" + dir_ +
+          "/cli.html --ardupilot=" + dir_ + "/cli.parm --px4=" + dir_ + "/cli.params " + samples,
+      "service_outputs");
+  ASSERT_EQ(fit.exit_status, 0) << fit.err;
+  const std::vector<std::string> names = {samples, "device SN-R", "request body"};
+  const std::pair<const char*, const char*> formats[] = {
+      {"html", "cli.html"}, {"parm", "cli.parm"}, {"params", "cli.params"}};
+  for (const auto& [format, cli_file] : formats) {
+    const httplib::Result reply = Get(location + "?format=" + format);
+    ASSERT_TRUE(reply) << format;
+    ASSERT_EQ(reply->status, 200) << format << ": " << reply->body;
+    EXPECT_EQ(Normalized(reply->body, names), Normalized(Slurp(dir_ + "/" + cli_file), names))
+        << format;
+    // Dated by the calibration, not by the request.
+    const std::string created = stored["created_at"];
+    EXPECT_NE(reply->body.find(created.substr(0, 10) + " " + created.substr(11, 8) + " UTC"),
+              std::string::npos)
+        << format;
+    const std::string disposition = reply->get_header_value("Content-Disposition");
+    EXPECT_EQ(disposition, std::string(format == std::string("html") ? "inline" : "attachment") +
+                               "; filename=\"calibration-" + id + "." + format + "\"");
+  }
+  EXPECT_EQ(Get(location + "?format=html")->get_header_value("Content-Type"),
+            "text/html; charset=utf-8");
+  EXPECT_EQ(Get(location + "?format=parm")->get_header_value("Content-Type"),
+            "text/plain; charset=utf-8");
+  EXPECT_EQ(Get(location + "?format=header")->get_header_value("Content-Disposition"),
+            "attachment; filename=\"calibration-" + id + ".h\"");
+
+  // The parameters hold the stored calibration's offset, in each autopilot's unit and sign
+  // (docs/firmware.md: ArduPilot OFS = −10·b mG, PX4 OFF = 0.01·b gauss), to the 6 significant
+  // digits they are printed with.
+  const Json offset_ut = stored["imus"][0]["fit"]["offset_ut"];
+  const std::map<std::string, double> parm = ParameterValues(Get(location + "?format=parm")->body);
+  const std::map<std::string, double> params =
+      ParameterValues(Get(location + "?format=params")->body);
+  const char* axes[] = {"X", "Y", "Z"};
+  for (int i = 0; i < 3; ++i) {
+    const double b = offset_ut[i].get<double>();
+    ASSERT_TRUE(parm.count(std::string("COMPASS_OFS_") + axes[i])) << i;
+    EXPECT_NEAR(parm.at(std::string("COMPASS_OFS_") + axes[i]), -10.0 * b,
+                1e-5 * 10.0 * std::abs(b));
+    const std::string px4_name = std::string("CAL_MAG0_") + axes[i] + "OFF";
+    ASSERT_TRUE(params.count(px4_name)) << px4_name;
+    EXPECT_NEAR(params.at(px4_name), 0.01 * b, 1e-5 * 0.01 * std::abs(b));
+  }
+  // compass_index as `fit --compass_index`; only for the autopilot files.
+  const httplib::Result second = Get(location + "?format=parm&compass_index=2");
+  ASSERT_TRUE(second);
+  ASSERT_EQ(second->status, 200) << second->body;
+  EXPECT_EQ(ParameterValues(second->body).count("COMPASS_OFS2_X"), 1u) << second->body;
+  for (const std::string query : {"?format=parm&compass_index=4", "?format=html&compass_index=1",
+                                  "?format=params&compass_index=x"}) {
+    const httplib::Result refused = Get(location + query);
+    ASSERT_TRUE(refused) << query;
+    EXPECT_EQ(refused->status, 400) << query;
+    EXPECT_TRUE(ParseJson(refused->body).contains("error")) << query << ": " << refused->body;
+  }
+}
+
+// A calibration that passes ironfit's gates but that ArduPilot would reject (an offset of
+// 250 µT, 2500 mG, beyond COMPASS_OFFS_MAX's 1800): 422 with the command line's reason; PX4,
+// which only warns of a large offset, takes it.
+TEST_F(ServiceTest, AnAutopilotsRefusalIsA422WithItsReason) {
+  SyntheticOptions options;
+  options.offset_ut = Eigen::Vector3d(250.0, 0.0, 0.0);
+  std::string body = "x,y,z\n";
+  for (const auto& s : MakeSyntheticSamples(options).field_ut) {
+    body +=
+        std::to_string(s.x()) + "," + std::to_string(s.y()) + "," + std::to_string(s.z()) + "\n";
+  }
+  const httplib::Result posted = Post("device=SN-BIG", body);
+  ASSERT_TRUE(posted);
+  ASSERT_EQ(posted->status, 201) << posted->body;
+  const std::string location = posted->get_header_value("Location");
+  const httplib::Result parm = Get(location + "?format=parm");
+  ASSERT_TRUE(parm);
+  EXPECT_EQ(parm->status, 422);
+  EXPECT_EQ(parm->get_header_value("Content-Type"), "application/json; charset=utf-8");
+  const std::string error = ParseJson(parm->body)["error"];
+  // The value as ArduPilot would get it, −10·b mG, printed to 6 significant digits.
+  const std::string would_be = "COMPASS_OFS_X would be ";
+  const std::size_t at = error.find(would_be);
+  ASSERT_NE(at, std::string::npos) << error;
+  const double offset_x_ut = ParseJson(posted->body)["imus"][0]["fit"]["offset_ut"][0];
+  EXPECT_NEAR(std::stod(error.substr(at + would_be.size())), -10.0 * offset_x_ut,
+              1e-5 * 10.0 * std::abs(offset_x_ut))
+      << error;
+  EXPECT_NE(error.find("|OFS| < 1800 mG"), std::string::npos) << error;
+  const httplib::Result params = Get(location + "?format=params");
+  ASSERT_TRUE(params);
+  EXPECT_EQ(params->status, 200) << params->body;
+}
+
 // The value of one series in Prometheus text, or -1 when absent.
 double Series(const std::string& metrics, const std::string& series) {
   std::istringstream lines(metrics);
