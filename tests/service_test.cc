@@ -379,8 +379,8 @@ TEST_F(ServiceTest, AStoredCalibrationAsTheReportAndTheAutopilotFiles) {
             "attachment; filename=\"calibration-" + id + ".h\"");
 
   // The parameters hold the stored calibration's offset, in each autopilot's unit and sign
-  // (docs/firmware.md: ArduPilot OFS = −10·b mG, PX4 OFF = 0.01·b gauss), to the 6 significant
-  // digits they are printed with.
+  // (docs/firmware.md: ArduPilot OFS = −10·b mG, PX4 OFF = 0.01·b gauss), to the rounding
+  // they are printed with: 6 decimals in a .parm, 9 significant digits in a .params.
   const Json offset_ut = stored["imus"][0]["fit"]["offset_ut"];
   const std::map<std::string, double> parm = ParameterValues(Get(location + "?format=parm")->body);
   const std::map<std::string, double> params =
@@ -389,11 +389,10 @@ TEST_F(ServiceTest, AStoredCalibrationAsTheReportAndTheAutopilotFiles) {
   for (int i = 0; i < 3; ++i) {
     const double b = offset_ut[i].get<double>();
     ASSERT_TRUE(parm.count(std::string("COMPASS_OFS_") + axes[i])) << i;
-    EXPECT_NEAR(parm.at(std::string("COMPASS_OFS_") + axes[i]), -10.0 * b,
-                1e-5 * 10.0 * std::abs(b));
+    EXPECT_NEAR(parm.at(std::string("COMPASS_OFS_") + axes[i]), -10.0 * b, 1e-6);
     const std::string px4_name = std::string("CAL_MAG0_") + axes[i] + "OFF";
     ASSERT_TRUE(params.count(px4_name)) << px4_name;
-    EXPECT_NEAR(params.at(px4_name), 0.01 * b, 1e-5 * 0.01 * std::abs(b));
+    EXPECT_NEAR(params.at(px4_name), 0.01 * b, 1e-8 * 0.01 * std::abs(b));
   }
   // compass_index as `fit --compass_index`; only for the autopilot files.
   const httplib::Result second = Get(location + "?format=parm&compass_index=2");
