@@ -25,10 +25,15 @@
 namespace ironfit {
 
 struct ResidualSeries {
-  std::size_t samples = 0;        // Residuals in the series.
-  double rms_ut = 0.0;            // About zero.
-  double white_noise_ut = 0.0;    // From second differences: rms / √6.
-  double lag1 = 0.0;              // Lag-1 autocorrelation (about the mean).
+  std::size_t samples = 0;      // Residuals in the series.
+  double rms_ut = 0.0;          // About zero.
+  double white_noise_ut = 0.0;  // From second differences: rms / √6.
+  double lag1 = 0.0;            // Lag-1 autocorrelation (about the mean).
+  // The same of each residual less the mean of its direction's cell (the 100 cells of
+  // coverage.h): what the orientation does not explain. A misfit follows the direction, and a
+  // device turned slowly visits directions in order, so the plain lag-1 of a real recording is
+  // high whatever the cause; a field that changed with time stays correlated after this.
+  double lag1_within_cells = 0.0;
   double white_lag1_limit = 0.0;  // 2/√N.
 };
 

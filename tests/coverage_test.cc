@@ -65,7 +65,7 @@ std::vector<Eigen::Vector3d> SphereWithHole(const Eigen::Vector3d& hole_centre, 
   return kept;
 }
 
-// The direction a partial-gap advice names ("... within 30° of +Y and -Z: ..."), as a unit
+// The direction a partial-gap advice names ("... within about 30° of +Y and -Z: ..."), as a unit
 // vector summed from its axes, read here from the words so that the test checks the text; or
 // the axis of a whole-axis message ("... along -Z: ...").
 Eigen::Vector3d NamedDirectionOf(const std::string& advice) {

@@ -276,6 +276,32 @@ TEST_F(HtmlReportTest, ChromiumShowsThePageVerdict) {
   }
 }
 
+// One sample's heading error is the noise over the horizontal field, σ / (R·cos 60°), not the
+// fit's own uncertainty: 0.5 µT of noise per axis at 48 µT turns a heading by 1.19° (1σ), the
+// best case σ / R by 0.60°, while the fit's own 1σ over 5000 samples is far smaller. The σ
+// estimated from 5000 residuals has a relative standard error of 1/√(2·5000) = 1 %: 5 % is 5σ.
+TEST_F(HtmlReportTest, HeadingErrorIsTheNoiseOverTheHorizontalField) {
+  SyntheticOptions o;
+  o.noise_ut = 0.5;
+  o.seed = 8;
+  const std::vector<Eigen::Vector3d> samples = MakeSyntheticSamples(o).field_ut;
+  const ImuCalibration result = Calibrate("0", samples, CalibrateOptions());
+  ASSERT_TRUE(result.fit_ok);
+  const ReportModel model = BuildReportModel("samples.csv", chain_, {result});
+  ASSERT_TRUE(model.imus[0].heading.has_value());
+  const ReportTable& heading = *model.imus[0].heading;
+  ASSERT_EQ(heading.rows.size(), 2u);
+  const double expected_deg = 0.5 / (o.field_ut * 0.5) * 180.0 / M_PI;
+  EXPECT_NEAR(std::stod(heading.rows[0].cells[0]), o.field_ut * 0.5, 0.05 * o.field_ut * 0.5);
+  EXPECT_NEAR(std::stod(heading.rows[0].cells[1]), expected_deg, 0.05 * expected_deg);
+  EXPECT_NEAR(std::stod(heading.rows[1].cells[1]), expected_deg / 2, 0.05 * expected_deg / 2);
+  EXPECT_NE(heading.rows[0].label.text.find("60° inclination"), std::string::npos);
+  // Distinguished from the fit's own uncertainty, which is much smaller here.
+  EXPECT_LT(result.fit.direction_uncertainty.rms_deg, 0.2 * expected_deg);
+  EXPECT_NE(FormatTextReport("samples.csv", chain_, {result}).find(heading.caption),
+            std::string::npos);
+}
+
 // The one model behind both reports: every caption, row label and number of every table of
 // every IMU appears in the text and in the HTML (escaped), so that neither view drops a row
 // the other shows.

@@ -103,7 +103,8 @@ TEST(RmsCausesTest, NoCauseSaysSo) {
   series.samples = 1000;
   series.rms_ut = 2.0;
   series.white_noise_ut = 0.5;
-  series.lag1 = 0.01;
+  series.lag1 = 0.5;  // Correlated, but explained by the direction:
+  series.lag1_within_cells = 0.01;
   series.white_lag1_limit = 2.0 / std::sqrt(1000.0);
   const std::vector<std::string> causes = RmsGateCauses(series, "", "");
   ASSERT_EQ(causes.size(), 1u);
