@@ -442,6 +442,65 @@ TEST_F(ServiceTest, AnAutopilotsRefusalIsA422WithItsReason) {
   EXPECT_EQ(params->status, 200) << params->body;
 }
 
+// A stored row whose calibration this ironfit does not compute again from its samples (as after
+// an upgrade that fits differently) gets no report or autopilot file describing other numbers:
+// 409, while ?format=json still answers the stored calibration; a row whose query cannot be
+// read back is a 500 naming the calibration.
+TEST_F(ServiceTest, AnOutputIsNeverMadeFromNumbersOtherThanTheStoredOnes) {
+  const httplib::Result posted = Post("device=SN-U&" + std::string(LoadQuery()), GoodBody());
+  ASSERT_TRUE(posted);
+  ASSERT_EQ(posted->status, 201) << posted->body;
+  ASSERT_EQ(server_.Stop(), 0);
+  int64_t changed_id = 0, unreadable_id = 0;
+  {
+    std::unique_ptr<CalibrationStore> store;
+    ASSERT_TRUE(CalibrationStore::Open(db(), &store).ok());
+    StoredCalibration row;
+    bool found = false;
+    ASSERT_TRUE(store->Get(1, /*with_samples=*/true, &row, &found).ok() && found);
+    // The same samples and query, the offset's first digit changed.
+    StoredCalibration changed = row;
+    changed.id = 0;
+    const std::string key = "\"offset_ut\":";
+    const std::size_t at = changed.calibration_json.find(key);
+    ASSERT_NE(at, std::string::npos);
+    char& digit = changed.calibration_json[changed.calibration_json.find_first_of("0123456789",
+                                                                                  at + key.size())];
+    digit = digit == '9' ? '1' : digit + 1;
+    ASSERT_TRUE(store->Insert(&changed).ok());
+    changed_id = changed.id;
+    StoredCalibration unreadable = row;
+    unreadable.id = 0;
+    unreadable.parameters_json = "{\"query\": {\"sensor\": \"no-such-chip\"}, \"gates\": {}}";
+    ASSERT_TRUE(store->Insert(&unreadable).ok());
+    unreadable_id = unreadable.id;
+  }
+  StartServer({});
+  for (const std::string format : {"html", "parm", "params"}) {
+    const httplib::Result reply =
+        Get("/v1/calibrations/" + std::to_string(changed_id) + "?format=" + format);
+    ASSERT_TRUE(reply) << format;
+    EXPECT_EQ(reply->status, 409) << format << ": " << reply->body;
+    const std::string error = ParseJson(reply->body)["error"];
+    EXPECT_NE(error.find("differs from the stored calibration"), std::string::npos) << error;
+    // The untouched row still answers.
+    const httplib::Result good = Get("/v1/calibrations/1?format=" + format);
+    ASSERT_TRUE(good) << format;
+    EXPECT_EQ(good->status, 200) << format << ": " << good->body;
+  }
+  const httplib::Result json = Get("/v1/calibrations/" + std::to_string(changed_id));
+  ASSERT_TRUE(json);
+  EXPECT_EQ(json->status, 200);
+  const httplib::Result unreadable =
+      Get("/v1/calibrations/" + std::to_string(unreadable_id) + "?format=html");
+  ASSERT_TRUE(unreadable);
+  EXPECT_EQ(unreadable->status, 500) << unreadable->body;
+  EXPECT_NE(ParseJson(unreadable->body)["error"].get<std::string>().find(
+                "calibration " + std::to_string(unreadable_id) + ": "),
+            std::string::npos)
+      << unreadable->body;
+}
+
 // The value of one series in Prometheus text, or -1 when absent.
 double Series(const std::string& metrics, const std::string& series) {
   std::istringstream lines(metrics);
