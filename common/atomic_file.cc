@@ -166,15 +166,18 @@ Status OutputSet::Stage(const std::string& path, const std::string& contents) {
   struct stat target;
   if (path != "-" && stat(path.c_str(), &target) == 0 && S_ISDIR(target.st_mode)) {
     errno = EISDIR;
-    return Failure(path, "write");
+    const Status status = Failure(path, "write");
+    if (stage_failure_.ok()) stage_failure_ = status;
+    return status;
   }
   if (path == "-" || (stat(path.c_str(), &target) == 0 && !S_ISREG(target.st_mode))) {
     entry.contents = contents;
   } else {
     std::string temp;
     const Status status = WriteTemp(path, contents, &temp);
-    if (!temp.empty()) entry.temp = temp;
-    entries_.push_back(std::move(entry));  // Even on failure: Discard removes the temporary.
+    // A temporary that failed is kept for Discard to remove, never for Commit to rename.
+    if (!temp.empty()) entries_.push_back({path, temp, "", false});
+    if (!status.ok() && stage_failure_.ok()) stage_failure_ = status;
     return status;
   }
   entries_.push_back(std::move(entry));
@@ -189,6 +192,10 @@ void OutputSet::RemoveAtCommit(const std::string& path) {
 }
 
 Status OutputSet::Commit() {
+  if (!stage_failure_.ok()) {
+    Discard();
+    return stage_failure_;
+  }
   if (CommitHook()) {
     const Status status = CommitHook()();
     if (!status.ok()) {

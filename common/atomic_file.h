@@ -52,7 +52,8 @@ class OutputSet {
   // A file of an earlier run that this set no longer has (a plot): removed at Commit, after the
   // files staged so far are renamed and before the ones staged later.
   void RemoveAtCommit(const std::string& path);
-  // Renames every staged file into place, in staging order; on failure see above.
+  // Renames every staged file into place, in staging order; on failure see above. After a
+  // Stage that failed, replaces nothing and returns that failure.
   Status Commit();
 
  private:
@@ -64,6 +65,7 @@ class OutputSet {
   };
   void Discard();
   std::vector<Entry> entries_;
+  Status stage_failure_;  // The first Stage that failed.
 };
 
 // For tests: called by every OutputSet::Commit once all its files are staged and before the

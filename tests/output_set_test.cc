@@ -177,10 +177,15 @@ TEST(OutputSetTest, CommitRenamesInStagingOrderAndRemovesWhatItWasAsked) {
   }
   EXPECT_EQ(Slurp(dir + "/a.txt"), "new a");
   EXPECT_TRUE(Temporaries(dir).empty());
-  // A directory is refused when staged, before anything is written.
+  // A directory is refused when staged, and a set with a refused file replaces none of the
+  // others at Commit.
   OutputSet refused;
+  ASSERT_TRUE(refused.Stage(dir + "/a.txt", "after a refusal").ok());
   const Status status = refused.Stage(dir, "x");
   EXPECT_NE(status.message().find(dir + ": cannot write"), std::string::npos) << status.message();
+  EXPECT_EQ(refused.Commit().message(), status.message());
+  EXPECT_EQ(Slurp(dir + "/a.txt"), "new a");
+  EXPECT_TRUE(Temporaries(dir).empty());
 }
 
 TEST(OutputSetTest, ASecondPlotsRunReplacesTheFirstRunsPlotsInDir) {
