@@ -1,7 +1,8 @@
 // The routes of `ironfit serve` (docs/cli.md, README "Calibration service"):
 //   POST /v1/calibrations?device=SERIAL&sensor=...   body: samples CSV  -> 201 calibration
 //   GET  /v1/devices/SERIAL/calibration    the latest     GET /v1/devices/SERIAL/calibrations
-//   GET  /v1/calibrations/ID[?format=json|header|csv]     GET /healthz    GET /metrics
+//   GET  /v1/calibrations/ID[?format=json|header|csv|html|parm|params]
+//   GET  /healthz    GET /metrics
 // A request goes through the same parameters, reader, calibration and quality gates as
 // `ironfit fit` (pipeline/fit_parameters.h, pipeline/calibration_run.h) and its outputs are
 // made by the same function (pipeline/run_outputs.h), so a mistake gets the command line's

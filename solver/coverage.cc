@@ -17,9 +17,6 @@ constexpr double kCapCosine = 0.7071067811865476;  // cos 45°
 // cells empty by chance; three connected ones (3 % of the sphere, a cap of 20°) it does not.
 constexpr int kMinHoleCells = 3;
 constexpr int kMaxHoles = 3;  // The largest holes are what to fix first; more is noise.
-// The field's angle below the horizon assumed by the advice: 60° is typical of mid latitudes
-// (the field is steeper towards the poles); the advice says so.
-constexpr double kAssumedInclinationDeg = 60.0;
 constexpr double kRadToDeg = 180.0 / M_PI;
 
 // A direction in device axes that the advice can name: an axis ("-Z"), midway between two
@@ -71,13 +68,10 @@ std::string HoleAdvice(const NamedDirection& d, double radius_deg) {
   const int shown_deg = static_cast<int>(radius_deg / 5.0) * 5;  // Whole 5° steps, rounded down.
   const std::string what = d.axes == 1 ? "its " + d.name + " axis"
                                        : "the direction midway between its " + d.name + " axes";
+  // Why the motion works is in docs/method.md ("Missing orientations"), not in every message.
   return "no samples with the field within about " + std::to_string(shown_deg) + "° of " + d.name +
          ": tilt the device so that " + what +
-         " points straight down and turn it once about the vertical (where the field is " +
-         std::to_string(static_cast<int>(kAssumedInclinationDeg)) +
-         "° below the horizon, as assumed here, it then circles " +
-         std::to_string(static_cast<int>(90.0 - kAssumedInclinationDeg)) + "° around that " +
-         (d.axes == 1 ? "axis" : "direction") + ")";
+         " points straight down and turn it once about the vertical";
 }
 
 // Whether two cells touch, at an edge or a corner: neighbouring sectors of a zone (around the

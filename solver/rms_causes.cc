@@ -99,11 +99,12 @@ std::vector<std::string> RmsGateCauses(const ResidualSeries& series,
     }
     if (series.lag1_within_cells > series.white_lag1_limit) {
       causes.push_back(fmt::format(
-          "{}a nearby magnet or current: the residuals are correlated in time beyond what the "
-          "direction explains (lag-1 autocorrelation {:.2f}, {:.2f} with each direction "
-          "cell's mean removed, above {:.3f} = 2/√N for white noise over N = {} samples); "
-          "record away from steel, magnets, motors and wires carrying current, with the same "
-          "current as in use",
+          "{}a nearby magnet or current, or a distortion the ellipsoid cannot follow: the "
+          "residuals are correlated in time beyond what the direction explains (lag-1 "
+          "autocorrelation {:.2f}, {:.2f} with each direction cell's mean removed, above "
+          "{:.3f} = 2/√N for white noise over N = {} samples; a slowly turned device correlates "
+          "a misfit too); record away from steel, magnets, motors and wires carrying current, "
+          "with the same current as in use",
           kPrefix, series.lag1, series.lag1_within_cells, series.white_lag1_limit, series.samples));
     }
   }

@@ -82,7 +82,8 @@ const std::vector<Command>& CommandTable() {
        "  --request_timeout_s=30  limits (413 beyond the body and sample limits)\n"
        "  the quality gates of fit apply to every request (a failing one: verdict fail)\n"
        "  routes: POST /v1/calibrations?device=SERIAL&<fit flags>  (body: samples CSV)\n"
-       "          GET /v1/devices/SERIAL/calibration[s], /v1/calibrations/ID[?format=header]\n"
+       "          GET /v1/devices/SERIAL/calibration[s],\n"
+       "          /v1/calibrations/ID[?format=json|header|csv|html|parm|params]\n"
        "          GET /healthz, /metrics; the access log goes to stderr (glog)\n",
        RunServeCommand},
   };
