@@ -208,6 +208,21 @@ void ReadOutlierRule(const Json& rule, Members* members, Status* status, Calibra
   }
 }
 
+// fit.direction_uncertainty_deg.max, for `check`'s direction gate; optional (files before 0.2.0
+// lack it), null for NaN (nlohmann writes NaN as null).
+void ReadDirectionUncertainty(const Json& fit, Members* fit_members, Status* status,
+                              CalibrationFileImu* parsed) {
+  if (!fit.is_object() || !fit.contains("direction_uncertainty_deg")) return;
+  const Json& uncertainty = fit["direction_uncertainty_deg"];
+  if (uncertainty.is_object() && uncertainty.contains("max") && uncertainty["max"].is_null()) {
+    parsed->direction_uncertainty_max_deg = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  Members members(uncertainty, fit_members->path() + ".direction_uncertainty_deg", status);
+  const double max_deg = members.Number("max");
+  if (status->ok()) parsed->direction_uncertainty_max_deg = max_deg;
+}
+
 }  // namespace
 
 const CalibrationFileImu* CalibrationFile::Find(const std::string& imu) const {
@@ -256,6 +271,7 @@ Status ParseCalibrationFile(const std::string& text, const std::string& given_so
       if (fit != nullptr) {
         Members fit_members(*fit, imu.path() + ".fit", &status);
         parsed.fit = ReadCalibration(&fit_members);
+        ReadDirectionUncertainty(*fit, &fit_members, &status, &parsed);
         const Json* rule = fit_members.Get("outlier_rule");
         if (rule != nullptr) {
           Members rule_members(*rule, fit_members.path() + ".outlier_rule", &status);

@@ -9,6 +9,7 @@
 
 #include <iosfwd>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,9 @@ struct CalibrationFileImu {
   Calibration robust;
   ResidualSpace residual_space = ResidualSpace::kMeasurement;
   double outlier_threshold_ut = std::numeric_limits<double>::infinity();
+  // The fit's own 1σ direction uncertainty, worst direction (fit.direction_uncertainty_deg.max),
+  // NaN where the file holds null (fit could not compute it); empty where the member is absent.
+  std::optional<double> direction_uncertainty_max_deg;
 };
 
 struct CalibrationFile {

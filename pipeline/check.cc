@@ -130,8 +130,10 @@ Calibration AtJudgedRadius(const Calibration& fit, const ImuCheck& check) {
 }
 
 // The gates of `fit`, by its own ApplyQualityGates on what this recording shows under the
-// calibration, after the share of flagged rows. The direction gate is fit's alone: it judges
-// the fit's covariance, which this recording does not have (ImuCheck::direction_spread).
+// calibration, after the share of flagged rows. The direction gate judges the fit's own
+// covariance, which this recording does not have: it is judged on the calibration file's value
+// (as fit judged it; not at all for a file without one, nor by apply), and the recording's
+// own evidence is ImuCheck::direction_spread.
 Verdict GatesVerdict(const ImuCheck& check, const CalibrationFileImu& calibration,
                      const CheckGates& gates, CheckScope scope) {
   Verdict verdict;
@@ -141,7 +143,9 @@ Verdict GatesVerdict(const ImuCheck& check, const CalibrationFileImu& calibratio
                              v <= gates.max_flagged_percent});  // Written so that NaN fails.
   }
   QualityGates quality = gates.quality;
-  quality.max_direction_error_deg = 0.0;
+  const bool judge_direction =
+      scope != CheckScope::kApplyGates && calibration.direction_uncertainty_max_deg.has_value();
+  if (!judge_direction) quality.max_direction_error_deg = 0.0;
   if (scope == CheckScope::kApplyGates) {  // Of fit's gates, the rms only.
     quality.min_coverage = quality.min_field_ut = quality.max_field_ut = 0.0;
     quality.max_offset_ut = 0.0;
@@ -151,6 +155,9 @@ Verdict GatesVerdict(const ImuCheck& check, const CalibrationFileImu& calibratio
   seen.fit_residuals = JudgedResiduals(check);
   seen.coverage = check.coverage;
   seen.fit.calibration = AtJudgedRadius(calibration.fit, check);
+  if (judge_direction) {
+    seen.fit.direction_uncertainty.max_deg = *calibration.direction_uncertainty_max_deg;
+  }
   const Verdict fit_gates = ApplyQualityGates(seen, quality);
   verdict.gates.insert(verdict.gates.end(), fit_gates.gates.begin(), fit_gates.gates.end());
   for (const GateResult& gate : verdict.gates) verdict.pass = verdict.pass && gate.passed;

@@ -78,6 +78,11 @@ std::string ImuTable(const ImuCheck& imu) {
   AddRow(&table, "field measured", Ut(imu.measured_field_ut),
          GateCells(v, {"min_field_ut", "max_field_ut"}));
   AddRow(&table, "|offset|", Ut(imu.offset_ut), GateCells(v, {"max_offset_ut"}));
+  // The calibration file's own value, shown where the gate judged it (GatesVerdict).
+  if (const GateResult* direction = FindGate(v, "max_direction_error_deg")) {
+    AddRow(&table, "the file's direction uncertainty", fmt::format("max {:.3f}°", direction->value),
+           GateCells(v, {"max_direction_error_deg"}));
+  }
   AddRow(&table, "direction spread",
          imu.direction_spread
              ? fmt::format("max {:.3f}°, rms {:.3f}°", imu.direction_spread->max_deg,

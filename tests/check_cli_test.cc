@@ -163,6 +163,33 @@ TEST(CheckCliTest, EachFailedGateIsNamedWithItsValueAndLimit) {
   }
 }
 
+// fit's direction gate, judged on the calibration file's own 1σ direction uncertainty (the fit's
+// covariance, which the recording checked does not have): a limit below the file's value fails
+// with that value; a file without the member is not judged on it.
+TEST(CheckCliTest, TheDirectionGateJudgesTheCalibrationFilesOwnUncertainty) {
+  const CheckCase held_out = HeldOutHalf("direction");
+  nlohmann::json calibration = nlohmann::json::parse(Slurp(held_out.calibration));
+  const double max_deg =
+      calibration["imus"][0]["fit"]["direction_uncertainty_deg"]["max"].get<double>();
+  ASSERT_GT(max_deg, 0.0);
+  const std::string limit = std::to_string(max_deg / 2);
+  const CliRun run = Ironfit("check --max_direction_error_deg=" + limit +
+                             " --calibration=" + held_out.calibration + " " + held_out.samples);
+  EXPECT_EQ(run.exit_status, 4) << run.out << run.err;
+  const std::vector<FailedGate> failed = FailedGates(FirstLine(run.out));
+  ASSERT_EQ(failed.size(), 1u) << run.out;
+  EXPECT_EQ(failed[0].gate, "max_direction_error_deg");
+  EXPECT_NEAR(failed[0].value, max_deg, 5e-4 * max_deg);
+
+  calibration["imus"][0]["fit"].erase("direction_uncertainty_deg");
+  const std::string without = TempPath("direction_without.json");
+  WriteFile(without, calibration.dump());
+  const CliRun older = Ironfit("check --max_direction_error_deg=" + limit +
+                               " --calibration=" + without + " " + held_out.samples);
+  EXPECT_EQ(older.exit_status, 0) << older.out << older.err;
+  EXPECT_EQ(FirstLine(older.out), "verdict: holds") << older.out;
+}
+
 // The flagged share on its own: a calibration of clean synthetic samples judged on samples of
 // the same sensor with 20 % spikes of 10–50 µT. The fit's rule flags the spikes well beyond
 // its noise (0.3 µT): more than the 5 % limit, and no more than the spikes (20 % of 6000 rows,
