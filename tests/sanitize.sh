@@ -84,21 +84,37 @@ if [ "$fuzz_seconds" -gt 0 ]; then
   # interesting to its corpus directory, and the repository's must stay as committed. Crash
   # inputs land there too (-artifact_prefix); the directory is kept when something is found.
   scratch=$(mktemp -d "${TMPDIR:-/tmp}/ironfit-fuzz.XXXXXX")
+  # One fuzzer per core at a time: each is single-threaded, and the job must stay within CI's
+  # 30 minutes (five one after another took 300 s of it).
+  jobs=$(nproc)
+  run_fuzzer() {  # run_fuzzer NAME: its exit status in $scratch/NAME/status.
+    local fuzzer="$1" status=0
+    "$build/fuzz/$fuzzer" -max_total_time="$fuzz_seconds" -max_len="${max_len[$fuzzer]}" \
+      -timeout=10 -rss_limit_mb=2048 -dict="$root/fuzz/dicts/$fuzzer.dict" -print_final_stats=1 \
+      -artifact_prefix="$scratch/$fuzzer/" "$scratch/$fuzzer/corpus" >"$scratch/$fuzzer/log" 2>&1 \
+      || status=$?
+    echo "$status" >"$scratch/$fuzzer/status"
+  }
   for fuzzer in "${fuzzers[@]}"; do
     mkdir -p "$scratch/$fuzzer/corpus"
     cp "$root/fuzz/corpus/$fuzzer"/* "$scratch/$fuzzer/corpus/"
+    while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
     echo "sanitize: fuzzing $fuzzer for $fuzz_seconds s"
-    if ! "$build/fuzz/$fuzzer" -max_total_time="$fuzz_seconds" -max_len="${max_len[$fuzzer]}" \
-      -timeout=10 -rss_limit_mb=2048 -dict="$root/fuzz/dicts/$fuzzer.dict" -print_final_stats=1 \
-      -artifact_prefix="$scratch/$fuzzer/" "$scratch/$fuzzer/corpus" >"$scratch/$fuzzer/log" 2>&1
-    then
+    run_fuzzer "$fuzzer" &
+  done
+  wait
+  found=0
+  for fuzzer in "${fuzzers[@]}"; do
+    if [ "$(cat "$scratch/$fuzzer/status")" != 0 ]; then
       tail -n 60 "$scratch/$fuzzer/log"
       echo "sanitize: $fuzzer found a problem; its input and log are in $scratch/$fuzzer/" >&2
-      exit 1
+      found=1
+      continue
     fi
     grep -E "^stat::number_of_executed_units|^stat::average_exec_per_sec|^stat::new_units_added" \
       "$scratch/$fuzzer/log" | sed "s/^/sanitize: $fuzzer /"
   done
+  [ "$found" -eq 0 ] || exit 1
   rm -rf "$scratch"
 fi
 echo "sanitize: ok"
