@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The sanitizer job: builds everything (library, command line, test suite, fuzz targets) with
+# The sanitizer job: builds the command line, the test suite and the fuzz targets with
 # clang under AddressSanitizer and UndefinedBehaviorSanitizer into its own build directory,
 # runs the whole test suite there (it replays every saved fuzz regression), then each fuzz
 # target for a bounded time on a scratch copy of its seed corpus. Any sanitizer report, test
@@ -36,7 +36,11 @@ start=$SECONDS
 cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$sanitize -D_GLIBCXX_ASSERTIONS -Wno-pass-failed" \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DIRONFIT_FUZZ=ON
-cmake --build "$build"
+# What the suite and the fuzzing run, not the benchmarks and report tools (they are dev tools,
+# and their build under the sanitizers cost a minute of CI's 30).
+targets=(ironfit ironfit_tests)
+for fuzzer in "${fuzzers[@]}"; do targets+=("$fuzzer" "${fuzzer}_replay"); done
+cmake --build "$build" --target "${targets[@]}"
 echo "sanitize: build took $((SECONDS - start)) s"
 
 # Every report is fatal and shows its stack. Leaks are detected, with no suppressions: what
