@@ -8,6 +8,7 @@ add_library(ironfit_pipeline
   fit_parameters.cc
   imu_samples.cc
   input_hints.cc
+  live_session.cc
   output_paths.cc
   run_outputs.cc
   synth.cc

@@ -5,6 +5,10 @@ add_library(ironfit_report
   firmware_header.cc
   html_report.cc
   lis2mdl_registers.cc
+  live_page.cc
+  live_snapshot.cc
+  live_view.cc
+  motioncal_packet.cc
   report_model.cc
   svg_draw.cc
   svg_figures.cc

@@ -28,6 +28,11 @@ add_executable(ironfit_tests
   imu_samples_test.cc
   input_hints_test.cc
   json_format_test.cc
+  line_source_test.cc
+  live_cli_test.cc
+  live_device.cc
+  live_http_test.cc
+  motioncal_packet_test.cc
   method_summaries_test.cc
   ironfit_cli_test.cc
   minmax_test.cc
@@ -47,12 +52,13 @@ add_executable(ironfit_tests
   service_test.cc
   sensor_chain_test.cc
   sensor_registry_test.cc
+  test_main.cc
   svg_plots_test.cc
   text_table_test.cc
   ulog_test.cc
 )
 target_link_libraries(ironfit_tests PRIVATE ironfit_pipeline ironfit_service ironfit_store SQLite::SQLite3 ZLIB::ZLIB
-  GTest::gtest_main)
+  GTest::gtest)
 target_compile_definitions(ironfit_tests PRIVATE
   IRONFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   IRONFIT_BINARY="$<TARGET_FILE:ironfit>")

@@ -6,6 +6,7 @@ add_executable(ironfit
   command_line.cc
   commands.cc
   fit_command.cc
+  live_command.cc
   sensor_flags.cc
   sensors_command.cc
   serve_command.cc

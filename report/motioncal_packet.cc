@@ -1,0 +1,1 @@
+// Being written (issue 14); this placeholder keeps the build whole meanwhile.
