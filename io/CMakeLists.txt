@@ -8,6 +8,7 @@ add_library(ironfit_io
   csv_tokens.cc
   file_bytes.cc
   json_format.cc
+  live_lines.cc
   line_source.cc
   motioncal.cc
   samples_csv.cc

@@ -93,3 +93,7 @@ add_executable(robustness_report robustness_report.cc gross_values.cc)
 target_link_libraries(robustness_report PRIVATE ironfit_io ironfit_solver)
 target_compile_definitions(robustness_report PRIVATE IRONFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(accuracy_report PRIVATE ironfit_solver)
+
+# `ironfit live`'s refit and per-line cost beside their floors (docs/performance.md).
+add_executable(live_refit_benchmark live_refit_benchmark.cc)
+target_link_libraries(live_refit_benchmark PRIVATE ironfit_pipeline benchmark::benchmark)

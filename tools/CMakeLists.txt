@@ -6,7 +6,9 @@ add_executable(ironfit
   command_line.cc
   commands.cc
   fit_command.cc
+  fit_flags.cc
   live_command.cc
+  live_loop.cc
   sensor_flags.cc
   sensors_command.cc
   serve_command.cc

@@ -58,6 +58,26 @@ const std::vector<Command>& CommandTable() {
        "  --threads=N          threads for the run (default 0: one per core)\n",
        RunCheckCommand},
 
+      {"live", "live --port=/dev/ttyACM0 | --input=- | --connect=HOST:PORT [flags]",
+       "calibrate while the device turns: a live view, done once the gates hold",
+       "  --port=DEV --baud=115200   a serial port (a board printing MotionCal's Raw: lines\n"
+       "                       or CSV rows)\n"
+       "  --input=PATH         standard input ('-'), a FIFO or a file\n"
+       "  --connect=HOST:PORT  a TCP stream (a board on Wi-Fi)\n"
+       "  --settle_s=2         finish once every gate has held this long\n"
+       "  --until=samples=N|seconds=N   finish there instead (exit 4 if a gate fails)\n"
+       "  --spacing_ut=2       keep a sample only this far from every kept one (0: all)\n"
+       "  --silence_s=5        a port or socket silent this long is a fault (exit 1)\n"
+       "  --record=PATH        write every line received (for `ironfit fit PATH`)\n"
+       "  --http=127.0.0.1:8090  serve the live page (projections, coverage, gates)\n"
+       "  --send=motioncal     send the calibration to the board (MotionCal's packet)\n"
+       "  the flags of fit: --sensor and the sensor flags, --format (auto, motioncal, csv),\n"
+       "  --columns, --model, --loss, the quality gates, --json, --header, --report,\n"
+       "  --plots, --ardupilot, --px4\n"
+       "  Enter or Ctrl-C stops: a failing gate is named, and on a terminal it asks\n"
+       "  before writing; without one it writes them and exits 4\n",
+       RunLiveCommand},
+
       {"synth", "synth [flags] --output=SAMPLES.csv [--truth_output=TRUTH.json]", "",
        "  --samples=N  --field_ut=F (48)  --offset_ut=X,Y,Z  --noise_ut=S (0.3)  --seed=N\n"
        "  --axis_scales=A,B,C --rotation_deg=X,Y,Z   or   --soft_iron_matrix=9 numbers (A)\n"

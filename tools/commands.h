@@ -27,6 +27,7 @@ int RunApplyCommand(const std::vector<std::string>& arguments);    // apply_comm
 int RunCheckCommand(const std::vector<std::string>& arguments);    // check_command.cc
 int RunSynthCommand(const std::vector<std::string>& arguments);    // synth_command.cc
 int RunServeCommand(const std::vector<std::string>& arguments);    // serve_command.cc
+int RunLiveCommand(const std::vector<std::string>& arguments);     // live_command.cc
 int RunSensorsCommand(const std::vector<std::string>& arguments);  // sensors_command.cc
 
 }  // namespace ironfit

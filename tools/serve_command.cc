@@ -2,6 +2,9 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include <cerrno>
+#include <cstdlib>
+
 #include "common/outcome.h"
 #include "common/parallel_for.h"
 #include "service/serve.h"
@@ -10,7 +13,11 @@
 #include "tools/sensor_flags.h"
 
 DEFINE_string(bind, "127.0.0.1", "serve: address to listen on (loopback unless told otherwise)");
-DEFINE_int32(port, 8080, "serve: TCP port (0: any free port, printed on stdout)");
+// One flag, two commands: the port each talks through (a TCP port for serve, a serial device
+// for live, as MotionCal and the Arduino IDE call it).
+DEFINE_string(port, "",
+              "serve: TCP port (default 8080; 0: any free port, printed on stdout); live: the "
+              "serial device the board is on, e.g. /dev/ttyACM0");
 DEFINE_string(db, "ironfit.db", "serve: the SQLite database of calibrations (made if missing)");
 DEFINE_int32(max_connections, 64, "serve: connections served at once");
 DEFINE_uint64(max_body_bytes, 16u << 20, "serve: largest request body (413 beyond)");
@@ -18,6 +25,27 @@ DEFINE_uint64(max_samples, 500000, "serve: most samples in one request (413 beyo
 DEFINE_double(request_timeout_s, 30, "serve: socket read/write and fit-queue time limit");
 
 namespace ironfit {
+
+namespace {
+
+// --port for serve: empty is 8080, else a whole number 0..65535.
+Status ParseServePort(const std::string& text, int* port) {
+  if (text.empty()) {
+    *port = 8080;
+    return Status::Ok();
+  }
+  char* end = nullptr;
+  errno = 0;
+  const long value = std::strtol(text.c_str(), &end, 10);
+  if (errno != 0 || end == text.c_str() || *end != '\0' || value < 0 || value > 65535) {
+    return Status::BadInput("--port=" + text +
+                            ": serve needs a TCP port, 0 to 65535 (0: any free port)");
+  }
+  *port = static_cast<int>(value);
+  return Status::Ok();
+}
+
+}  // namespace
 
 int RunServeCommand(const std::vector<std::string>& arguments) {
   if (!arguments.empty()) {
@@ -27,7 +55,8 @@ int RunServeCommand(const std::vector<std::string>& arguments) {
   if (!FlagGiven("minloglevel")) FLAGS_minloglevel = google::GLOG_INFO;
   ServeOptions options;
   options.bind = FLAGS_bind;
-  options.port = FLAGS_port;
+  Status status = ParseServePort(FLAGS_port, &options.port);
+  if (!status.ok()) return ReportFailure(status);
   options.db = FLAGS_db;
   // --threads fits side by side, each on one thread: requests are small, and one core per fit
   // keeps a slow request from slowing the others.
@@ -37,7 +66,7 @@ int RunServeCommand(const std::vector<std::string>& arguments) {
   options.service.max_body_bytes = FLAGS_max_body_bytes;
   options.service.max_samples = FLAGS_max_samples;
   options.service.request_timeout_s = FLAGS_request_timeout_s;
-  Status status = GatesFromFlags(&options.service.gates);
+  status = GatesFromFlags(&options.service.gates);
   if (status.ok()) status = Serve(options);
   if (!status.ok()) return ReportFailure(status);
   return ExitStatus(Outcome::kCalibrated);
