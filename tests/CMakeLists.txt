@@ -29,6 +29,7 @@ add_executable(ironfit_tests
   input_hints_test.cc
   json_format_test.cc
   line_source_test.cc
+  live_session_test.cc
   live_cli_test.cc
   live_device.cc
   live_http_test.cc

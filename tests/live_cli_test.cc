@@ -20,13 +20,16 @@ namespace ironfit {
 namespace {
 
 // `ironfit live ARGUMENTS` bounded to 120 s, so that a hang fails the test instead of stalling
-// the suite (the board's tour covers the sphere in about 25 s); stdin from /dev/null.
+// the suite (the board's tour covers the sphere in about 25 s); stdin from /dev/null unless the
+// arguments redirect it (" < FILE").
 CliRun RunLive(const std::string& arguments) {
   const std::string out = TempPath("live_stdout.txt");
   const std::string err = TempPath("live_stderr.txt");
   CliRun run;
-  run.exit_status = RunShell("timeout -s INT 120 " + std::string(IRONFIT_BINARY) + " live " +
-                             arguments + " >" + out + " 2>" + err + " </dev/null");
+  const bool own_input = arguments.find(" < ") != std::string::npos;
+  run.exit_status =
+      RunShell("timeout -s INT 120 " + std::string(IRONFIT_BINARY) + " live " + arguments + " >" +
+               out + " 2>" + err + (own_input ? "" : " </dev/null"));
   run.out = Slurp(out);
   run.err = Slurp(err);
   return run;
@@ -151,6 +154,18 @@ TEST(LiveCliTest, ARestingDeviceFillsNeitherTheBufferNorTheCoverage) {
   ASSERT_TRUE(std::regex_search(live.out, coverage, std::regex(R"(coverage (\d+) %)")));
   EXPECT_LE(std::stoi(coverage[1]), 2) << live.out;
   EXPECT_EQ(live.exit_status, 3) << live.out;  // Nothing to calibrate from.
+}
+
+TEST(LiveCliTest, StandardInputsEndIsTheEndOfTheSamplesAndTheyAreFitted) {
+  LiveDeviceOptions options;
+  const std::string input = TempPath("board.log");
+  WriteFile(input, DeviceText(options, 3000));  // 30 s of turning: one whole tour.
+  const std::string json = TempPath("live.json");
+  const CliRun live = RunLive("--input=- --json=" + json + " < " + input);
+  EXPECT_EQ(live.exit_status, 0) << live.out << live.err;
+  EXPECT_NE(live.out.find("the input ended"), std::string::npos) << live.out;
+  EXPECT_EQ(LastProgressCounts(live.out).samples, 3000);
+  EXPECT_FALSE(ReadJson(json).is_discarded());
 }
 
 TEST(LiveCliTest, ADeviceUnpluggedMidStreamKeepsTheRecordingAndWritesNoOutput) {

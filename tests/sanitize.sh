@@ -52,16 +52,16 @@ export ASAN_OPTIONS=$asan
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 
 # Tests write fixed names under testing::TempDir(): a private TEST_TMPDIR keeps another run
-# of the suite on the same machine (another build, another user) from racing with this one.
-# One test at a time, as in CI: tests of one file share such names too (ironfit_cli_test.cc's
-# cli_stdout.txt), so `ctest -j` would race them against each other.
+# of the suite on the same machine (another build, another user) from racing with this one, and
+# each test process makes its own directory inside it (tests/test_main.cc), so the tests run two
+# at a time like the README's command (many wait on a simulated board streaming in real time).
 test_tmp=$(mktemp -d "${TMPDIR:-/tmp}/ironfit-tests.XXXXXX")
 export TEST_TMPDIR=$test_tmp
 start=$SECONDS
 # The docs test compares the documents' sample outputs with what this build prints; they are
 # the Release build's output (the README's test command checks them), and clang's code gives
 # other last digits in synth's noise and the fits after it, so it is left out here.
-ctest --test-dir "$build" --output-on-failure -E '^docs$'
+ctest --test-dir "$build" -j2 --output-on-failure -E '^docs$'
 echo "sanitize: test suite took $((SECONDS - start)) s"
 unset TEST_TMPDIR
 rm -rf "$test_tmp"
