@@ -51,7 +51,9 @@ normalise() {
     -e 's/[0-9]{4}-[0-9]{2}-[0-9]{2} [0-9]{2}:[0-9]{2}:[0-9]{2}/YYYY-MM-DD hh:mm:ss/g' \
     -e 's/^([IWEF])[0-9]{8} [0-9:.]+ +[0-9]+ /\1YYYYMMDD hh:mm:ss.uuuuuu THREAD /' \
     -e 's/\bms=[0-9.]+/ms=T/g' \
-    -e 's/127\.0\.0\.1:[0-9]+/127.0.0.1:PORT/g'
+    -e 's/127\.0\.0\.1:[0-9]+/127.0.0.1:PORT/g' \
+    -e 's/^live [0-9]+\.[0-9] s /live T s /' \
+    -e 's/^(ironfit live   .*   )[0-9]+\.[0-9] s   /\1T s   /'
 }
 
 # sample NAME COMMAND...: runs each command in turn and writes the block for NAME.
@@ -96,6 +98,9 @@ sample check "head -6001 datasets/ckexplorer-lsm9ds1/samples.csv > first.csv" \
   "build/ironfit fit --sensor=ak8963 --json=akm.json datasets/wwr-magcal/samples.csv > /dev/null" \
   "build/ironfit check --calibration=akm.json datasets/tomisuarez-qmc5883l-filtered/samples.csv" \
   "build/ironfit apply --calibration=akm.json --output=wrong.csv datasets/tomisuarez-qmc5883l-filtered/samples.csv"
+sample live \
+  "build/ironfit live --input=datasets/wwr-magcal-motioncal/board.log --json=cal.json > live.txt" \
+  "head -36 live.txt"
 mkdir -p recordings
 build/ironfit synth --samples=3000 --sensor=ak8963 --asa=176,178,165 --axis_scales=1.1,1,0.92 \
   --outlier_fraction=0.02 --output=recordings/a.csv > /dev/null

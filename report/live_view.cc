@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "report/svg_draw.h"
 #include "report/text_table.h"
 #include "report/verdict.h"
 
@@ -90,8 +91,15 @@ std::string FormatLiveView(const LiveSnapshot& snapshot, const std::string& keys
   if (snapshot.missing.empty()) {
     view += "missing   nothing: every part of the sphere has samples\n";
   } else {
+    // Each on lines of at most 100 columns, the view's width: continuations indented by two.
     for (std::size_t k = 0; k < snapshot.missing.size(); ++k) {
-      view += (k == 0 ? "missing   " : "          ") + snapshot.missing[k] + "\n";
+      const std::vector<std::string> parts = svg::Wrap(snapshot.missing[k], 88);
+      for (std::size_t line = 0; line < parts.size(); ++line) {
+        view += (line > 0 ? "            "
+                 : k == 0 ? "missing   "
+                          : "          ") +
+                parts[line] + "\n";
+      }
     }
   }
   view += FitLines(snapshot);

@@ -158,7 +158,13 @@ void SendCalibration(LineSource* source, const CalibrationRun& run, std::ostream
     out << "ironfit live: nothing sent to the board: there is no calibration\n";
     return;
   }
-  const Status sent = source->Write(MotionCalCalibrationPacket(run.results[0].fit.calibration));
+  const std::string packet = MotionCalCalibrationPacket(run.results[0].fit.calibration);
+  if (packet.empty()) {
+    out << "ironfit live: nothing sent to the board: MotionCal's packet cannot carry this "
+           "calibration (a value beyond a float's range)\n";
+    return;
+  }
+  const Status sent = source->Write(packet);
   out << (sent.ok() ? "ironfit live: calibration sent to " + source->name() +
                           " (MotionCal's packet, 68 bytes)\n"
                     : "ironfit live: could not send the calibration: " + sent.message() + "\n");

@@ -171,7 +171,10 @@ void LiveLoop::Show(double now_s, bool final) {
     *options_.view << screen << "\033[J" << std::flush;
   } else if (!options_.terminal && (progress_due || final)) {
     last_progress_s_ = now_s;
-    *options_.view << FormatLiveProgressLine(snapshot) << "\n" << std::flush;
+    *options_.view << FormatLiveProgressLine(snapshot) << "\n";
+    // The last screen once, for the log: the map and the missing orientations are only there.
+    if (final) *options_.view << "\n" << FormatLiveView(snapshot, "") << "\n";
+    *options_.view << std::flush;
   }
 }
 
