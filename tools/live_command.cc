@@ -3,6 +3,7 @@
 // every gate has held for --settle_s, and writes what `fit` writes; --send=motioncal sends the
 // calibration back to the board as MotionCal does (report/motioncal_packet.h).
 #include <gflags/gflags.h>
+#include <glog/logging.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -126,6 +127,14 @@ Status SettingsFromFlags(LiveCommandSettings* settings) {
   return status;
 }
 
+// Whether a --http host keeps the page on this machine.
+bool IsLoopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+// The host part of --http as a URL shows it ("[::1]" for an IPv6 address).
+std::string LiveHttpHost(const std::string& http) { return http.substr(0, http.rfind(':')); }
+
 // On a terminal, after Enter or Ctrl-C with a gate failing: whether to write anyway.
 bool AskToWrite(std::ostream& out) {
   out << "write the outputs anyway? [y/N] " << std::flush;
@@ -170,6 +179,11 @@ void SendCalibration(LineSource* source, const CalibrationRun& run, std::ostream
                     : "ironfit live: could not send the calibration: " + sent.message() + "\n");
 }
 
+// Cut lines are bad rows to `fit` too.
+std::string FitFlagsForRecord(const LiveSession& session) {
+  return session.counts().bad > 0 ? "--bad_rows=skip " : "";
+}
+
 int Finish(const LiveCommandSettings& settings, const LiveLoopResult& result, LineSource* source,
            const LiveSession& session, const std::string& record) {
   std::ostream& out = *settings.loop.view;
@@ -184,7 +198,9 @@ int Finish(const LiveCommandSettings& settings, const LiveLoopResult& result, Li
   if (result.end == LiveEnd::kBadInput) return ReportFailure(Status::BadInput(result.message));
   if (result.end == LiveEnd::kFault) {
     out << "ironfit live: no outputs written"
-        << (FLAGS_record.empty() ? "" : "; `ironfit fit " + FLAGS_record + "` fits what arrived")
+        << (FLAGS_record.empty() ? ""
+                                 : "; `ironfit fit " + FitFlagsForRecord(session) + FLAGS_record +
+                                       "` fits what arrived")
         << "\n";
     return result.message.find("baud") != std::string::npos ? ExitStatus(Outcome::kBadInput)
                                                             : ExitStatus(Outcome::kUnavailable);
@@ -224,13 +240,21 @@ int RunLiveCommand(const std::vector<std::string>& arguments) {
     std::string host;
     int port = 0;
     status = ParseHostPort(FLAGS_http, &host, &port);
+    if (status.ok() && !IsLoopback(host)) {
+      LOG(WARNING) << "the live page is open to the network on " << host
+                   << ": anyone who reaches it sees the calibration (127.0.0.1 keeps it local)";
+    }
     http = std::make_unique<LiveHttpServer>();
     if (status.ok()) status = http->Start(host, port);
   }
   std::unique_ptr<LineSource> source;
   if (status.ok()) status = LineSource::Open(settings.source, &source);
   if (!status.ok()) return ReportFailure(status);
-  if (http) std::cerr << "ironfit live: the live page is on http://" << FLAGS_http << "/\n";
+  if (http) {
+    std::cerr << "ironfit live: the live page is on http://" << LiveHttpHost(FLAGS_http) << ":"
+              << http->port() << "/\n"
+              << std::flush;
+  }
   LiveSession session(settings.session, source->name());
   std::string record;
   settings.loop.view = &std::cout;
