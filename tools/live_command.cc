@@ -163,6 +163,13 @@ bool ShouldWrite(const LiveLoopResult& result, const CalibrationRun& run,
 
 // The calibration back to the board, when it was asked for and there is one that passes.
 void SendCalibration(LineSource* source, const CalibrationRun& run, std::ostream& out) {
+  // The board corrects its own Raw: values (0.1 µT a count): a calibration of another stream's
+  // unit would be stored and applied in the wrong scale.
+  if (run.input.format != "motioncal") {
+    out << "ironfit live: nothing sent to the board: MotionCal's packet is for a stream of "
+           "MotionCal's Raw: lines, in their unit\n";
+    return;
+  }
   if (run.results.size() != 1 || !run.results[0].fit_ok) {
     out << "ironfit live: nothing sent to the board: there is no calibration\n";
     return;
