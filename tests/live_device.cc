@@ -18,7 +18,6 @@
 #include <cstdio>
 #include <cstring>
 
-#include "solver/sphere_directions.h"
 #include "solver/synthetic.h"
 
 namespace ironfit {
@@ -31,7 +30,7 @@ constexpr double kDegPerRad = 180.0 / kPi;
 constexpr double kAccelCountsPerG = 8192.0;  // io/motioncal.h (MotionCal's G_PER_COUNT).
 constexpr double kGyroCountsPerDps = 16.0;   // DEG_PER_SEC_PER_COUNT.
 constexpr double kMagCountsPerUt = 10.0;     // UT_PER_COUNT.
-constexpr double kMaxTwistDeg = 45.0;
+constexpr double kMaxTwistDeg = 30.0;
 constexpr int kPollSliceMs = 20;  // How often a waiting thread looks at the stop flag.
 
 int ClampToInt16(double value) {
@@ -55,35 +54,36 @@ DeviceScript::DeviceScript(const LiveDeviceOptions& options)
   truth_.soft_iron = SoftIronUndoing(options.distortion);
   truth_.radius_ut = options.field_ut;
   orientation_ = RandomRotation(&random_);
+  visited_[CoverageCell(FieldBody())] = true;
 }
 
-// The next step of the tour: the nearest direction not yet visited (a new tour of the lattice,
-// turned at random, when all were), reached by the rotation that takes the body-frame field
-// there, twisted about it at random. Directions already within a degree are skipped.
+// The next turn, as a person makes it who watches the coverage map of the live view: toward
+// the nearest of solver/coverage.h's 100 cells that the field has not passed through yet (all of
+// them again once every one has been), by the rotation that takes the body-frame field to its
+// centre, twisted about it at random so that gravity moves too.
 void DeviceScript::StartSegment() {
-  const double inclination = options_.inclination_deg / kDegPerRad;
-  const Eigen::Vector3d field_world(std::cos(inclination), 0.0, -std::sin(inclination));
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  for (int attempt = 0; attempt < 2 * options_.tour_directions + 2; ++attempt) {
-    if (tour_.empty()) {
-      const Eigen::Quaterniond turn = RandomRotation(&random_);
-      for (const Eigen::Vector3d& u : FibonacciSphere(options_.tour_directions)) {
-        tour_.push_back(turn * u);
+  for (int attempt = 0; attempt <= 2 * kCoverageCells; ++attempt) {
+    if (std::find(visited_.begin(), visited_.end(), false) == visited_.end()) visited_.fill(false);
+    const Eigen::Vector3d field_body = FieldBody();
+    int target_cell = -1;
+    for (int cell = 0; cell < kCoverageCells; ++cell) {
+      if (visited_[cell]) continue;
+      if (target_cell < 0 || CoverageCellCentre(cell).dot(field_body) >
+                                 CoverageCellCentre(target_cell).dot(field_body)) {
+        target_cell = cell;
       }
     }
-    const Eigen::Vector3d field_body = orientation_.inverse() * field_world;
-    auto nearest = std::max_element(tour_.begin(), tour_.end(),
-                                    [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-                                      return a.dot(field_body) < b.dot(field_body);
-                                    });
-    const Eigen::Vector3d target = *nearest;
-    tour_.erase(nearest);
+    const Eigen::Vector3d target = CoverageCellCentre(target_cell);
     const double twist = (2.0 * uniform(random_) - 1.0) * kMaxTwistDeg / kDegPerRad;
     // Q with Q⁻¹·field_body = target: the new orientation is orientation·Q.
     const Eigen::Quaterniond step = Eigen::Quaterniond::FromTwoVectors(target, field_body) *
                                     Eigen::Quaterniond(Eigen::AngleAxisd(twist, target));
     const Eigen::AngleAxisd angle_axis(step);
-    if (angle_axis.angle() * kDegPerRad < 1.0) continue;
+    if (angle_axis.angle() * kDegPerRad < 1.0) {
+      visited_[target_cell] = true;
+      continue;
+    }
     segment_axis_ = angle_axis.axis();
     segment_left_deg_ = angle_axis.angle() * kDegPerRad;
     segment_rate_dps_ =
@@ -92,17 +92,23 @@ void DeviceScript::StartSegment() {
   }
 }
 
+Eigen::Vector3d DeviceScript::FieldBody() const {
+  const double inclination = options_.inclination_deg / kDegPerRad;
+  return orientation_.inverse() *
+         Eigen::Vector3d(std::cos(inclination), 0.0, -std::sin(inclination));
+}
+
 void DeviceScript::Advance(double step_s) {
   body_rate_dps_ = Eigen::Vector3d::Zero();
   if (time_s() < options_.rest_s) return;
   while (step_s > 0.0) {
     if (segment_left_deg_ <= 0.0) StartSegment();
-    // No direction to go to (tour_directions < 1), or no rate to turn at.
-    if (segment_left_deg_ <= 0.0 || segment_rate_dps_ <= 0.0) return;
+    if (segment_left_deg_ <= 0.0 || segment_rate_dps_ <= 0.0) return;  // No rate to turn at.
     const double turn_deg = std::min(segment_rate_dps_ * step_s, segment_left_deg_);
     orientation_ = (orientation_ * Eigen::AngleAxisd(turn_deg / kDegPerRad, segment_axis_));
     orientation_.normalize();
     segment_left_deg_ -= turn_deg;
+    visited_[CoverageCell(FieldBody())] = true;
     step_s -= turn_deg / segment_rate_dps_;
     body_rate_dps_ = segment_rate_dps_ * segment_axis_;
   }
@@ -113,16 +119,13 @@ std::string DeviceScript::RawLine() {
   const auto noise = [&](double sigma) {
     return Eigen::Vector3d(sigma * gauss(random_), sigma * gauss(random_), sigma * gauss(random_));
   };
-  const double inclination = options_.inclination_deg / kDegPerRad;
-  const Eigen::Vector3d field_world =
-      options_.field_ut * Eigen::Vector3d(std::cos(inclination), 0.0, -std::sin(inclination));
   const Eigen::Quaterniond to_body = orientation_.inverse();
   // At rest an accelerometer reads the reaction to gravity: +1 g along world up.
   const Eigen::Vector3d accel_g =
       to_body * Eigen::Vector3d::UnitZ() + noise(options_.accel_noise_g);
   const Eigen::Vector3d gyro_dps = body_rate_dps_ + noise(options_.gyro_noise_dps);
-  const Eigen::Vector3d mag_ut =
-      options_.distortion * (to_body * field_world) + options_.offset_ut + noise(options_.noise_ut);
+  const Eigen::Vector3d mag_ut = options_.distortion * (options_.field_ut * FieldBody()) +
+                                 options_.offset_ut + noise(options_.noise_ut);
   char line[128];
   std::snprintf(
       line, sizeof(line), "Raw:%d,%d,%d,%d,%d,%d,%d,%d,%d\r\n",

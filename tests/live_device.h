@@ -1,22 +1,23 @@
 // The simulated board of the live tests: it streams MotionCal `Raw:` lines (io/motioncal.h) of
 // a synthetic distorted sphere, turned as a person turns a board, over a pseudo-terminal (the
-// test gives port_path() to `ironfit live --port=`) or a TCP socket on 127.0.0.1 (for
+// test gives address() to `ironfit live --port=`) or a TCP socket on 127.0.0.1 (for
 // --connect), and keeps every byte the host sends back (the calibration packet).
 //
-// The motion: the body-frame field direction is led through a tour of tour_directions
-// directions spread evenly over the sphere (a Fibonacci lattice, each next one the nearest not
-// yet visited), one slerp per step at a rate drawn from turn_min_dps..turn_max_dps about a
-// fixed body axis, with a random twist about the field so that gravity also moves. At the
-// defaults (40 directions, 60-90 °/s) one tour covers the whole sphere in about 25 s, then a
-// new tour starts. The accelerometer reads gravity in the body frame (8192 counts/g), the
-// gyroscope the body-frame angular rate (16 counts/(°/s)), the magnetometer
-// m = A·B_body + offset + noise in 0.1 µT counts, with truth() the Calibration that undoes it.
-// Everything is deterministic given the seed (one std::mt19937_64).
+// The motion is a person's who watches the live view's coverage map (solver/coverage.h): one
+// slerp after another, each toward the nearest cell the field has not passed through yet, at a
+// rate drawn from turn_min_dps..turn_max_dps about a fixed body axis, twisted about the field at
+// random so that gravity moves too. At the defaults (60-90 °/s) every cell is reached within
+// about 30 s (27-32 s over seeds 1-20; tests/line_source_test.cc checks 40 s), then a new round
+// starts. The accelerometer reads gravity in the body frame (8192 counts/g), the gyroscope the
+// body-frame angular rate (16 counts/(°/s)), the magnetometer m = A·B_body + offset + noise in 0.1
+// µT counts, with truth() the Calibration that undoes it. Everything is deterministic given the
+// seed (one std::mt19937_64).
 #ifndef IRONFIT_TESTS_LIVE_DEVICE_H_
 #define IRONFIT_TESTS_LIVE_DEVICE_H_
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include "solver/calibration.h"
+#include "solver/coverage.h"
 
 namespace ironfit {
 
@@ -44,7 +46,6 @@ struct LiveDeviceOptions {
   double noise_ut = 0.15;  // Per axis, measurement space.
   double accel_noise_g = 0.005;
   double gyro_noise_dps = 0.3;
-  int tour_directions = 40;
   double turn_min_dps = 60.0;
   double turn_max_dps = 90.0;
 
@@ -78,12 +79,13 @@ class DeviceScript {
  private:
   void Advance(double step_s);
   void StartSegment();
+  Eigen::Vector3d FieldBody() const;  // The field's direction in the body frame, unit.
   std::string RawLine();
 
   LiveDeviceOptions options_;
   Calibration truth_;
   std::mt19937_64 random_;
-  std::vector<Eigen::Vector3d> tour_;  // Body-frame field directions still to visit.
+  std::array<bool, kCoverageCells> visited_{};  // Cells the field has passed this round.
   Eigen::Quaterniond orientation_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d segment_axis_ = Eigen::Vector3d::UnitX();  // Body frame.
   double segment_left_deg_ = 0.0;
