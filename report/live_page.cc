@@ -26,14 +26,19 @@ table.cov th { color: var(--muted); font-weight: 500; padding: 0 4px; border: 0;
 table.cov td { width: 34px; height: 22px; padding: 0; text-align: center; border: 0;
   border-radius: 3px; color: #fff; }
 table.cov td.empty { background: var(--err-bg); color: var(--err); font-weight: 700; }
-.triple { display: grid; grid-template-columns: repeat(3, minmax(0, 1fr)); gap: 18px; }
+.triple { display: grid; grid-template-columns: repeat(3, minmax(0, 1fr)); gap: 18px;
+  margin-bottom: 8px; }
+.triple figure { margin: 0; }
 canvas { display: block; width: 100%; aspect-ratio: 1; border: 1px solid var(--line);
   border-radius: 6px; background: #fff; }
+dl.details + table { margin-top: 16px; }
 td.pass { color: #1e6b34; font-weight: 600; }
 td.fail { color: var(--err); font-weight: 600; }
 )css";
 
-// Ids the script fills; the layout follows the HTML report (banner, counts, two columns).
+// Ids the script fills; the layout follows the HTML report (banner, counts, two columns), with
+// the projections first under the counts: the sphere filling is what a user turning a device
+// watches.
 constexpr char kBody[] = R"html(
 <p class="meta"><span id="source">no source yet</span><span id="elapsed">0 s</span></p>
 <section class="banner wait" id="status">
@@ -53,6 +58,12 @@ snapshot</span>
 <span class="what">dropped (too close to kept ones)</span></div>
 <div class="count"><span class="n" id="other">0</span><span class="what">other lines</span></div>
 <div class="count"><span class="n" id="bad">0</span><span class="what">bad lines</span></div>
+</div>
+<div class="triple">
+<figure><canvas id="xy" data-points="0"></canvas><figcaption>XY: calibrated field, µT; the
+circle is the fitted field strength</figcaption></figure>
+<figure><canvas id="yz" data-points="0"></canvas><figcaption>YZ</figcaption></figure>
+<figure><canvas id="xz" data-points="0"></canvas><figcaption>XZ</figcaption></figure>
 </div>
 <div class="columns">
 <div>
@@ -78,12 +89,6 @@ columns sectors of longitude from +X towards +Y; × marks a cell with no kept sa
 <tbody id="gates"><tr><th>no fit yet</th><td></td><td></td><td></td></tr></tbody>
 </table>
 </div>
-</div>
-<div class="triple">
-<figure><canvas id="xy" data-points="0"></canvas><figcaption>XY: calibrated field, µT; the
-circle is the fitted field strength</figcaption></figure>
-<figure><canvas id="yz" data-points="0"></canvas><figcaption>YZ</figcaption></figure>
-<figure><canvas id="xz" data-points="0"></canvas><figcaption>XZ</figcaption></figure>
 </div>
 </section>
 )html";
@@ -162,8 +167,9 @@ function axes(g, size, scale, step, names) {
       g.fillText(String(-s * t), mid + 6, p + 4);
     }
   }
-  g.fillText(names[0] + " µT →", size - 58, mid - 6);
-  g.fillText("↑ " + names[1] + " µT", mid + 6, 12);
+  // The axis names in the corners, clear of the points and the tick labels.
+  g.fillText(names[0] + " µT →", size - 62, size - 8);
+  g.fillText("↑ " + names[1] + " µT", 6, 14);
 }
 
 function projection(id, points, field, a, b, names) {

@@ -1,1 +1,587 @@
-// Being written (issue 14); this placeholder keeps the build whole meanwhile.
+// The live page's server (service/live_http.h) through httplib's client: the page, the latest
+// snapshot, the event stream and a prompt stop; and the page itself (report/live_page.h) in
+// headless Chromium, drawing a snapshot it received from the stream.
+//
+// IRONFIT_LIVE_PAGE_PNG=PATH makes LiveHttpChromiumTest.DrawsAStreamedSnapshot copy its
+// screenshot to PATH (docs/live-page.png is made so).
+#include "service/live_http.h"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include "report/live_page.h"
+#include "solver/coverage.h"
+#include "tests/testing.h"
+
+// Last: see service/calibration_service.h.
+#include <httplib.h>
+
+namespace ironfit {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::steady_clock;
+
+class LiveHttpTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const Status status = server_.Start("127.0.0.1", 0);
+    ASSERT_TRUE(status.ok()) << status.message();
+    ASSERT_GT(server_.port(), 0);
+  }
+  httplib::Client Client() {
+    httplib::Client client("127.0.0.1", server_.port());
+    client.set_read_timeout(5, 0);
+    client.set_connection_timeout(2, 0);
+    return client;
+  }
+  LiveHttpServer server_{"ironfit live: test"};
+};
+
+// An /events client on its own thread: collects the bytes, lets the test wait for a text in
+// them (bounded), and ends its request when told or when the server ends the stream.
+class StreamReader {
+ public:
+  explicit StreamReader(int port) : client_("127.0.0.1", port) {
+    client_.set_read_timeout(5, 0);
+    thread_ = std::thread([this] {
+      auto result = client_.Get("/events", [this](const char* data, std::size_t length) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        received_.append(data, length);
+        changed_.notify_all();
+        return !quit_;
+      });
+      std::lock_guard<std::mutex> lock(mutex_);
+      ended_ = true;
+      status_ = result ? result->status : -1;
+      changed_.notify_all();
+    });
+  }
+  ~StreamReader() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    client_.stop();  // Between keep-alives the receiver is not called: end the request now.
+    thread_.join();
+  }
+  // Whether TEXT arrived within the time (the whole stream so far is in `received()`).
+  bool WaitFor(const std::string& text, milliseconds time = milliseconds(3000)) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, time, [&] { return received_.find(text) != std::string::npos; });
+  }
+  bool WaitForEnd(milliseconds time) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, time, [&] { return ended_; });
+  }
+  std::string received() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return received_;
+  }
+  int status() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return status_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::string received_;
+  bool quit_ = false;
+  bool ended_ = false;
+  int status_ = 0;
+  httplib::Client client_;
+  std::thread thread_;
+};
+
+TEST_F(LiveHttpTest, ServesTheSelfContainedPage) {
+  auto response = Client().Get("/");
+  ASSERT_TRUE(response);
+  EXPECT_EQ(response->status, 200);
+  EXPECT_EQ(response->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  const std::string& page = response->body;
+  EXPECT_EQ(page, LivePageHtml("ironfit live: test"));
+  EXPECT_NE(page.find("<title>ironfit live: test</title>"), std::string::npos);
+  EXPECT_NE(page.find("new EventSource(\"events\")"), std::string::npos);
+  // Nothing fetched from elsewhere: no absolute URL, no linked file, no imported style or font.
+  for (const char* fetch : {"http://", "https://", "<link", " src=", "@import", "url(", "//cdn"}) {
+    EXPECT_EQ(page.find(fetch), std::string::npos) << fetch;
+  }
+}
+
+TEST_F(LiveHttpTest, TitleIsEscaped) {
+  const std::string page = LivePageHtml("<b>&</b>");
+  EXPECT_NE(page.find("<title>&lt;b&gt;&amp;&lt;/b&gt;</title>"), std::string::npos);
+  EXPECT_EQ(page.find("<b>&</b>"), std::string::npos);
+}
+
+TEST_F(LiveHttpTest, SnapshotIsTheLatestPublished) {
+  auto before = Client().Get("/snapshot");
+  ASSERT_TRUE(before);
+  EXPECT_EQ(before->status, 503);  // Nothing published yet: not an empty 200.
+  EXPECT_NE(before->body.find("no snapshot yet"), std::string::npos);
+  for (const std::string snapshot : {"{\"state\": \"collecting\", \"n\": 1}", "{\"n\": 2}"}) {
+    server_.Publish(snapshot);
+    auto response = Client().Get("/snapshot");
+    ASSERT_TRUE(response);
+    EXPECT_EQ(response->status, 200);
+    EXPECT_EQ(response->get_header_value("Content-Type"), "application/json");
+    EXPECT_EQ(response->body, snapshot);
+  }
+}
+
+TEST_F(LiveHttpTest, EventsDeliverTheCurrentSnapshotThenEachNewOne) {
+  server_.Publish("{\"n\": 1}");
+  StreamReader reader(server_.port());
+  ASSERT_TRUE(reader.WaitFor("data: {\"n\": 1}\n\n")) << reader.received();
+  server_.Publish("{\"n\": 2}");
+  ASSERT_TRUE(reader.WaitFor("data: {\"n\": 2}\n\n")) << reader.received();
+  const std::string stream = reader.received();
+  EXPECT_EQ(stream.find("retry: "), 0u) << stream;  // The browser's reconnect delay first.
+  EXPECT_LT(stream.find("{\"n\": 1}"), stream.find("{\"n\": 2}"));
+}
+
+TEST_F(LiveHttpTest, EventsWaitForTheFirstSnapshot) {
+  StreamReader reader(server_.port());
+  ASSERT_TRUE(reader.WaitFor(": ironfit live\n\n")) << reader.received();  // The stream is open.
+  EXPECT_EQ(reader.received().find("data:"), std::string::npos);
+  server_.Publish("{\"n\": 1}");
+  EXPECT_TRUE(reader.WaitFor("data: {\"n\": 1}\n\n")) << reader.received();
+}
+
+// The event-stream format ends an event at a blank line: each line of a pretty-printed
+// snapshot must be a data line of the same event, and a CR must not end up in the data.
+TEST_F(LiveHttpTest, AMultiLineSnapshotIsOneEvent) {
+  server_.Publish("{\r\n  \"n\": 3\n}");
+  StreamReader reader(server_.port());
+  EXPECT_TRUE(reader.WaitFor("\n\ndata: {\ndata:   \"n\": 3\ndata: }\n\n")) << reader.received();
+}
+
+// The stream waits on a condition variable that Stop notifies: it ends at once, well within
+// the 500 ms allowed here for scheduling on a loaded machine, and the client sees the last
+// chunk, not a read timeout.
+TEST_F(LiveHttpTest, StopEndsAnOpenStreamAtOnce) {
+  server_.Publish("{\"n\": 1}");
+  StreamReader reader(server_.port());
+  ASSERT_TRUE(reader.WaitFor("data: {\"n\": 1}"));
+  const auto start = steady_clock::now();
+  server_.Stop();
+  const auto took = std::chrono::duration_cast<milliseconds>(steady_clock::now() - start);
+  EXPECT_LT(took.count(), 500) << "Stop took " << took.count() << " ms";
+  EXPECT_TRUE(reader.WaitForEnd(milliseconds(1000)));
+  EXPECT_EQ(reader.status(), 200);
+  server_.Stop();  // Again: nothing left to stop.
+}
+
+// An idle kept-alive connection (a browser's, after the page) holds its worker until httplib's
+// keep-alive timeout, set to 1 s: Stop takes at most that, plus the same 500 ms of scheduling.
+TEST_F(LiveHttpTest, StopWaitsAtMostASecondForAnIdleConnection) {
+  StreamReader reader(server_.port());
+  ASSERT_TRUE(reader.WaitFor(": ironfit live"));
+  httplib::Client page_client = Client();
+  page_client.set_keep_alive(true);
+  ASSERT_TRUE(page_client.Get("/"));
+  const auto start = steady_clock::now();
+  server_.Stop();
+  const auto took = std::chrono::duration_cast<milliseconds>(steady_clock::now() - start);
+  EXPECT_LT(took.count(), 1500) << "Stop took " << took.count() << " ms";
+  EXPECT_TRUE(reader.WaitForEnd(milliseconds(1000)));
+}
+
+TEST_F(LiveHttpTest, StreamsBeyondTheLimitAreRefused) {
+  std::vector<std::unique_ptr<StreamReader>> readers;
+  for (int i = 0; i < LiveHttpServer::kMaxEventStreams; ++i) {
+    readers.push_back(std::make_unique<StreamReader>(server_.port()));
+    ASSERT_TRUE(readers.back()->WaitFor(": ironfit live")) << "stream " << i;
+  }
+  auto refused = Client().Get("/events");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 503);
+  EXPECT_NE(refused->body.find("too many event streams"), std::string::npos);
+  auto page = Client().Get("/");  // The page is still served beside them.
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+}
+
+TEST(LiveHttpStartTest, ABoundPortOrABadAddressIsAMessage) {
+  LiveHttpServer first;
+  ASSERT_TRUE(first.Start("127.0.0.1", 0).ok());
+  LiveHttpServer second;
+  const Status taken = second.Start("127.0.0.1", first.port());
+  EXPECT_FALSE(taken.ok());
+  EXPECT_NE(taken.message().find("cannot serve the live page on 127.0.0.1:"), std::string::npos)
+      << taken.message();
+  LiveHttpServer third;
+  EXPECT_FALSE(third.Start("203.0.113.7", 0).ok());  // TEST-NET-3: not an address of this host.
+  EXPECT_FALSE(third.Start("", 0).ok());
+  EXPECT_FALSE(third.Start("127.0.0.1", 70000).ok());
+  EXPECT_FALSE(first.Start("127.0.0.1", 0).ok());  // Already started.
+}
+
+// Headless Chromium driven through the DevTools protocol on a pipe (--remote-debugging-pipe:
+// JSON messages ended by NUL on the browser's fds 3 and 4), because its --dump-dom and
+// --screenshot act at the load event, before the first event of the stream arrives, and
+// --virtual-time-budget waits for every fetch to end, which a stream never does (measured: it
+// hangs until killed). Through the protocol the test waits, in real time and bounded, until
+// the page's script shows the expected state, then reads the DOM and takes the picture.
+class DevToolsBrowser {
+ public:
+  DevToolsBrowser(const std::string& browser, const std::string& profile) {
+    int to_browser[2], from_browser[2];
+    if (pipe2(to_browser, O_CLOEXEC) != 0) return;
+    if (pipe2(from_browser, O_CLOEXEC) != 0) return;
+    // Copies above 9, so that the dup2 onto 3 and 4 never meets one of them.
+    const int browser_in = fcntl(to_browser[0], F_DUPFD_CLOEXEC, 10);
+    const int browser_out = fcntl(from_browser[1], F_DUPFD_CLOEXEC, 10);
+    close(to_browser[0]);
+    close(from_browser[1]);
+    to_browser_ = to_browser[1];
+    from_browser_ = from_browser[0];
+    const std::string profile_flag = "--user-data-dir=" + profile;
+    std::vector<std::string> args = {browser,
+                                     "--headless",
+                                     "--no-sandbox",
+                                     "--disable-gpu",
+                                     "--hide-scrollbars",
+                                     "--remote-debugging-pipe",
+                                     profile_flag,
+                                     "--window-size=1200,900",
+                                     "about:blank"};
+    std::vector<char*> argv;
+    for (std::string& arg : args) argv.push_back(arg.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, browser_in, 3);
+    posix_spawn_file_actions_adddup2(&actions, browser_out, 4);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+    if (posix_spawnp(&pid_, browser.c_str(), &actions, nullptr, argv.data(), environ) != 0) {
+      pid_ = -1;
+    }
+    posix_spawn_file_actions_destroy(&actions);
+    close(browser_in);
+    close(browser_out);
+  }
+  ~DevToolsBrowser() {
+    if (pid_ > 0) {
+      Call("Browser.close", nlohmann::json::object(), "", milliseconds(5000));
+      // Its helper processes write the profile until it exits: wait for that (bounded), so
+      // that the profile can be removed; then never leave it behind.
+      const auto deadline = steady_clock::now() + milliseconds(5000);
+      while (waitpid(pid_, nullptr, WNOHANG) == 0 && steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(milliseconds(20));
+      }
+      if (kill(pid_, SIGKILL) == 0) waitpid(pid_, nullptr, 0);
+    }
+    if (to_browser_ >= 0) close(to_browser_);
+    if (from_browser_ >= 0) close(from_browser_);
+  }
+  bool started() const { return pid_ > 0; }
+
+  // The result of METHOD (in SESSION when not empty), or null when the browser answered with
+  // an error or not within TIME.
+  nlohmann::json Call(const std::string& method, const nlohmann::json& params,
+                      const std::string& session = "", milliseconds time = milliseconds(20000)) {
+    const int id = next_id_++;
+    nlohmann::json message = {{"id", id}, {"method", method}, {"params", params}};
+    if (!session.empty()) message["sessionId"] = session;
+    std::string bytes = message.dump();
+    bytes.push_back('\0');
+    if (write(to_browser_, bytes.data(), bytes.size()) != static_cast<ssize_t>(bytes.size())) {
+      return nullptr;
+    }
+    const auto deadline = steady_clock::now() + time;
+    while (true) {
+      const std::size_t end = pending_.find('\0');
+      if (end != std::string::npos) {
+        const nlohmann::json answer =
+            nlohmann::json::parse(pending_.substr(0, end), nullptr, false);
+        pending_.erase(0, end + 1);
+        // Events (no id) and answers to earlier calls are passed over.
+        if (answer.is_object() && answer.value("id", -1) == id) {
+          return answer.contains("result") ? answer["result"] : nlohmann::json();
+        }
+        continue;
+      }
+      const auto left = std::chrono::duration_cast<milliseconds>(deadline - steady_clock::now());
+      pollfd readable = {from_browser_, POLLIN, 0};
+      if (left.count() <= 0 || poll(&readable, 1, static_cast<int>(left.count())) <= 0) {
+        return nullptr;
+      }
+      char buffer[65536];
+      const ssize_t got = read(from_browser_, buffer, sizeof(buffer));
+      if (got <= 0) return nullptr;
+      pending_.append(buffer, static_cast<std::size_t>(got));
+    }
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int to_browser_ = -1, from_browser_ = -1;
+  int next_id_ = 1;
+  std::string pending_;
+};
+
+// Base64 by hand: the screenshot is the only base64 the project reads, and no library of the
+// build offers a decoder (httplib only encodes).
+std::string FromBase64(const std::string& text) {
+  std::string bytes;
+  unsigned bits = 0;
+  int count = 0;
+  for (char c : text) {
+    const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const char* at = c == '\0' ? nullptr : std::strchr(alphabet, c);
+    if (at == nullptr) continue;  // '=' padding and line breaks.
+    bits = (bits << 6) | static_cast<unsigned>(at - alphabet);
+    count += 6;
+    if (count >= 8) {
+      count -= 8;
+      bytes.push_back(static_cast<char>((bits >> count) & 0xFF));
+    }
+  }
+  return bytes;
+}
+
+// What the browser showed: the DOM and a PNG of the whole page, 1200 pixels wide.
+struct Rendered {
+  std::string state;  // The page's state word when the wait ended.
+  std::string dom;
+  std::string png;
+};
+
+class LiveHttpChromiumTest : public ::testing::Test {
+ protected:
+  static std::string Browser() {
+    for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
+      if (HaveCommand(name)) return name;
+    }
+    return "";
+  }
+  // Opens URL and waits (at most 20 s) until the page's state word is STATE.
+  static Rendered RenderWhen(const std::string& browser, const std::string& url,
+                             const std::string& state) {
+    Rendered rendered;
+    const std::string profile = TempPath("chromium_profile");
+    {
+      DevToolsBrowser chrome(browser, profile);
+      EXPECT_TRUE(chrome.started()) << browser;
+      const nlohmann::json target = chrome.Call("Target.createTarget", {{"url", url}});
+      if (!target.contains("targetId")) {
+        ADD_FAILURE() << "the browser opened no page for " << url;
+        return rendered;
+      }
+      const nlohmann::json attached = chrome.Call(
+          "Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}});
+      const std::string session = attached.value("sessionId", "");
+      chrome.Call("Emulation.setDeviceMetricsOverride",
+                  {{"width", 1200}, {"height", 900}, {"deviceScaleFactor", 1}, {"mobile", false}},
+                  session);
+      const auto evaluate = [&](const std::string& expression) {
+        const nlohmann::json result = chrome.Call(
+            "Runtime.evaluate", {{"expression", expression}, {"returnByValue", true}}, session);
+        return result.is_object() && result.contains("result")
+                   ? result["result"].value("value", std::string())
+                   : std::string();
+      };
+      const auto deadline = steady_clock::now() + milliseconds(20000);
+      while (steady_clock::now() < deadline) {
+        rendered.state = evaluate("(document.getElementById('state') || {}).textContent || ''");
+        if (rendered.state == state) break;
+        std::this_thread::sleep_for(milliseconds(100));
+      }
+      rendered.dom = evaluate("document.documentElement.outerHTML");
+      // The whole page, 1200 CSS pixels wide, however long it is.
+      const nlohmann::json metrics = chrome.Call("Page.getLayoutMetrics", {}, session);
+      const double height = metrics.is_object() && metrics.contains("cssContentSize")
+                                ? metrics["cssContentSize"].value("height", 900.0)
+                                : 900.0;
+      const nlohmann::json shot = chrome.Call(
+          "Page.captureScreenshot",
+          {{"format", "png"},
+           {"captureBeyondViewport", true},
+           {"clip", {{"x", 0}, {"y", 0}, {"width", 1200}, {"height", height}, {"scale", 1}}}},
+          session);
+      if (shot.is_object()) rendered.png = FromBase64(shot.value("data", std::string()));
+    }
+    std::error_code ignored;  // A file left in the test's temporary directory harms nothing.
+    std::filesystem::remove_all(profile, ignored);
+    EXPECT_EQ(rendered.state, state) << rendered.dom.substr(0, 3000);
+    return rendered;
+  }
+};
+
+// Calibrated points on a sphere of 48.1 µT with 0.3 µT of noise on each axis, in directions
+// spread evenly over z/|B| > −0.6: the two zones around −Z stay empty, the rest is full.
+std::vector<Eigen::Vector3d> CapOfSphere(double field_ut, int count) {
+  std::mt19937 random(14);
+  std::uniform_real_distribution<double> z(-0.6, 1.0), longitude(0.0, 2.0 * M_PI);
+  std::normal_distribution<double> noise_ut(0.0, 0.3);
+  std::vector<Eigen::Vector3d> points_ut;
+  for (int i = 0; i < count; ++i) {
+    const double height = z(random), angle = longitude(random);
+    const double across = std::sqrt(1.0 - height * height);
+    const Eigen::Vector3d direction(across * std::cos(angle), across * std::sin(angle), height);
+    points_ut.push_back(field_ut * direction +
+                        Eigen::Vector3d(noise_ut(random), noise_ut(random), noise_ut(random)));
+  }
+  return points_ut;
+}
+
+// A snapshot as the live session publishes it, its numbers computed from the points.
+nlohmann::json SnapshotOf(const std::vector<Eigen::Vector3d>& points_ut, double field_ut) {
+  double squares = 0.0;
+  nlohmann::json points = nlohmann::json::array();
+  for (const Eigen::Vector3d& p : points_ut) {
+    squares += (p.norm() - field_ut) * (p.norm() - field_ut);
+    points.push_back({p.x(), p.y(), p.z()});
+  }
+  const double rms_percent = 100.0 * std::sqrt(squares / points_ut.size()) / field_ut;
+  const Coverage100 coverage = ComputeCoverage(points_ut);
+  const int kept = static_cast<int>(points_ut.size()), dropped = 400, other = 30, bad = 4;
+  return {
+      {"source", "/dev/ttyACM0"},
+      {"state", "settling"},
+      {"message", "every gate but coverage holds: turn the device upside down"},
+      {"elapsed_s", 12.3},
+      {"lines",
+       {{"received", kept + dropped + other + bad},
+        {"samples", kept + dropped},
+        {"kept", kept},
+        {"dropped_close", dropped},
+        {"other", other},
+        {"bad", bad}}},
+      {"coverage", {{"fraction", coverage.fraction}, {"cells", coverage.counts}}},
+      {"missing", coverage.missing},
+      {"fit",
+       {{"rms_percent", rms_percent},
+        {"direction_uncertainty_deg", 0.31},
+        {"field_ut", field_ut},
+        {"offset_ut", {12.5, -3.25, 40.0}},
+        {"soft_iron", {{1.02, 0.01, 0.0}, {0.01, 0.98, -0.02}, {0.0, -0.02, 1.0}}}}},
+      {"gates",
+       {{{"gate", "max_rms_percent"}, {"value", rms_percent}, {"limit", 3.0}, {"passed", true}},
+        {{"gate", "min_coverage"},
+         {"value", coverage.fraction},
+         {"limit", 0.9},
+         {"passed", coverage.fraction >= 0.9}}}},
+      {"settle", {{"held_s", 0.8}, {"needed_s", 2.0}}},
+      {"points_ut", points},
+  };
+}
+
+std::size_t Occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// The row of the coverage grid labelled LABEL, as the browser built it.
+std::string GridRow(const std::string& dom, const std::string& label) {
+  const std::size_t start = dom.find("<th>" + label + "</th>");
+  if (start == std::string::npos) return "";
+  return dom.substr(start, dom.find("</tr>", start) - start);
+}
+
+TEST_F(LiveHttpChromiumTest, DrawsAStreamedSnapshot) {
+  const std::string browser = Browser();
+  if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
+  const double field_ut = 48.1;
+  const std::vector<Eigen::Vector3d> points_ut = CapOfSphere(field_ut, 1500);
+  const nlohmann::json snapshot = SnapshotOf(points_ut, field_ut);
+  LiveHttpServer server;
+  ASSERT_TRUE(server.Start("127.0.0.1", 0).ok());
+  server.Publish(snapshot.dump());
+  const Rendered rendered =
+      RenderWhen(browser, "http://127.0.0.1:" + std::to_string(server.port()) + "/", "settling");
+  const std::string& dom = rendered.dom;
+
+  // The script ran and drew this snapshot: its state, counts, fit, gates and coverage.
+  EXPECT_NE(dom.find("id=\"kept\">1500<"), std::string::npos);
+  EXPECT_NE(dom.find("id=\"dropped_close\">400<"), std::string::npos);
+  char rms[32];
+  std::snprintf(rms, sizeof(rms), "id=\"rms\">%.2f %%<",
+                snapshot["fit"]["rms_percent"].get<double>());
+  EXPECT_NE(dom.find(rms), std::string::npos) << rms;
+  EXPECT_NE(dom.find("<th>min_coverage</th>"), std::string::npos);
+  EXPECT_NE(dom.find("<td class=\"fail\">fail</td>"), std::string::npos);  // min_coverage.
+  EXPECT_NE(dom.find("<td class=\"pass\">pass</td>"), std::string::npos);  // max_rms_percent.
+  EXPECT_EQ(Occurrences(dom, "data-points=\"1500\""), 3u);                 // Three projections.
+  const Coverage100 coverage = ComputeCoverage(points_ut);
+  ASSERT_FALSE(coverage.missing.empty());
+  EXPECT_NE(dom.find("<li>" + coverage.missing[0] + "</li>"), std::string::npos);
+  const int empty = static_cast<int>(std::count(coverage.counts.begin(), coverage.counts.end(), 0));
+  EXPECT_EQ(empty, 20);  // Zones 0 and 1, by the construction of the points.
+  EXPECT_EQ(Occurrences(dom, "class=\"empty\""), static_cast<std::size_t>(empty));
+  // +Z at the top, full; −Z at the bottom, empty.
+  EXPECT_LT(dom.find("<th>+Z</th>"), dom.find("<th>−Z</th>"));
+  EXPECT_EQ(Occurrences(GridRow(dom, "+Z"), "class=\"empty\""), 0u);
+  EXPECT_EQ(Occurrences(GridRow(dom, "−Z"), "class=\"empty\""), 10u);
+
+  const std::string png = TempPath("live.png");
+  WriteFile(png, rendered.png);
+  const std::string& bytes = rendered.png;
+  EXPECT_EQ(bytes.substr(0, 8), "\x89PNG\r\n\x1a\n");
+  // A blank 1200×900 page compresses to a few kB; the points, grid and tables do not.
+  EXPECT_GT(bytes.size(), 40000u);
+  if (const char* copy = std::getenv("IRONFIT_LIVE_PAGE_PNG")) {
+    std::filesystem::copy_file(png, copy, std::filesystem::copy_options::overwrite_existing);
+  }
+}
+
+TEST_F(LiveHttpChromiumTest, SaysWaitingBeforeTheFirstSnapshot) {
+  const std::string browser = Browser();
+  if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
+  LiveHttpServer server;
+  ASSERT_TRUE(server.Start("127.0.0.1", 0).ok());
+  const Rendered rendered = RenderWhen(
+      browser, "http://127.0.0.1:" + std::to_string(server.port()) + "/", "waiting for samples");
+  // The skeleton is drawn (the coverage grid is the script's), and no numbers yet.
+  EXPECT_NE(rendered.dom.find("<th>+Z</th>"), std::string::npos);
+  EXPECT_NE(rendered.dom.find("id=\"kept\">0<"), std::string::npos);
+}
+
+// A server with the page but no stream (as after the session ended): the page says so.
+TEST_F(LiveHttpChromiumTest, SaysDisconnectedWhenTheStreamFails) {
+  const std::string browser = Browser();
+  if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
+  httplib::Server page_only;
+  page_only.Get("/", [](const httplib::Request&, httplib::Response& response) {
+    response.set_content(LivePageHtml("ironfit live"), "text/html; charset=utf-8");
+  });
+  const int port = page_only.bind_to_any_port("127.0.0.1");
+  ASSERT_GT(port, 0);
+  std::thread listener([&] { page_only.listen_after_bind(); });
+  while (!page_only.is_running()) std::this_thread::sleep_for(milliseconds(1));
+  const Rendered rendered =
+      RenderWhen(browser, "http://127.0.0.1:" + std::to_string(port) + "/", "disconnected");
+  page_only.stop();
+  listener.join();
+  EXPECT_NE(rendered.dom.find("the live session does not answer"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ironfit
