@@ -71,8 +71,6 @@ int PollUntil(int fd, short events, Clock::time_point deadline) {
   }
 }
 
-void SetCloseOnExec(int fd) { fcntl(fd, F_SETFD, fcntl(fd, F_GETFD) | FD_CLOEXEC); }
-
 // Raw 8N1 at `speed`, no flow control: cfmakeraw, CLOCAL (ignore the modem lines) | CREAD,
 // VMIN 1 so that a read of a non-blocking port with nothing there is EAGAIN and 0 is a hang-up.
 Status ConfigureSerial(int fd, const std::string& path, speed_t speed) {
@@ -293,7 +291,6 @@ Status LineSource::Open(const LineSourceSpec& spec, std::unique_ptr<LineSource>*
       break;
   }
   if (!opened.ok()) return opened;
-  SetCloseOnExec(fd);
   source->reset(new LineSource(spec.kind, fd, name, spec.write_timeout_ms));
   return Status::Ok();
 }

@@ -415,6 +415,32 @@ TEST(LineSourceTest, StandardInputIsReadWithoutClosingIt) {
   EXPECT_NE(fcntl(0, F_GETFD), -1) << "closing the source closed descriptor 0";
 }
 
+// A board that does not read (its buffer full) cannot hold the host: Write gives up after
+// write_timeout_ms with what was left.
+TEST(LineSourceTest, WriteThatIsNotTakenGivesUpWithinItsBound) {
+  int master = -1, slave = -1;
+  char path[256];
+  termios raw{};
+  cfmakeraw(&raw);
+  ASSERT_EQ(openpty(&master, &slave, path, &raw, nullptr), 0);
+  LineSourceSpec spec;
+  spec.kind = LineSourceSpec::Kind::kSerial;
+  spec.path = path;
+  spec.write_timeout_ms = 200;
+  std::unique_ptr<LineSource> source;
+  ASSERT_TRUE(LineSource::Open(spec, &source).ok());
+  const auto start = Clock::now();
+  const Status written = source->Write(std::string(8 << 20, 'x'));  // More than a pty holds.
+  const double took_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  ASSERT_FALSE(written.ok());
+  EXPECT_NE(written.message().find("not taken within 200 ms"), std::string::npos)
+      << written.message();
+  EXPECT_GE(took_ms, 190.0);
+  EXPECT_LT(took_ms, 2000.0);
+  close(master);
+  close(slave);
+}
+
 TEST(LineSourceTest, WriteToAGoneDeviceSaysSo) {
   Peer peer;
   std::unique_ptr<LineSource> source;

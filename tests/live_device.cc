@@ -216,8 +216,11 @@ LiveDevice::~LiveDevice() {
 bool LiveDevice::AwaitConnection() {
   while (!stop_) {
     if (link_ == Link::kPty) {
+      std::unique_lock<std::mutex> lock(link_mutex_);
       pollfd entry{master_fd_, POLLOUT, 0};
+      if (master_fd_ < 0) return false;  // Unplugged before the host opened it.
       if (poll(&entry, 1, 0) >= 0 && (entry.revents & POLLHUP) == 0) return true;
+      lock.unlock();
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
       continue;
     }
