@@ -11,6 +11,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,6 +24,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -45,6 +47,12 @@ namespace {
 using std::chrono::milliseconds;
 using std::chrono::steady_clock;
 
+std::size_t Occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
 class LiveHttpTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -65,14 +73,30 @@ class LiveHttpTest : public ::testing::Test {
 // them (bounded), and ends its request when told or when the server ends the stream.
 class StreamReader {
  public:
-  explicit StreamReader(int port) : client_("127.0.0.1", port) {
+  // With PAUSE, the reader stops reading for that long after the first bytes (a slow client);
+  // with RECEIVE_BUFFER_BYTES, its socket's receive buffer is that small (no autotuning).
+  explicit StreamReader(int port, milliseconds pause = milliseconds(0),
+                        int receive_buffer_bytes = 0)
+      : client_("127.0.0.1", port) {
     client_.set_read_timeout(5, 0);
-    thread_ = std::thread([this] {
-      auto result = client_.Get("/events", [this](const char* data, std::size_t length) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        received_.append(data, length);
-        changed_.notify_all();
-        return !quit_;
+    if (receive_buffer_bytes > 0) {
+      client_.set_socket_options([receive_buffer_bytes](socket_t socket) {
+        setsockopt(socket, SOL_SOCKET, SO_RCVBUF, &receive_buffer_bytes,
+                   sizeof(receive_buffer_bytes));
+      });
+    }
+    thread_ = std::thread([this, pause] {
+      bool paused = false;
+      auto result = client_.Get("/events", [&](const char* data, std::size_t length) {
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          received_.append(data, length);
+          changed_.notify_all();
+          if (quit_) return false;
+        }
+        if (!paused) std::this_thread::sleep_for(pause);
+        paused = true;
+        return true;
       });
       std::lock_guard<std::mutex> lock(mutex_);
       ended_ = true;
@@ -211,6 +235,36 @@ TEST_F(LiveHttpTest, StopWaitsAtMostASecondForAnIdleConnection) {
   EXPECT_TRUE(reader.WaitForEnd(milliseconds(1000)));
 }
 
+// A client that stops reading while snapshots keep coming is not queued to: once the socket's
+// buffers are full the stream holds only the newest snapshot, so after the pause the client gets
+// the last one and at most what the buffers held before it. 200 snapshots of 100 kB are 20 MB;
+// the buffers hold the sender's maximum (tcp_wmem) plus twice the receiver's 64 kB.
+TEST_F(LiveHttpTest, ASlowClientGetsOnlyTheLatestSnapshot) {
+  const int snapshots = 200;
+  const std::size_t snapshot_bytes = 100000;
+  const int receive_buffer_bytes = 65536;
+  std::ifstream wmem("/proc/sys/net/ipv4/tcp_wmem");
+  long send_min = 0, send_default = 0, send_max = 0;
+  if (!(wmem >> send_min >> send_default >> send_max)) GTEST_SKIP() << "no tcp_wmem to bound by";
+  const std::size_t buffered = static_cast<std::size_t>(send_max) + 2 * receive_buffer_bytes;
+  const std::size_t most_events = buffered / snapshot_bytes + 3;  // + the start, first, last.
+  ASSERT_LT(most_events, static_cast<std::size_t>(snapshots)) << "buffers too large to tell";
+
+  const std::string padding(snapshot_bytes, 'x');
+  const auto snapshot = [&](int n) {
+    return "{\"n\": " + std::to_string(n) + ", \"pad\": \"" + padding + "\"}";
+  };
+  server_.Publish(snapshot(0));
+  StreamReader reader(server_.port(), milliseconds(500), receive_buffer_bytes);
+  ASSERT_TRUE(reader.WaitFor("{\"n\": 0,"));
+  for (int n = 1; n <= snapshots; ++n) server_.Publish(snapshot(n));
+  ASSERT_TRUE(reader.WaitFor("{\"n\": " + std::to_string(snapshots) + ",", milliseconds(10000)));
+  const std::string stream = reader.received();
+  const std::size_t events = Occurrences(stream, "data: ");
+  RecordProperty("events_received", static_cast<int>(events));
+  EXPECT_LE(events, most_events) << "of " << snapshots + 1 << " published";
+}
+
 TEST_F(LiveHttpTest, StreamsBeyondTheLimitAreRefused) {
   std::vector<std::unique_ptr<StreamReader>> readers;
   for (int i = 0; i < LiveHttpServer::kMaxEventStreams; ++i) {
@@ -250,6 +304,7 @@ TEST(LiveHttpStartTest, ABoundPortOrABadAddressIsAMessage) {
 class DevToolsBrowser {
  public:
   DevToolsBrowser(const std::string& browser, const std::string& profile) {
+    signal(SIGPIPE, SIG_IGN);  // A browser that died makes a write fail, not end the tests.
     int to_browser[2], from_browser[2];
     if (pipe2(to_browser, O_CLOEXEC) != 0) return;
     if (pipe2(from_browser, O_CLOEXEC) != 0) return;
@@ -306,6 +361,7 @@ class DevToolsBrowser {
   // an error or not within TIME.
   nlohmann::json Call(const std::string& method, const nlohmann::json& params,
                       const std::string& session = "", milliseconds time = milliseconds(20000)) {
+    if (pid_ <= 0) return nullptr;
     const int id = next_id_++;
     nlohmann::json message = {{"id", id}, {"method", method}, {"params", params}};
     if (!session.empty()) message["sessionId"] = session;
@@ -491,12 +547,6 @@ nlohmann::json SnapshotOf(const std::vector<Eigen::Vector3d>& points_ut, double 
       {"settle", {{"held_s", 0.8}, {"needed_s", 2.0}}},
       {"points_ut", points},
   };
-}
-
-std::size_t Occurrences(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
 }
 
 // The row of the coverage grid labelled LABEL, as the browser built it.
