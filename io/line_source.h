@@ -2,12 +2,13 @@
 // a TCP stream, behind one class that hands over whole lines and never blocks without a bound.
 //
 // Why termios and not Debian's libserialport (libserialport-dev 0.1.1): its sp_open ends in
-// get_config, which calls ioctl(fd, TIOCMGET) and fails the open when it fails (sigrok's
-// serialport.c, get_config: "TIOCMGET ioctl failed"); on a Linux pseudo-terminal TIOCMGET fails
-// with ENOTTY (measured here: "Inappropriate ioctl for device" on /dev/pts/N), so the tests'
-// simulated board (openpty) could not be opened through it at all. Besides, `live` polls the
-// port beside the keyboard and a TCP socket, so it needs the plain descriptor anyway, and what
-// it sets (raw mode, a standard baud rate, no flow control) is a dozen lines of POSIX termios.
+// get_config, which calls ioctl(fd, TIOCMGET) and fails the open when that fails (sigrok's
+// serialport.c, get_config: RETURN_FAIL("TIOCMGET ioctl failed"), read in an older and a
+// recent version; a project that drives ptys through it patches that line out). On a Linux
+// pseudo-terminal TIOCMGET fails with ENOTTY (LineSourceTest.PseudoTerminalRefusesTiocmget...),
+// so the tests' simulated board (openpty) could not be opened through it at all. Besides, `live`
+// polls the port beside the keyboard and a TCP socket, so it needs the plain descriptor anyway,
+// and what it sets (raw mode, a standard baud rate, no flow control) is a dozen lines of termios.
 //
 // How each end is reported (measured on Linux 6.x):
 //   - a regular file or a pipe/FIFO whose writer closed: kEnded;
