@@ -78,4 +78,8 @@ nlohmann::json LiveSnapshotJson(const LiveSnapshot& snapshot) {
   return json;
 }
 
+std::string LiveSnapshotText(const LiveSnapshot& snapshot) {
+  return LiveSnapshotJson(snapshot).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 }  // namespace ironfit

@@ -66,6 +66,9 @@ inline constexpr std::size_t kLiveSnapshotPoints = 2000;
 
 // The schema the live page reads (docs/cli.md, "Calibrate live").
 nlohmann::json LiveSnapshotJson(const LiveSnapshot& snapshot);
+// That JSON as text: bytes that are not UTF-8 (a port's name, a line's reason) become U+FFFD,
+// where nlohmann's dump() would throw.
+std::string LiveSnapshotText(const LiveSnapshot& snapshot);
 
 }  // namespace ironfit
 

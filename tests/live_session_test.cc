@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -135,6 +136,37 @@ TEST(LiveSessionTest, EveryGateMustHoldForSettleSecondsOfRefits) {
   ASSERT_TRUE(session.Refit(13.0));
   EXPECT_FALSE(session.Settled(20.0));
   EXPECT_EQ(session.HeldSeconds(20.0), 0.0);
+}
+
+// A serial line at the wrong rate, a reset mid-line, a board printing anything: each line is a
+// sample, another line or a bad one, never a crash, and the counts add up.
+TEST(LiveSessionTest, AnyBytesAreCountedAsSamplesOtherOrBadLines) {
+  LiveSession session(LiveOptions(), "noise");
+  std::mt19937_64 random(11);
+  const std::vector<std::string> starts = {
+      "Raw:", "Raw:1,2,3,4,5,6,", "x,y,z", "1,2,", "Cal1:", ""};
+  for (int k = 0; k < 20000; ++k) {
+    std::string line = starts[random() % starts.size()];
+    const int extra = static_cast<int>(random() % 40);
+    for (int c = 0; c < extra; ++c) {
+      // Mostly digits, commas and signs, sometimes any byte.
+      const char* alphabet = "0123456789,,,--. e";
+      line += random() % 8 == 0 ? static_cast<char>(random() % 256)
+                                : alphabet[random() % std::strlen(alphabet)];
+    }
+    session.AddLine(line);
+  }
+  const LiveCounts& counts = session.counts();
+  EXPECT_EQ(counts.received, 20000);
+  EXPECT_EQ(counts.samples + counts.other + counts.bad, counts.received);
+  EXPECT_EQ(counts.kept + counts.dropped_close, counts.samples);
+  EXPECT_GT(counts.bad, 0);
+  EXPECT_GT(counts.samples, 0);
+  session.Refit(1.0);  // Whatever was kept: a fit or a reason, never a crash.
+  LiveSnapshot snapshot;
+  session.FillSnapshot(&snapshot);
+  snapshot.source = "/dev/tty\xff";  // A name is bytes: it becomes U+FFFD, never an exception.
+  EXPECT_NE(LiveSnapshotText(snapshot).find("/dev/tty\xef\xbf\xbd"), std::string::npos);
 }
 
 }  // namespace

@@ -158,8 +158,7 @@ void LiveLoop::Show(double now_s, bool final) {
   if (!final && !view_due && !(progress_due && !options_.terminal)) return;
   const LiveSnapshot snapshot =
       MakeLiveSnapshot(*session_, source_->name(), State(), over_ ? result_.message : "", now_s);
-  if (options_.http && (view_due || final))
-    options_.http->Publish(LiveSnapshotJson(snapshot).dump());
+  if (options_.http && (view_due || final)) options_.http->Publish(LiveSnapshotText(snapshot));
   if (view_due || final) last_view_s_ = now_s;
   if (options_.terminal && (view_due || final)) {
     const std::string keys = final               ? ""
