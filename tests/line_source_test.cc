@@ -350,6 +350,36 @@ TEST(LineSourceTest, RefusedConnectionNamesTheHostAndTheReason) {
                                   std::strerror(ECONNREFUSED));
 }
 
+// A host that never answers: a listener whose accept queue is full drops the SYN (Linux holds
+// backlog + 1 connections), so the connect waits; it must give up at connect_timeout_ms.
+TEST(LineSourceTest, ConnectThatIsNotAnsweredGivesUpWithinItsBound) {
+  int port = 0;
+  const int listener = ListenOnLoopback(&port);
+  ASSERT_GE(listener, 0);
+  ASSERT_EQ(listen(listener, 0), 0);
+  LineSourceSpec spec;
+  spec.kind = LineSourceSpec::Kind::kTcp;
+  spec.host = "127.0.0.1";
+  spec.port = port;
+  spec.connect_timeout_ms = 300;
+  std::vector<std::unique_ptr<LineSource>> queued;
+  Status opened;
+  double took_ms = 0.0;
+  for (int attempt = 0; attempt < 8 && opened.ok(); ++attempt) {
+    std::unique_ptr<LineSource> source;
+    const auto start = Clock::now();
+    opened = LineSource::Open(spec, &source);
+    took_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    if (opened.ok()) queued.push_back(std::move(source));
+  }
+  close(listener);
+  ASSERT_FALSE(opened.ok()) << "every connect was answered";
+  EXPECT_EQ(opened.message(),
+            "cannot connect to 127.0.0.1:" + std::to_string(port) + ": no answer within 300 ms");
+  EXPECT_GE(took_ms, 290.0);
+  EXPECT_LT(took_ms, 2000.0);
+}
+
 TEST(LineSourceTest, HostPortIsParsedOrRefused) {
   std::string host;
   int port = 0;
