@@ -149,6 +149,7 @@ FitSettings LiveSession::RefitSettings() const {
   settings.calibrate.fit.warm_start_samples =
       std::min(settings.calibrate.fit.warm_start_samples, options_.refit_robust_samples);
   settings.calibrate.firmware.reset();
+  settings.calibrate.find_stuck_axis = false;
   return settings;
 }
 

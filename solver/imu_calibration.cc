@@ -302,7 +302,8 @@ ImuCalibration CalibrateImu(const std::string& imu, const std::vector<Eigen::Vec
   result.minmax_ok = true;
   const Calibration minmax_calibration = result.minmax.AsCalibration();
   std::vector<Eigen::Vector3d> without_stuck_ut;
-  StuckAxisSamples stuck = LeaveOutStuckAxis(samples_ut, &result, &without_stuck_ut);
+  StuckAxisSamples stuck;
+  if (options.find_stuck_axis) stuck = LeaveOutStuckAxis(samples_ut, &result, &without_stuck_ut);
   const std::vector<Eigen::Vector3d>& fit_samples_ut = stuck.count ? without_stuck_ut : samples_ut;
   timer.Stage("stuck axis");
   std::optional<RobustStart> start;

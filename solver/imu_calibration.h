@@ -62,6 +62,10 @@ struct CalibrateOptions {
   // Whether to warn of a radius outside Earth's field (without fit.field_ut). Off where the
   // caller says it better: the pipeline's input hints name the likely unit and its flag.
   bool warn_radius_outside_earth = true;
+  // Whether to look for a stuck axis (solver/stuck_axis.h) before the fit. Off for the refits
+  // `ironfit live` shows while samples arrive (a third of their time at 10,000 samples); its
+  // final fit looks, as `fit` does.
+  bool find_stuck_axis = true;
 };
 
 struct ImuCalibration {
