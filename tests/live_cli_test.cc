@@ -20,7 +20,7 @@ namespace ironfit {
 namespace {
 
 // `ironfit live ARGUMENTS` bounded to 120 s, so that a hang fails the test instead of stalling
-// the suite (the board's tour covers the sphere in about 25 s); stdin from /dev/null unless the
+// the suite (the board covers the sphere in about 30 s); stdin from /dev/null unless the
 // arguments redirect it (" < FILE").
 CliRun RunLive(const std::string& arguments) {
   const std::string out = TempPath("live_stdout.txt");
@@ -166,6 +166,29 @@ TEST(LiveCliTest, StandardInputsEndIsTheEndOfTheSamplesAndTheyAreFitted) {
   EXPECT_NE(live.out.find("the input ended"), std::string::npos) << live.out;
   EXPECT_EQ(LastProgressCounts(live.out).samples, 3000);
   EXPECT_FALSE(ReadJson(json).is_discarded());
+}
+
+TEST(LiveCliTest, CsvRowsOfAChipsCountsAreReadAsFitReadsThem) {
+  const std::string input = TempPath("counts.csv");
+  ASSERT_EQ(RunIronfit("synth --samples=3000 --sensor=ak8963 --output=" + input).exit_status, 0);
+  const std::string live_json = TempPath("live.json");
+  const std::string fit_json = TempPath("fit.json");
+  const CliRun live = RunLive("--sensor=ak8963 --input=" + input + " --json=" + live_json);
+  ASSERT_EQ(live.exit_status, 0) << live.out << live.err;
+  EXPECT_EQ(LastProgressCounts(live.out).other, 1);  // The header line x,y,z.
+  ASSERT_EQ(RunIronfit("fit --sensor=ak8963 " + input + " --json=" + fit_json, "fit").exit_status,
+            0);
+  // The kept samples are a subset of the file's: within 4σ of the subset's own uncertainty.
+  const nlohmann::json live_fit = ReadJson(live_json)["imus"][0]["fit"];
+  const nlohmann::json file_fit = ReadJson(fit_json)["imus"][0]["fit"];
+  const Eigen::Vector3d difference = Vector(live_fit["offset_ut"]) - Vector(file_fit["offset_ut"]);
+  const Eigen::Vector3d sigma = Vector(live_fit["offset_stddev_ut"]);
+  for (int axis = 0; axis < 3; ++axis) EXPECT_LT(std::abs(difference[axis]), 4 * sigma[axis]);
+  // Counts beyond the AK8963's 16-bit output are bad lines, as they are bad rows to fit.
+  const std::string wrong = TempPath("wrong.csv");
+  WriteFile(wrong, "x,y,z\n40000,1,2\n");
+  const CliRun refused = RunLive("--sensor=ak8963 --input=" + wrong);
+  EXPECT_EQ(LastProgressCounts(refused.out).bad, 1) << refused.out;
 }
 
 TEST(LiveCliTest, ADeviceUnpluggedMidStreamKeepsTheRecordingAndWritesNoOutput) {
