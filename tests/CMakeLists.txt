@@ -33,6 +33,8 @@ add_executable(ironfit_tests
   live_cli_test.cc
   live_device.cc
   live_http_test.cc
+  devtools_browser.cc
+  live_page_test.cc
   motioncal_packet_test.cc
   method_summaries_test.cc
   ironfit_cli_test.cc

@@ -19,6 +19,7 @@
 #include "report/verdict.h"
 #include "solver/quality_gates.h"
 #include "solver/synthetic.h"
+#include "tests/devtools_browser.h"
 #include "tests/test_chain.h"
 #include "tests/testing.h"
 #include "tests/xml_check.h"
@@ -181,15 +182,6 @@ TEST_F(HtmlReportTest, SurvivesNonFiniteSamples) {
   if (HaveCommand("xmllint")) {
     EXPECT_TRUE(WellFormedXml(html, "nan"));
   }
-}
-
-// The headless browser on PATH, or empty.
-std::string ChromiumOnPath() {
-  std::string browser;
-  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-    if (HaveCommand(name)) browser = name;
-  }
-  return browser;
 }
 
 // The browser's command line for a page, with a profile of its own.

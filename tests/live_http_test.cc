@@ -1,19 +1,11 @@
 // The live page's server (service/live_http.h) through httplib's client: the page, the latest
 // snapshot, the event stream and a prompt stop; and the page itself (report/live_page.h) in
-// headless Chromium, drawing a snapshot it received from the stream.
-//
-// IRONFIT_LIVE_PAGE_PNG=PATH makes LiveHttpChromiumTest.DrawsAStreamedSnapshot copy its
-// screenshot to PATH (docs/live-page.png is made so).
+// headless Chromium (tests/devtools_browser.h), drawing a snapshot it received from the stream.
+// The picture in docs/ is a real run's page: tests/live_page_test.cc writes it, not this file.
 #include "service/live_http.h"
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <poll.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -21,8 +13,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -36,6 +26,7 @@
 
 #include "report/live_page.h"
 #include "solver/coverage.h"
+#include "tests/devtools_browser.h"
 #include "tests/testing.h"
 
 // Last: see service/calibration_service.h.
@@ -295,133 +286,6 @@ TEST(LiveHttpStartTest, ABoundPortOrABadAddressIsAMessage) {
   EXPECT_FALSE(first.Start("127.0.0.1", 0).ok());  // Already started.
 }
 
-// Headless Chromium driven through the DevTools protocol on a pipe (--remote-debugging-pipe:
-// JSON messages ended by NUL on the browser's fds 3 and 4), because its --dump-dom and
-// --screenshot act at the load event, before the first event of the stream arrives, and
-// --virtual-time-budget waits for every fetch to end, which a stream never does (measured: it
-// hangs until killed). Through the protocol the test waits, in real time and bounded, until
-// the page's script shows the expected state, then reads the DOM and takes the picture.
-class DevToolsBrowser {
- public:
-  DevToolsBrowser(const std::string& browser, const std::string& profile) {
-    signal(SIGPIPE, SIG_IGN);  // A browser that died makes a write fail, not end the tests.
-    int to_browser[2], from_browser[2];
-    if (pipe2(to_browser, O_CLOEXEC) != 0) return;
-    if (pipe2(from_browser, O_CLOEXEC) != 0) return;
-    // Copies above 9, so that the dup2 onto 3 and 4 never meets one of them.
-    const int browser_in = fcntl(to_browser[0], F_DUPFD_CLOEXEC, 10);
-    const int browser_out = fcntl(from_browser[1], F_DUPFD_CLOEXEC, 10);
-    close(to_browser[0]);
-    close(from_browser[1]);
-    to_browser_ = to_browser[1];
-    from_browser_ = from_browser[0];
-    const std::string profile_flag = "--user-data-dir=" + profile;
-    std::vector<std::string> args = {browser,
-                                     "--headless",
-                                     "--no-sandbox",
-                                     "--disable-gpu",
-                                     "--hide-scrollbars",
-                                     "--remote-debugging-pipe",
-                                     profile_flag,
-                                     "--window-size=1200,900",
-                                     "about:blank"};
-    std::vector<char*> argv;
-    for (std::string& arg : args) argv.push_back(arg.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, browser_in, 3);
-    posix_spawn_file_actions_adddup2(&actions, browser_out, 4);
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-    if (posix_spawnp(&pid_, browser.c_str(), &actions, nullptr, argv.data(), environ) != 0) {
-      pid_ = -1;
-    }
-    posix_spawn_file_actions_destroy(&actions);
-    close(browser_in);
-    close(browser_out);
-  }
-  ~DevToolsBrowser() {
-    if (pid_ > 0) {
-      Call("Browser.close", nlohmann::json::object(), "", milliseconds(5000));
-      // Its helper processes write the profile until it exits: wait for that (bounded), so
-      // that the profile can be removed; then never leave it behind.
-      const auto deadline = steady_clock::now() + milliseconds(5000);
-      while (waitpid(pid_, nullptr, WNOHANG) == 0 && steady_clock::now() < deadline) {
-        std::this_thread::sleep_for(milliseconds(20));
-      }
-      if (kill(pid_, SIGKILL) == 0) waitpid(pid_, nullptr, 0);
-    }
-    if (to_browser_ >= 0) close(to_browser_);
-    if (from_browser_ >= 0) close(from_browser_);
-  }
-  bool started() const { return pid_ > 0; }
-
-  // The result of METHOD (in SESSION when not empty), or null when the browser answered with
-  // an error or not within TIME.
-  nlohmann::json Call(const std::string& method, const nlohmann::json& params,
-                      const std::string& session = "", milliseconds time = milliseconds(20000)) {
-    if (pid_ <= 0) return nullptr;
-    const int id = next_id_++;
-    nlohmann::json message = {{"id", id}, {"method", method}, {"params", params}};
-    if (!session.empty()) message["sessionId"] = session;
-    std::string bytes = message.dump();
-    bytes.push_back('\0');
-    if (write(to_browser_, bytes.data(), bytes.size()) != static_cast<ssize_t>(bytes.size())) {
-      return nullptr;
-    }
-    const auto deadline = steady_clock::now() + time;
-    while (true) {
-      const std::size_t end = pending_.find('\0');
-      if (end != std::string::npos) {
-        const nlohmann::json answer =
-            nlohmann::json::parse(pending_.substr(0, end), nullptr, false);
-        pending_.erase(0, end + 1);
-        // Events (no id) and answers to earlier calls are passed over.
-        if (answer.is_object() && answer.value("id", -1) == id) {
-          return answer.contains("result") ? answer["result"] : nlohmann::json();
-        }
-        continue;
-      }
-      const auto left = std::chrono::duration_cast<milliseconds>(deadline - steady_clock::now());
-      pollfd readable = {from_browser_, POLLIN, 0};
-      if (left.count() <= 0 || poll(&readable, 1, static_cast<int>(left.count())) <= 0) {
-        return nullptr;
-      }
-      char buffer[65536];
-      const ssize_t got = read(from_browser_, buffer, sizeof(buffer));
-      if (got <= 0) return nullptr;
-      pending_.append(buffer, static_cast<std::size_t>(got));
-    }
-  }
-
- private:
-  pid_t pid_ = -1;
-  int to_browser_ = -1, from_browser_ = -1;
-  int next_id_ = 1;
-  std::string pending_;
-};
-
-// Base64 by hand: the screenshot is the only base64 the project reads, and no library of the
-// build offers a decoder (httplib only encodes).
-std::string FromBase64(const std::string& text) {
-  std::string bytes;
-  unsigned bits = 0;
-  int count = 0;
-  for (char c : text) {
-    const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    const char* at = c == '\0' ? nullptr : std::strchr(alphabet, c);
-    if (at == nullptr) continue;  // '=' padding and line breaks.
-    bits = (bits << 6) | static_cast<unsigned>(at - alphabet);
-    count += 6;
-    if (count >= 8) {
-      count -= 8;
-      bytes.push_back(static_cast<char>((bits >> count) & 0xFF));
-    }
-  }
-  return bytes;
-}
-
 // What the browser showed: the DOM and a PNG of the whole page, 1200 pixels wide.
 struct Rendered {
   std::string state;  // The page's state word when the wait ended.
@@ -431,12 +295,6 @@ struct Rendered {
 
 class LiveHttpChromiumTest : public ::testing::Test {
  protected:
-  static std::string Browser() {
-    for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-      if (HaveCommand(name)) return name;
-    }
-    return "";
-  }
   // Opens URL and waits (at most 20 s) until the page's state word is STATE.
   static Rendered RenderWhen(const std::string& browser, const std::string& url,
                              const std::string& state) {
@@ -445,43 +303,20 @@ class LiveHttpChromiumTest : public ::testing::Test {
     {
       DevToolsBrowser chrome(browser, profile);
       EXPECT_TRUE(chrome.started()) << browser;
-      const nlohmann::json target = chrome.Call("Target.createTarget", {{"url", url}});
-      if (!target.contains("targetId")) {
+      const std::string session = chrome.OpenPage(url, 1200, 900);
+      if (session.empty()) {
         ADD_FAILURE() << "the browser opened no page for " << url;
         return rendered;
       }
-      const nlohmann::json attached = chrome.Call(
-          "Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}});
-      const std::string session = attached.value("sessionId", "");
-      chrome.Call("Emulation.setDeviceMetricsOverride",
-                  {{"width", 1200}, {"height", 900}, {"deviceScaleFactor", 1}, {"mobile", false}},
-                  session);
-      const auto evaluate = [&](const std::string& expression) {
-        const nlohmann::json result = chrome.Call(
-            "Runtime.evaluate", {{"expression", expression}, {"returnByValue", true}}, session);
-        return result.is_object() && result.contains("result")
-                   ? result["result"].value("value", std::string())
-                   : std::string();
-      };
       const auto deadline = steady_clock::now() + milliseconds(20000);
       while (steady_clock::now() < deadline) {
-        rendered.state = evaluate("(document.getElementById('state') || {}).textContent || ''");
+        rendered.state =
+            chrome.Evaluate(session, "(document.getElementById('state') || {}).textContent || ''");
         if (rendered.state == state) break;
         std::this_thread::sleep_for(milliseconds(100));
       }
-      rendered.dom = evaluate("document.documentElement.outerHTML");
-      // The whole page, 1200 CSS pixels wide, however long it is.
-      const nlohmann::json metrics = chrome.Call("Page.getLayoutMetrics", {}, session);
-      const double height = metrics.is_object() && metrics.contains("cssContentSize")
-                                ? metrics["cssContentSize"].value("height", 900.0)
-                                : 900.0;
-      const nlohmann::json shot = chrome.Call(
-          "Page.captureScreenshot",
-          {{"format", "png"},
-           {"captureBeyondViewport", true},
-           {"clip", {{"x", 0}, {"y", 0}, {"width", 1200}, {"height", height}, {"scale", 1}}}},
-          session);
-      if (shot.is_object()) rendered.png = FromBase64(shot.value("data", std::string()));
+      rendered.dom = chrome.Evaluate(session, "document.documentElement.outerHTML");
+      rendered.png = chrome.CaptureFullPage(session, 1200);
     }
     std::error_code ignored;  // A file left in the test's temporary directory harms nothing.
     std::filesystem::remove_all(profile, ignored);
@@ -557,7 +392,7 @@ std::string GridRow(const std::string& dom, const std::string& label) {
 }
 
 TEST_F(LiveHttpChromiumTest, DrawsAStreamedSnapshot) {
-  const std::string browser = Browser();
+  const std::string browser = ChromiumOnPath();
   if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
   const double field_ut = 48.1;
   const std::vector<Eigen::Vector3d> points_ut = CapOfSphere(field_ut, 1500);
@@ -597,13 +432,10 @@ TEST_F(LiveHttpChromiumTest, DrawsAStreamedSnapshot) {
   EXPECT_EQ(bytes.substr(0, 8), "\x89PNG\r\n\x1a\n");
   // A blank 1200×900 page compresses to a few kB; the points, grid and tables do not.
   EXPECT_GT(bytes.size(), 40000u);
-  if (const char* copy = std::getenv("IRONFIT_LIVE_PAGE_PNG")) {
-    std::filesystem::copy_file(png, copy, std::filesystem::copy_options::overwrite_existing);
-  }
 }
 
 TEST_F(LiveHttpChromiumTest, SaysWaitingBeforeTheFirstSnapshot) {
-  const std::string browser = Browser();
+  const std::string browser = ChromiumOnPath();
   if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
   LiveHttpServer server;
   ASSERT_TRUE(server.Start("127.0.0.1", 0).ok());
@@ -616,7 +448,7 @@ TEST_F(LiveHttpChromiumTest, SaysWaitingBeforeTheFirstSnapshot) {
 
 // A server with the page but no stream (as after the session ended): the page says so.
 TEST_F(LiveHttpChromiumTest, SaysDisconnectedWhenTheStreamFails) {
-  const std::string browser = Browser();
+  const std::string browser = ChromiumOnPath();
   if (browser.empty()) IRONFIT_SKIP_OR_FAIL_IN_CI("no chromium on PATH (Debian: chromium)");
   httplib::Server page_only;
   page_only.Get("/", [](const httplib::Request&, httplib::Response& response) {
