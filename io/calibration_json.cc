@@ -194,6 +194,10 @@ void AddReadToJson(const CalibrationInput& input, Json* entry) {
   (*entry)["skipped_rows"] = {{"count", input.skipped_row_count},
                               {"listed", SkippedRowsToJson(input)}};
   (*entry)["other_lines"] = input.other_lines;
+  if (input.spacing_ut > 0.0) {  // Only then: files of runs without it are unchanged.
+    (*entry)["spacing_ut"] = input.spacing_ut;
+    (*entry)["spaced_out"] = input.spaced_out;
+  }
 }
 
 }  // namespace

@@ -34,6 +34,10 @@ struct CalibrationInput {
   int64_t skipped_row_count = 0;
   std::vector<SkippedRow> skipped_rows;
   int64_t other_lines = 0;
+  // --spacing_ut (solver/sample_spacing.h): the spacing the samples were kept at (0: all kept)
+  // and how many were left out for it.
+  double spacing_ut = 0.0;
+  int64_t spaced_out = 0;
 };
 
 // One entry of "imus" per IMU; one that could not be calibrated carries "error" and its

@@ -9,6 +9,7 @@ add_library(ironfit_pipeline
   imu_samples.cc
   input_hints.cc
   live_session.cc
+  spaced_samples.cc
   output_paths.cc
   run_outputs.cc
   synth.cc

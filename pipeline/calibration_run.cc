@@ -7,6 +7,7 @@
 #include "io/samples_reader.h"
 #include "pipeline/declared_units.h"
 #include "pipeline/input_hints.h"
+#include "pipeline/spaced_samples.h"
 #include "solver/quality_gates.h"
 #include "solver/rms_causes.h"
 
@@ -47,7 +48,10 @@ Status CalibrateTable(SampleTable&& table, const FitSettings& settings, Calibrat
   run->source = table.source;
   const Status status = ChainForTable(table, settings, &run->chain);
   if (!status.ok()) return status;
+  const int64_t spaced_out = KeepSpacedSamples(settings.spacing_ut, run->chain, &table);
   run->input = InputOf(table, settings);
+  run->input.spacing_ut = settings.spacing_ut;
+  run->input.spaced_out = spaced_out;
   run->device_ids = table.imu_device_ids;
   const HintContext hints = HintContextOf(table, settings);
   run->imus = SplitByImu(std::move(table), run->chain);

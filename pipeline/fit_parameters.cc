@@ -50,7 +50,7 @@ const std::vector<std::string>& FitParameterNames() {
   static const std::vector<std::string> names = {
       "sensor",   "sensor_range",  "asa",        "ak8963_bits", "sensitivity_ut", "input_scale",
       "field_ut", "columns",       "imu_column", "hofl_column", "format",         "topic",
-      "bad_rows", "accel_columns", "model",      "loss"};
+      "bad_rows", "accel_columns", "model",      "loss",        "spacing_ut"};
   return names;
 }
 
@@ -79,6 +79,7 @@ Status SetFitParameter(const std::string& name, const std::string& value,
   double* number = name == "sensitivity_ut" ? &parameters->sensitivity_ut
                    : name == "sensor_range" ? &parameters->sensor_range
                    : name == "input_scale"  ? &parameters->input_scale
+                   : name == "spacing_ut"   ? &parameters->spacing_ut
                    : name == "field_ut"     ? &parameters->field_ut
                                             : nullptr;
   if (number == nullptr) {
@@ -253,6 +254,10 @@ Status MakeFitSettings(const FitParameters& parameters, const QualityGates& gate
   if (!status.ok()) return status;
   settings->csv = CsvOptionsForSensor(settings->chain, csv);
   settings->sensor_flags = SensorFlagsGiven(parameters);
+  if (!(parameters.spacing_ut >= 0.0 && parameters.spacing_ut <= 1000.0)) {
+    return Status::BadInput("--spacing_ut must be 0 (keep every sample) to 1000 µT");
+  }
+  settings->spacing_ut = parameters.spacing_ut;
   return Status::Ok();
 }
 

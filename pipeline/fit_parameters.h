@@ -35,6 +35,9 @@ struct FitParameters {
   std::string accel_columns;
   std::string model = "full";
   std::string loss = "cauchy";
+  // Keep a sample only farther than this from every kept one (solver/sample_spacing.h); 0:
+  // every sample.
+  double spacing_ut = 0.0;
   std::string truth;  // A truth file (command line only).
 };
 
@@ -59,6 +62,8 @@ struct FitSettings {
   // sensor, so that a file declaring its unit (SampleTable::declared_ut_per_value) is read in
   // it. Decided from the values, as the service has no notion of a flag given.
   std::vector<std::string> sensor_flags;
+  // FitParameters::spacing_ut, applied per IMU in file order before the fit (CalibrateTable).
+  double spacing_ut = 0.0;
 };
 
 // The checks behind each message live here, before any sample is read: a typo does not wait

@@ -12,15 +12,6 @@ namespace ironfit {
 
 namespace {
 
-// Cube indices stay within ±2^20 (at 2 µT, ±2 T): far beyond any magnetometer, and three fit
-// in one 64-bit key.
-constexpr int64_t kCubeRange = int64_t{1} << 20;
-
-int64_t CubeIndex(double field_ut, double spacing_ut) {
-  const double index = std::floor(field_ut / spacing_ut);
-  return static_cast<int64_t>(std::clamp(index, -kCubeRange + 2.0, kCubeRange - 2.0));
-}
-
 // The calibration the snapshot's coverage and points use: the fit, else the samples' min/max.
 bool ViewCalibration(const CalibrationRun& run, const std::vector<Eigen::Vector3d>& field_ut,
                      Calibration* calibration) {
@@ -47,7 +38,7 @@ Status LiveOptions::Check() const {
 }
 
 LiveSession::LiveSession(const LiveOptions& options, const std::string& source)
-    : options_(options), source_(source), reader_(options.fit.csv) {}
+    : options_(options), source_(source), reader_(options.fit.csv), spacing_(options.spacing_ut) {}
 
 LiveLineKind LiveSession::AddLine(std::string_view line) {
   ++counts_.received;
@@ -79,7 +70,7 @@ LiveLineKind LiveSession::AddLine(std::string_view line) {
     last_problem_ = "a field value that is not finite";
     return LiveLineKind::kBad;
   }
-  if (options_.spacing_ut > 0.0 && !FarFromKept(field_ut)) {
+  if (!spacing_.Keep(field_ut)) {
     ++counts_.dropped_close;
     return read.kind;
   }
@@ -87,34 +78,7 @@ LiveLineKind LiveSession::AddLine(std::string_view line) {
   return read.kind;
 }
 
-int64_t LiveSession::CubeKey(const Eigen::Vector3d& field_ut, int dx, int dy, int dz) const {
-  const double spacing = options_.spacing_ut;
-  const int64_t x = CubeIndex(field_ut.x(), spacing) + dx + kCubeRange;
-  const int64_t y = CubeIndex(field_ut.y(), spacing) + dy + kCubeRange;
-  const int64_t z = CubeIndex(field_ut.z(), spacing) + dz + kCubeRange;
-  return (x << 42) | (y << 21) | z;
-}
-
-bool LiveSession::FarFromKept(const Eigen::Vector3d& field_ut) const {
-  const double spacing_squared = options_.spacing_ut * options_.spacing_ut;
-  for (int dx = -1; dx <= 1; ++dx) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dz = -1; dz <= 1; ++dz) {
-        const auto cube = cubes_.find(CubeKey(field_ut, dx, dy, dz));
-        if (cube == cubes_.end()) continue;
-        for (const uint32_t k : cube->second) {
-          if ((field_ut_[k] - field_ut).squaredNorm() <= spacing_squared) return false;
-        }
-      }
-    }
-  }
-  return true;
-}
-
 void LiveSession::Keep(const LiveLine& line, const Eigen::Vector3d& field_ut) {
-  if (options_.spacing_ut > 0.0) {
-    cubes_[CubeKey(field_ut, 0, 0, 0)].push_back(static_cast<uint32_t>(values_.size()));
-  }
   values_.push_back(line.value);
   field_ut_.push_back(field_ut);
   lines_.push_back(counts_.received);
@@ -141,7 +105,13 @@ SampleTable LiveSession::KeptTable() const {
 
 Status LiveSession::Finish(CalibrationRun* run) const {
   if (!status_.ok()) return status_;
-  return CalibrateTable(KeptTable(), options_.fit, run);
+  // The kept samples are already spaced (kept again, all of them stay): the spacing is given
+  // for the report and the calibration file, with what it left out of the stream.
+  FitSettings settings = options_.fit;
+  settings.spacing_ut = options_.spacing_ut;
+  const Status status = CalibrateTable(KeptTable(), settings, run);
+  run->input.spaced_out = counts_.dropped_close;
+  return status;
 }
 
 FitSettings LiveSession::RefitSettings() const {
@@ -150,6 +120,7 @@ FitSettings LiveSession::RefitSettings() const {
       std::min(settings.calibrate.fit.warm_start_samples, options_.refit_robust_samples);
   settings.calibrate.firmware.reset();
   settings.calibrate.find_stuck_axis = false;
+  settings.spacing_ut = 0.0;  // Kept already.
   return settings;
 }
 

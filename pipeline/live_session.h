@@ -3,12 +3,9 @@
 // as `ironfit fit` would a file, and says when every quality gate has held long enough.
 //
 // Only useful samples count: a device left resting must not fill the buffer or the coverage. A
-// sample is kept when it lies farther than `spacing_ut` from every sample already kept (in the
-// sensor's µT, before calibration), as ArduPilot's CompassCalibrator keeps a sample only when it
-// is far enough from the others (AP_CompassCalibrator accept_sample). ArduPilot compares with
-// every sample; here a grid of cubes of the spacing's size finds the kept samples near a new one
-// (the 27 cubes around it), so the test is exact and costs the same at 10 or 10,000 kept. At
-// 2 µT a whole sphere of Earth's field (4π·50² µT²) holds at most about 9,000 samples.
+// sample is kept only when it lies farther than `spacing_ut` from every sample already kept
+// (solver/sample_spacing.h, as ArduPilot's calibrator does); `ironfit fit --spacing_ut` keeps
+// a file's samples by the same rule, so a recording of the stream gives the same calibration.
 #ifndef IRONFIT_PIPELINE_LIVE_SESSION_H_
 #define IRONFIT_PIPELINE_LIVE_SESSION_H_
 
@@ -17,7 +14,6 @@
 #include <limits>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "common/status.h"
@@ -25,6 +21,7 @@
 #include "pipeline/calibration_run.h"
 #include "pipeline/fit_parameters.h"
 #include "report/live_snapshot.h"
+#include "solver/sample_spacing.h"
 
 namespace ironfit {
 
@@ -84,8 +81,6 @@ class LiveSession {
 
  private:
   void Keep(const LiveLine& line, const Eigen::Vector3d& field_ut);
-  bool FarFromKept(const Eigen::Vector3d& field_ut) const;
-  int64_t CubeKey(const Eigen::Vector3d& field_ut, int dx, int dy, int dz) const;
 
   LiveOptions options_;
   std::string source_;
@@ -102,7 +97,7 @@ class LiveSession {
   std::vector<Eigen::Vector3d> accel_;
   std::vector<Eigen::Vector3d> gyro_;
   bool all_have_imu_ = true;
-  std::unordered_map<int64_t, std::vector<uint32_t>> cubes_;  // Kept samples by cube.
+  SampleSpacing spacing_;
   std::size_t kept_at_last_refit_ = 0;
   CalibrationRun run_;
   bool passing_ = false;

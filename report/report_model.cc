@@ -401,6 +401,12 @@ std::vector<std::string> InputNotes(const CalibrationInput& input) {
                                 input.skipped_row_count, input.skipped_row_count == 1 ? "" : "s",
                                 rows));
   }
+  if (input.spacing_ut > 0.0) {
+    notes.push_back(fmt::format(
+        "kept the samples farther than {:g} µT from every one kept before them (--spacing_ut): "
+        "{} left out",
+        input.spacing_ut, input.spaced_out));
+  }
   if (input.other_lines > 0) {
     notes.push_back(fmt::format(
         "skipped {} {}{}", input.other_lines,

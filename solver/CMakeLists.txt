@@ -16,6 +16,7 @@ add_library(ironfit_solver
   residual_stats.cc
   robust_loss.cc
   robust_start.cc
+  sample_spacing.cc
   rms_causes.cc
   stuck_axis.cc
   sphere_directions.cc

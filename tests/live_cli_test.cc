@@ -108,6 +108,16 @@ TEST(LiveCliTest, FinishesByItselfOnceTheGatesHoldAndItsCalibrationIsFitsOnTheRe
     EXPECT_LT(std::abs(live_offset[axis] - device->truth().offset_ut[axis]), 4.0 * sigma[axis])
         << axis;
   }
+  // And exactly: `fit --spacing_ut=2` keeps the recording's samples by live's rule, in order.
+  const std::string spaced_json = TempPath("spaced.json");
+  ASSERT_EQ(RunIronfit("fit --spacing_ut=2 --format=motioncal " + record + " --json=" + spaced_json,
+                       "spaced")
+                .exit_status,
+            0);
+  const nlohmann::json spaced = ReadJson(spaced_json)["imus"][0];
+  EXPECT_EQ(spaced["fit"]["offset_ut"], live_fit["offset_ut"]);
+  EXPECT_EQ(spaced["fit"]["soft_iron"], live_fit["soft_iron"]);
+  EXPECT_EQ(spaced["samples"], ReadJson(live_json)["imus"][0]["samples"]);
   const double direction_deg = live_fit["direction_uncertainty_deg"]["max"].get<double>();
   EXPECT_LT(direction_deg, 0.5);
 

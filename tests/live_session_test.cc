@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/live_lines.h"
+#include "pipeline/spaced_samples.h"
 #include "solver/synthetic.h"
 
 namespace ironfit {
@@ -136,6 +137,25 @@ TEST(LiveSessionTest, EveryGateMustHoldForSettleSecondsOfRefits) {
   ASSERT_TRUE(session.Refit(13.0));
   EXPECT_FALSE(session.Settled(20.0));
   EXPECT_EQ(session.HeldSeconds(20.0), 0.0);
+}
+
+// fit --spacing_ut: each IMU spaced on its own, in file order, every per-row member kept with
+// its row.
+TEST(KeepSpacedSamplesTest, EachImuIsSpacedOnItsOwnAndEveryRowMemberFollows) {
+  SampleTable table;
+  table.values = {{0, 0, 0}, {0, 0, 0}, {1, 0, 0}, {5, 0, 0}, {0.5, 0, 0}};
+  table.imu = {0, 1, 0, 0, 1};
+  table.imu_names = {"a", "b"};
+  table.accel = {{1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}, {5, 0, 0}};
+  table.first_line = 2;
+  SensorChain chain;  // Generic, 1 µT per value.
+  // IMU a: row 2 lies 1 µT from its row 0; IMU b: row 4 0.5 µT from its row 1. Row 1 is where
+  // row 0 is, but of the other IMU: kept.
+  EXPECT_EQ(KeepSpacedSamples(2.0, chain, &table), 2);
+  ASSERT_EQ(table.values.size(), 3u);
+  EXPECT_EQ(table.imu, (std::vector<uint32_t>{0, 1, 0}));
+  EXPECT_EQ(table.lines, (std::vector<int64_t>{2, 3, 5}));
+  EXPECT_EQ(table.accel[2], Eigen::Vector3d(4, 0, 0));
 }
 
 // A serial line at the wrong rate, a reset mid-line, a board printing anything: each line is a

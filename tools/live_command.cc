@@ -36,7 +36,6 @@ DEFINE_string(until, "", "live: finish at samples=N (sample lines read) or secon
 DEFINE_string(record, "", "live: write every line received here (a file `fit` reads)");
 DEFINE_string(http, "", "live: serve the live page on HOST:PORT (e.g. 127.0.0.1:8090)");
 DEFINE_string(send, "", "live: send the calibration to the board at the end: motioncal");
-DEFINE_double(spacing_ut, 2.0, "live: keep a sample only this far from every kept one (µT)");
 DEFINE_double(silence_s, 5.0, "live: a port or socket silent this long is a fault");
 
 namespace ironfit {
@@ -107,7 +106,9 @@ Status SettingsFromFlags(LiveCommandSettings* settings) {
   if (status.ok() && settings->outputs.json == "-") {
     status = Status::BadInput("live shows its view on stdout: give --json a file");
   }
-  settings->session.spacing_ut = FLAGS_spacing_ut;
+  // --spacing_ut is fit's flag too, where 0 (every sample) is its default; a live stream
+  // repeats a resting device's reading at the sensor's rate, so live keeps 2 µT unless told.
+  settings->session.spacing_ut = FlagGiven("spacing_ut") ? FLAGS_spacing_ut : 2.0;
   settings->session.settle_s = FLAGS_settle_s;
   if (status.ok()) status = settings->session.Check();
   if (status.ok()) status = SourceFromFlags(&settings->source);
@@ -125,6 +126,26 @@ Status SettingsFromFlags(LiveCommandSettings* settings) {
     status = Status::BadInput("--send needs a port or a socket to send to (--port, --connect)");
   }
   return status;
+}
+
+// --http=HOST:PORT, the address the page listens on: port 0 is any free port (the address
+// printed says which); "[::1]:PORT" for an IPv6 host.
+Status ParseListenAddress(const std::string& text, std::string* host, int* port) {
+  const std::size_t colon = text.rfind(':');
+  char* end = nullptr;
+  const long value =
+      colon == std::string::npos ? -1 : std::strtol(text.c_str() + colon + 1, &end, 10);
+  *host = colon == std::string::npos ? "" : text.substr(0, colon);
+  if (host->size() >= 2 && host->front() == '[' && host->back() == ']') {
+    *host = host->substr(1, host->size() - 2);
+  }
+  if (host->empty() || end == nullptr || *end != '\0' || end == text.c_str() + colon + 1 ||
+      value < 0 || value > 65535) {
+    return Status::BadInput("--http=" + text +
+                            ": give HOST:PORT, e.g. 127.0.0.1:8090 (port 0: any free port)");
+  }
+  *port = static_cast<int>(value);
+  return Status::Ok();
 }
 
 // Whether a --http host keeps the page on this machine.
@@ -246,7 +267,7 @@ int RunLiveCommand(const std::vector<std::string>& arguments) {
   if (status.ok() && !FLAGS_http.empty()) {
     std::string host;
     int port = 0;
-    status = ParseHostPort(FLAGS_http, &host, &port);
+    status = ParseListenAddress(FLAGS_http, &host, &port);
     if (status.ok() && !IsLoopback(host)) {
       LOG(WARNING) << "the live page is open to the network on " << host
                    << ": anyone who reaches it sees the calibration (127.0.0.1 keeps it local)";

@@ -36,6 +36,9 @@ DEFINE_string(bad_rows, "stop",
               "listed in the report)");
 DEFINE_string(accel_columns, "",
               "three accelerometer columns kept with the samples, by name or number");
+DEFINE_double(spacing_ut, 0.0,
+              "keep a sample only farther than this from every sample kept (µT; fit: 0 keeps "
+              "all; live: 2 unless given)");
 DEFINE_string(truth, "", "fit: report errors against this synthetic truth file");
 DEFINE_int32(threads, 0,
              "fit, apply: threads for one run; serve: calibrations computed at once (0: one per "

@@ -18,6 +18,7 @@ DECLARE_int32(ak8963_bits);
 DECLARE_double(sensitivity_ut);
 DECLARE_double(input_scale);
 DECLARE_double(field_ut);
+DECLARE_double(spacing_ut);
 DECLARE_string(truth);
 DECLARE_string(columns);
 DECLARE_string(imu_column);
