@@ -23,6 +23,8 @@ const std::vector<Command>& CommandTable() {
        "  --field_ut=F         local field in µT (radius of the reference sphere)\n"
        "  --model=M            full (default), diagonal, sphere, or auto\n"
        "  --loss=L             cauchy (default), huber, or none\n"
+       "  --spacing_ut=D       keep a sample only farther than D µT from every kept one\n"
+       "                       (default 0: every sample; live's rule)\n"
        "  --truth=PATH         synthetic truth file (synth --truth_output): also report errors\n"
        "                       against it\n"
        "  --json=PATH          write the calibration file ('-': stdout)\n"
