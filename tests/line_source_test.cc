@@ -47,22 +47,6 @@ std::string LinkName(const testing::TestParamInfo<Link>& info) {
   return "Unknown";
 }
 
-// A listening socket on 127.0.0.1 and its port (-1 on failure).
-int ListenOnLoopback(int* port) {
-  const int listener = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t length = sizeof(address);
-  if (listener < 0 || bind(listener, reinterpret_cast<sockaddr*>(&address), length) != 0 ||
-      listen(listener, 1) != 0 ||
-      getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
-    return -1;
-  }
-  *port = ntohs(address.sin_port);
-  return listener;
-}
-
 // The far end of a source: the pty's master, the FIFO's writer, or the accepted connection.
 class Peer {
  public:

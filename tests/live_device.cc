@@ -164,6 +164,24 @@ std::string DeviceText(const LiveDeviceOptions& options, long samples) {
 LiveDevice::LiveDevice(const LiveDeviceOptions& options, Link link)
     : options_(options), link_(link) {}
 
+int ListenOnLoopback(int* port) {
+  const int listener = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof(address);
+  if (listener < 0 || bind(listener, reinterpret_cast<sockaddr*>(&address), length) != 0 ||
+      listen(listener, 1) != 0 ||
+      getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+    const int saved = errno;  // close() must not change what the caller reports.
+    if (listener >= 0) close(listener);
+    errno = saved;
+    return -1;
+  }
+  *port = ntohs(address.sin_port);
+  return listener;
+}
+
 std::unique_ptr<LiveDevice> LiveDevice::Start(const LiveDeviceOptions& options, Link link,
                                               std::string* error) {
   std::unique_ptr<LiveDevice> device(new LiveDevice(options, link));
@@ -185,20 +203,12 @@ std::unique_ptr<LiveDevice> LiveDevice::Start(const LiveDeviceOptions& options, 
     device->master_fd_ = master;
     device->address_ = path;
   } else {
-    const int listener = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t length = sizeof(address);
-    if (listener < 0 || bind(listener, reinterpret_cast<sockaddr*>(&address), length) != 0 ||
-        listen(listener, 1) != 0 ||
-        getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length) != 0) {
+    const int listener = ListenOnLoopback(&device->tcp_port_);
+    if (listener < 0) {
       *error = std::string("listen on 127.0.0.1: ") + std::strerror(errno);
-      if (listener >= 0) close(listener);
       return nullptr;
     }
     device->listen_fd_ = listener;
-    device->tcp_port_ = ntohs(address.sin_port);
     device->address_ = "127.0.0.1:" + std::to_string(device->tcp_port_);
   }
   device->thread_ = std::thread([raw = device.get()] { raw->Run(); });

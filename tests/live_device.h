@@ -94,6 +94,9 @@ class DeviceScript {
   long samples_ = 0;
 };
 
+// A listening socket on 127.0.0.1 at a free port (set in *port); -1 with errno on failure.
+int ListenOnLoopback(int* port);
+
 // The whole text of the first `samples` sample periods (no pacing).
 std::string DeviceText(const LiveDeviceOptions& options, long samples);
 
