@@ -64,8 +64,9 @@ class LiveHttpTest : public ::testing::Test {
 // them (bounded), and ends its request when told or when the server ends the stream.
 class StreamReader {
  public:
-  // With PAUSE, the reader stops reading for that long after the first bytes (a slow client);
-  // with RECEIVE_BUFFER_BYTES, its socket's receive buffer is that small (no autotuning).
+  // With PAUSE, the reader stops reading after the first event (a slow client) until Resume()
+  // or for at most that long; with RECEIVE_BUFFER_BYTES, its socket's receive buffer is that
+  // small (no autotuning).
   explicit StreamReader(int port, milliseconds pause = milliseconds(0),
                         int receive_buffer_bytes = 0)
       : client_("127.0.0.1", port) {
@@ -85,7 +86,12 @@ class StreamReader {
           changed_.notify_all();
           if (quit_) return false;
         }
-        if (!paused) std::this_thread::sleep_for(pause);
+        if (!paused && pause.count() > 0) {
+          // After the first event (the stream's opening comment and retry line come before).
+          std::unique_lock<std::mutex> lock(mutex_);
+          if (received_.find("data: ") == std::string::npos) return true;
+          changed_.wait_for(lock, pause, [&] { return resumed_ || quit_; });
+        }
         paused = true;
         return true;
       });
@@ -108,6 +114,12 @@ class StreamReader {
     std::unique_lock<std::mutex> lock(mutex_);
     return changed_.wait_for(lock, time, [&] { return received_.find(text) != std::string::npos; });
   }
+  // Ends the pause: the reader reads again.
+  void Resume() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    resumed_ = true;
+    changed_.notify_all();
+  }
   bool WaitForEnd(milliseconds time) {
     std::unique_lock<std::mutex> lock(mutex_);
     return changed_.wait_for(lock, time, [&] { return ended_; });
@@ -126,6 +138,7 @@ class StreamReader {
   std::condition_variable changed_;
   std::string received_;
   bool quit_ = false;
+  bool resumed_ = false;
   bool ended_ = false;
   int status_ = 0;
   httplib::Client client_;
@@ -246,9 +259,12 @@ TEST_F(LiveHttpTest, ASlowClientGetsOnlyTheLatestSnapshot) {
     return "{\"n\": " + std::to_string(n) + ", \"pad\": \"" + padding + "\"}";
   };
   server_.Publish(snapshot(0));
-  StreamReader reader(server_.port(), milliseconds(500), receive_buffer_bytes);
+  // Paused until every snapshot is published, however slowly (a sanitizer build publishes
+  // 20 MB far slower than a reader would wait by the clock).
+  StreamReader reader(server_.port(), milliseconds(30000), receive_buffer_bytes);
   ASSERT_TRUE(reader.WaitFor("{\"n\": 0,"));
   for (int n = 1; n <= snapshots; ++n) server_.Publish(snapshot(n));
+  reader.Resume();
   ASSERT_TRUE(reader.WaitFor("{\"n\": " + std::to_string(snapshots) + ",", milliseconds(10000)));
   const std::string stream = reader.received();
   const std::size_t events = Occurrences(stream, "data: ");
