@@ -895,13 +895,17 @@ TEST_F(ServiceTest, ASecondSigtermStopsAtOnce) {
   close(fd);
 }
 
-// The bounded load of the issue: 2,000 requests of 2,000 samples from 8 clients at once.
+// The bounded load of the issue: 2,000 requests of 2,000 samples from 8 clients at once (500
+// under AddressSanitizer, where they took 100 of CI's 1,800 s: the same 8 clients, paths and
+// checks, a quarter of the count).
 TEST_F(ServiceTest, LoadOfTwoThousandRequestsFromEightClients) {
   LoadOptions options;
   options.port = server_.port();
+  if (kUnderAddressSanitizer) options.requests = 500;
+  const int requests = options.requests;
   const LoadResult load = RunLoad(options);
-  ASSERT_EQ(load.answers.size(), 2000u);
-  EXPECT_EQ(load.Count(201), 2000) << "errors under load";
+  ASSERT_EQ(load.answers.size(), static_cast<std::size_t>(requests));
+  EXPECT_EQ(load.Count(201), requests) << "errors under load";
   std::cout << "[ load     ] " << load.answers.size() << " requests in " << load.seconds
             << " s: " << load.answers.size() / load.seconds << " requests/s, p50 "
             << 1000 * load.LatencyQuantile(0.5) << " ms, p99 " << 1000 * load.LatencyQuantile(0.99)
@@ -918,14 +922,15 @@ TEST_F(ServiceTest, LoadOfTwoThousandRequestsFromEightClients) {
     posted.erase("exit_status");
     EXPECT_EQ(ParseJson(stored->body), posted) << "calibration " << id;
   }
-  // 500 devices, four calibrations each.
+  // 500 devices, four calibrations each (one under AddressSanitizer).
   const httplib::Result history = Get("/v1/devices/load-7/calibrations");
   ASSERT_TRUE(history);
-  EXPECT_EQ(ParseJson(history->body)["calibrations"].size(), 4u);
+  EXPECT_EQ(ParseJson(history->body)["calibrations"].size(),
+            static_cast<std::size_t>(requests / options.devices));
   ASSERT_EQ(server_.Stop(), 0);
   int64_t count = 0;
   ExpectSoundDatabase(db(), &count);
-  EXPECT_EQ(count, 2000);
+  EXPECT_EQ(count, requests);
 }
 
 // Stops the server with `stop` once `after` calibrations were answered, during the load; the

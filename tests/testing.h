@@ -54,6 +54,21 @@ inline bool HaveCommand(const std::string& name) {
   return RunShell("command -v '" + name + "' > /dev/null 2>&1") == 0;
 }
 
+// Whether this build runs under AddressSanitizer (tests/sanitize.sh): a few bounded loads are
+// scaled down there, where each request costs several times as much and the point is the
+// memory checks on every path, not the count.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kUnderAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kUnderAddressSanitizer = true;
+#else
+inline constexpr bool kUnderAddressSanitizer = false;
+#endif
+#else
+inline constexpr bool kUnderAddressSanitizer = false;
+#endif
+
 // Whether the tests run in continuous integration: the variable CI set (CI services and .ci/run
 // set CI=true), not empty and not "false" or "0".
 inline bool InContinuousIntegration() {
