@@ -219,8 +219,9 @@ std::string SourceName(const LineSourceSpec& spec) {
 
 }  // namespace
 
-Status ParseHostPort(std::string_view text, std::string* host, int* port) {
-  const std::string quoted = "--connect=" + std::string(text);
+Status ParseHostPort(std::string_view text, std::string* host, int* port, const char* flag,
+                     bool any_port) {
+  const std::string quoted = "--" + std::string(flag) + "=" + std::string(text);
   std::string_view host_part;
   std::string_view port_part;
   if (!text.empty() && text.front() == '[') {
@@ -244,8 +245,11 @@ Status ParseHostPort(std::string_view text, std::string* host, int* port) {
     digits = digits && c >= '0' && c <= '9';
     if (digits) value = value * 10 + (c - '0');
   }
-  if (host_part.empty() || !digits || value < 1 || value > 65535) {
-    return Status::BadInput(quoted + ": expected HOST:PORT with a port 1..65535");
+  if (host_part.empty() || !digits || value < (any_port ? 0 : 1) || value > 65535) {
+    return Status::BadInput(quoted + (any_port
+                                          ? ": expected HOST:PORT with a port 0..65535 (0: any "
+                                            "free port)"
+                                          : ": expected HOST:PORT with a port 1..65535"));
   }
   *host = std::string(host_part);
   *port = value;

@@ -42,8 +42,10 @@ struct LineSourceSpec {
   int write_timeout_ms = 2000;    // Write: the bound on the whole write.
 };
 
-// "HOST:PORT" ("[::1]:PORT" for an IPv6 address) into its parts; a clear message otherwise.
-Status ParseHostPort(std::string_view text, std::string* host, int* port);
+// "HOST:PORT" ("[::1]:PORT" for an IPv6 address) into its parts; a clear message otherwise,
+// naming --FLAG. any_port: port 0 (any free port, for an address to listen on) is allowed.
+Status ParseHostPort(std::string_view text, std::string* host, int* port,
+                     const char* flag = "connect", bool any_port = false);
 
 // The rates --baud accepts, the standard termios B* constants from 1200 to 4000000.
 const std::vector<int>& SupportedBaudRates();

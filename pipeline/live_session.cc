@@ -74,13 +74,12 @@ LiveLineKind LiveSession::AddLine(std::string_view line) {
     ++counts_.dropped_close;
     return read.kind;
   }
-  Keep(read, field_ut);
+  Keep(read);
   return read.kind;
 }
 
-void LiveSession::Keep(const LiveLine& line, const Eigen::Vector3d& field_ut) {
+void LiveSession::Keep(const LiveLine& line) {
   values_.push_back(line.value);
-  field_ut_.push_back(field_ut);
   lines_.push_back(counts_.received);
   all_have_imu_ = all_have_imu_ && line.has_imu;
   accel_.push_back(line.accel);
@@ -159,11 +158,11 @@ void LiveSession::FillSnapshot(LiveSnapshot* snapshot) const {
   snapshot->spacing_ut = options_.spacing_ut;
   snapshot->settle_needed_s = options_.settle_s;
   Calibration view;
-  const bool calibrated = ViewCalibration(run_, field_ut_, &view);
+  const bool calibrated = ViewCalibration(run_, spacing_.kept_ut(), &view);
   std::vector<Eigen::Vector3d> directions;
-  directions.reserve(field_ut_.size());
+  directions.reserve(spacing_.kept_ut().size());
   if (calibrated) {
-    for (const Eigen::Vector3d& m : field_ut_) directions.push_back(view.Apply(m));
+    for (const Eigen::Vector3d& m : spacing_.kept_ut()) directions.push_back(view.Apply(m));
   }
   const Coverage100 coverage = ComputeCoverage(directions);
   snapshot->cells = coverage.counts;

@@ -80,7 +80,8 @@ class LiveSession {
   FitSettings RefitSettings() const;
 
  private:
-  void Keep(const LiveLine& line, const Eigen::Vector3d& field_ut);
+  // Appends a sample the spacing kept (its µT are in spacing_.kept_ut()).
+  void Keep(const LiveLine& line);
 
   LiveOptions options_;
   std::string source_;
@@ -90,9 +91,9 @@ class LiveSession {
   SensorChain chain_;  // The chain the samples are read with, once the format is told.
   LiveCounts counts_;
   std::string last_problem_;
-  // The kept samples: as written, in µT, their stream line, and the MotionCal IMU fields.
+  // The kept samples: as written, their stream line, and the MotionCal IMU fields (in µT:
+  // spacing_.kept_ut(), in the same order).
   std::vector<Eigen::Vector3d> values_;
-  std::vector<Eigen::Vector3d> field_ut_;
   std::vector<int64_t> lines_;
   std::vector<Eigen::Vector3d> accel_;
   std::vector<Eigen::Vector3d> gyro_;

@@ -30,6 +30,8 @@ class SampleSpacing {
   bool Keep(const Eigen::Vector3d& field_ut);
 
   std::size_t kept() const { return kept_ut_.size(); }
+  // The kept samples, in the order they were kept.
+  const std::vector<Eigen::Vector3d>& kept_ut() const { return kept_ut_; }
 
  private:
   int64_t CubeKey(const Eigen::Vector3d& field_ut, int dx, int dy, int dz) const;

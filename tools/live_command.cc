@@ -128,26 +128,6 @@ Status SettingsFromFlags(LiveCommandSettings* settings) {
   return status;
 }
 
-// --http=HOST:PORT, the address the page listens on: port 0 is any free port (the address
-// printed says which); "[::1]:PORT" for an IPv6 host.
-Status ParseListenAddress(const std::string& text, std::string* host, int* port) {
-  const std::size_t colon = text.rfind(':');
-  char* end = nullptr;
-  const long value =
-      colon == std::string::npos ? -1 : std::strtol(text.c_str() + colon + 1, &end, 10);
-  *host = colon == std::string::npos ? "" : text.substr(0, colon);
-  if (host->size() >= 2 && host->front() == '[' && host->back() == ']') {
-    *host = host->substr(1, host->size() - 2);
-  }
-  if (host->empty() || end == nullptr || *end != '\0' || end == text.c_str() + colon + 1 ||
-      value < 0 || value > 65535) {
-    return Status::BadInput("--http=" + text +
-                            ": give HOST:PORT, e.g. 127.0.0.1:8090 (port 0: any free port)");
-  }
-  *port = static_cast<int>(value);
-  return Status::Ok();
-}
-
 // Whether a --http host keeps the page on this machine.
 bool IsLoopback(const std::string& host) {
   return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
@@ -267,7 +247,8 @@ int RunLiveCommand(const std::vector<std::string>& arguments) {
   if (status.ok() && !FLAGS_http.empty()) {
     std::string host;
     int port = 0;
-    status = ParseListenAddress(FLAGS_http, &host, &port);
+    // Port 0: any free port (the address printed says which).
+    status = ParseHostPort(FLAGS_http, &host, &port, "http", /*any_port=*/true);
     if (status.ok() && !IsLoopback(host)) {
       LOG(WARNING) << "the live page is open to the network on " << host
                    << ": anyone who reaches it sees the calibration (127.0.0.1 keeps it local)";
