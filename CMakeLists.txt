@@ -32,6 +32,10 @@ list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 
 add_compile_definitions(IRONFIT_VERSION="${PROJECT_VERSION}")
+# The layers' static libraries also go into the shared libironfit (library/), so their code is
+# position-independent; on x86-64 that costs nothing measurable in the fit.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
 
 add_subdirectory(common)
 add_subdirectory(sensors)
@@ -42,6 +46,16 @@ add_subdirectory(report)
 add_subdirectory(pipeline)
 add_subdirectory(service)
 add_subdirectory(tools)
+add_subdirectory(library)  # the public C++ interface: libironfit, include/ironfit/ironfit.h
+
+# Python bindings of the public interface (pybind11, NumPy): python/.
+option(IRONFIT_PYTHON "Build the Python module (needs pybind11-dev, python3-dev, python3-numpy)" ON)
+if(IRONFIT_PYTHON)
+  add_subdirectory(python)
+endif()
+# Installed files only the package needs (man page, completion, systemd unit) and CPack's
+# Debian package: packaging/.
+add_subdirectory(packaging)
 
 option(IRONFIT_BUILD_TESTS "Build the test suite and benchmarks" ON)
 if(IRONFIT_BUILD_TESTS)

@@ -16,3 +16,7 @@ add_custom_target(ironfit_magnetic_model ALL
   DEPENDS ${IRONFIT_MAGNETIC_DIR}/wmm2025.wmm ${IRONFIT_MAGNETIC_DIR}/wmm2025.wmm.cof)
 # Every program that evaluates the model links ironfit_io (ironfit, ironfit_tests).
 add_dependencies(ironfit_io ironfit_magnetic_model)
+# Installed where an installed ironfit (bin/../share) and libironfit (IRONFIT_INSTALLED_MAGNETIC_DIR,
+# io/field_model.cc) look for it.
+install(FILES ${IRONFIT_MAGNETIC_DIR}/wmm2025.wmm ${IRONFIT_MAGNETIC_DIR}/wmm2025.wmm.cof
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/ironfit/magnetic)

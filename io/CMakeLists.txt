@@ -22,3 +22,7 @@ add_library(ironfit_io
 )
 target_link_libraries(ironfit_io PUBLIC ironfit_sensors ironfit_solver nlohmann_json::nlohmann_json)
 target_link_libraries(ironfit_io PRIVATE ${GeographicLib_LIBRARIES})  # field_model.cc
+# Where `cmake --install` puts the magnetic model (data/CMakeLists.txt): the last place
+# io/field_model.cc looks, for programs outside the prefix's bin/ that link libironfit.
+set_source_files_properties(field_model.cc PROPERTIES COMPILE_DEFINITIONS
+  IRONFIT_INSTALLED_MAGNETIC_DIR="${CMAKE_INSTALL_FULL_DATADIR}/ironfit/magnetic")

@@ -77,7 +77,10 @@ std::vector<std::string> CandidateDirectories() {
   const char* from_environment = std::getenv("IRONFIT_MAGNETIC_DIR");
   if (from_environment != nullptr && *from_environment != '\0') return {from_environment};
   const std::string exe_directory = ExecutableDirectory();
-  return {exe_directory + "/share/ironfit/magnetic", exe_directory + "/../share/ironfit/magnetic"};
+  // Beside a build tree's binary, an installed binary's, then the installed prefix's, which is
+  // where a program using libironfit from elsewhere (a Python interpreter) finds it.
+  return {exe_directory + "/share/ironfit/magnetic", exe_directory + "/../share/ironfit/magnetic",
+          IRONFIT_INSTALLED_MAGNETIC_DIR};
 }
 
 std::string ValidityText(const GeographicLib::MagneticModel& model) {

@@ -18,3 +18,4 @@ add_executable(ironfit
 )
 target_link_libraries(ironfit PRIVATE ironfit_pipeline ironfit_service gflags glog::glog)
 set_target_properties(ironfit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+install(TARGETS ironfit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,1 @@
+# Packaging: placeholder, filled in by the Debian package work.

@@ -1,0 +1,1 @@
+# Python bindings: placeholder, filled in by the Python bindings work.
