@@ -12,8 +12,15 @@ endif()
 # instead of failing the configure when one is missing.
 find_package(Python 3.7 COMPONENTS Interpreter Development.Module NumPy)
 if(NOT Python_FOUND)
-  message(STATUS "Python module: skipped (needs python3-dev and python3-numpy for "
-                 "${Python_EXECUTABLE})")
+  set(missing)
+  foreach(component Interpreter Development.Module NumPy)
+    if(NOT Python_${component}_FOUND)
+      list(APPEND missing ${component})
+    endif()
+  endforeach()
+  string(REPLACE ";" ", " missing "${missing}")
+  message(STATUS "Python module: skipped, Python's ${missing} not found for "
+                 "${Python_EXECUTABLE} (Debian: python3-dev python3-numpy)")
   return()
 endif()
 set(PYBIND11_FINDPYTHON ON)

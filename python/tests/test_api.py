@@ -8,6 +8,8 @@ import re
 import subprocess
 import sys
 import tempfile
+import threading
+import time
 import unittest
 
 import numpy as np
@@ -167,6 +169,19 @@ class Api(unittest.TestCase):
                              spacing_ut=np.float64(0.5), ak8963_bits=np.int64(16))
         self.assertEqual(result.options, {"sensor": "ak8963", "asa": "176,178,165",
                                           "spacing_ut": "0.5", "ak8963_bits": "16"})
+
+    def test_fit_lets_other_threads_run(self):
+        # A fit of 22,745 samples takes about 60 ms: with the GIL released during it, this thread
+        # wakes from each 1 ms sleep meanwhile; holding it, only between the fits.
+        samples = ironfit.read_samples(cli.dataset("tomisuarez-qmc5883l-filtered", "samples.csv"))
+        fitting = threading.Thread(target=lambda: [ironfit.fit(samples) for _ in range(3)])
+        fitting.start()
+        wakes = 0
+        while fitting.is_alive():
+            time.sleep(0.001)
+            wakes += 1
+        fitting.join()
+        self.assertGreater(wakes, 10)
 
 
 if __name__ == "__main__":
