@@ -35,3 +35,15 @@ def message(done):
     if not last.startswith(prefix):
         raise AssertionError(f"no message on stderr: {done.stderr!r}")
     return last[len(prefix):]
+
+
+def write_two_imus(path):
+    """wwr-magcal's rows as IMU "a", interleaved with IMU "b": the same rows with the axes turned
+    (y, z, x) and offset, a second compass on another sphere centre."""
+    with open(dataset("wwr-magcal", "samples.csv"), encoding="utf-8") as source:
+        rows = [line.strip().split(",") for line in source.readlines()[1:]]
+    with open(path, "w", encoding="utf-8") as out:
+        out.write("imu,x,y,z\n")
+        for x, y, z in rows:
+            out.write(f"a,{x},{y},{z}\n")
+            out.write(f"b,{int(y) + 40},{z},{int(x) - 25}\n")

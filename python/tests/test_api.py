@@ -55,6 +55,27 @@ class Api(unittest.TestCase):
         np.testing.assert_array_equal(ironfit.apply(result, samples), calibrated)
         np.testing.assert_array_equal(ironfit.apply(result, samples.values), calibrated)
 
+    def test_apply_of_two_imus_is_ironfit_apply(self):
+        # Each IMU's rows get its calibration; the file is read with the fit's imu_column.
+        two_imus = self.path("two_imus.csv")
+        cli.write_two_imus(two_imus)
+        result = ironfit.fit(two_imus, input_scale=0.15, imu_column="imu")
+        self.assertEqual(len(result.imus), 2)
+        result.write(json=self.path("cal.json"))
+        done = cli.run("apply", "--calibration=" + self.path("cal.json"),
+                       "--output=" + self.path("applied.csv"), two_imus)
+        self.assertIn(done.returncode, (0, 4), done.stderr)
+        self.assertEqual([[f"{value:.6f}" for value in row]
+                          for row in ironfit.apply(result, two_imus)],
+                         applied_columns(self.path("applied.csv")))
+
+    def test_parsed_bytes_are_the_file(self):
+        with open(WWR, "rb") as file:
+            parsed = ironfit.parse_samples(file.read(), source="memory.csv")
+        self.assertEqual(parsed.source, "memory.csv")
+        self.assertEqual(parsed.format, "csv")
+        np.testing.assert_array_equal(parsed.values, ironfit.read_samples(WWR).values)
+
     def test_numpy_values_are_the_file(self):
         values = np.loadtxt(WWR, delimiter=",", skiprows=1)
         samples = ironfit.read_samples(WWR)

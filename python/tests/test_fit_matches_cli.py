@@ -15,18 +15,6 @@ import ironfit
 WWR = cli.dataset("wwr-magcal", "samples.csv")
 
 
-def write_two_imus(path):
-    """wwr-magcal's rows as IMU "a", interleaved with IMU "b": the same rows with the axes turned
-    (y, z, x) and offset, a second compass on another sphere centre."""
-    with open(WWR, encoding="utf-8") as source:
-        rows = [line.strip().split(",") for line in source.readlines()[1:]]
-    with open(path, "w", encoding="utf-8") as out:
-        out.write("imu,x,y,z\n")
-        for x, y, z in rows:
-            out.write(f"a,{x},{y},{z}\n")
-            out.write(f"b,{int(y) + 40},{z},{int(x) - 25}\n")
-
-
 # name: (path, the command line's flags, fit()'s keywords). Both are written out in full, so
 # that the module's conversion of keywords to flags is checked rather than repeated.
 def cases(two_imus_path):
@@ -65,7 +53,7 @@ class FitMatchesCli(unittest.TestCase):
     def setUpClass(cls):
         cls.temp = tempfile.TemporaryDirectory()
         two_imus = os.path.join(cls.temp.name, "two_imus.csv")
-        write_two_imus(two_imus)
+        cli.write_two_imus(two_imus)
         cls.runs = {}
         for name, (path, flags, keywords) in cases(two_imus).items():
             parsed, text, exit_status = cli.fit_json(path, flags)
