@@ -185,6 +185,14 @@ class Api(unittest.TestCase):
         self.assertIn("2 IMUs", str(raised.exception))
         self.assertIn(result.imus[1].imu, str(raised.exception))
 
+    def test_output_without_a_fit_is_the_command_lines_error(self):
+        result = ironfit.fit(PX4)
+        parm = self.path("px4.parm")
+        self.assert_error_is_the_command_lines(
+            ironfit.UndeterminedError, lambda: result.write(ardupilot=parm),
+            ["--ardupilot=" + parm], PX4)
+        self.assertFalse(os.path.exists(parm))
+
     def test_options_keep_the_flags_text(self):
         result = ironfit.fit(WWR, sensor="ak8963", asa=(176, 178, 165), input_scale=None,
                              spacing_ut=np.float64(0.5), ak8963_bits=np.int64(16))
