@@ -7,7 +7,7 @@
 #     <- pipeline (what a command does) <- service (HTTP, storage) <- tools (thin commands)
 # tests/layering_test.sh also checks the #include lines, which linking alone cannot see.
 cmake_minimum_required(VERSION 3.18)
-project(ironfit VERSION 0.5.0 LANGUAGES CXX)
+project(ironfit VERSION 0.6.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -48,14 +48,6 @@ add_subdirectory(service)
 add_subdirectory(tools)
 add_subdirectory(library)  # the public C++ interface: libironfit, include/ironfit/ironfit.h
 
-# Python bindings of the public interface (pybind11, NumPy): python/.
-option(IRONFIT_PYTHON "Build the Python module (needs pybind11-dev, python3-dev, python3-numpy)" ON)
-if(IRONFIT_PYTHON)
-  add_subdirectory(python)
-endif()
-# Installed files only the package needs (man page, completion, systemd unit) and CPack's
-# Debian package: packaging/.
-add_subdirectory(packaging)
 
 option(IRONFIT_BUILD_TESTS "Build the test suite and benchmarks" ON)
 if(IRONFIT_BUILD_TESTS)
@@ -64,6 +56,16 @@ if(IRONFIT_BUILD_TESTS)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# After the tests, whose switch they read: the Python bindings of the public interface
+# (pybind11, NumPy), python/.
+option(IRONFIT_PYTHON "Build the Python module (needs pybind11-dev, python3-dev, python3-numpy)" ON)
+if(IRONFIT_PYTHON)
+  add_subdirectory(python)
+endif()
+# Installed files only the package needs (man page, completion, systemd unit) and CPack's
+# Debian package: packaging/.
+add_subdirectory(packaging)
 
 # libFuzzer targets, with clang in a sanitized build (tests/sanitize.sh).
 option(IRONFIT_FUZZ "Build the fuzz targets in fuzz/ (clang, sanitized build)" OFF)

@@ -8,7 +8,8 @@ cd "$(dirname "$0")"
 
 packages=(cmake ninja-build g++ libceres-dev libeigen3-dev libgflags-dev libgoogle-glog-dev
           nlohmann-json3-dev libgtest-dev libbenchmark-dev gcc libxml2-utils
-          libcpp-httplib-dev libsqlite3-dev zlib1g-dev pkg-config libfmt-dev libgeographiclib-dev)
+          libcpp-httplib-dev libsqlite3-dev zlib1g-dev pkg-config libfmt-dev libgeographiclib-dev
+          pybind11-dev python3-dev python3-numpy dpkg-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -21,7 +22,9 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+# Laid out for /usr, as the Debian package installs it (`cpack -G DEB` in build/,
+# packaging/README.md); `cmake --install build --prefix DIR` installs elsewhere.
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr
 cmake --build build
 
 if [ "${1:-}" != "--no-demo" ]; then

@@ -3,6 +3,7 @@
 // and on an invalid date: every call into it is caught here and becomes a Status.
 #include "io/field_model.h"
 
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <GeographicLib/MagneticModel.hpp>
@@ -67,6 +68,19 @@ std::string ExecutableDirectory() {
   return exe.substr(0, exe.rfind('/'));
 }
 
+// The directory of the file this code was linked into: the ironfit binary, or libironfit.so
+// in a program that uses the library (a Python interpreter), wherever its prefix was moved;
+// "" when the dynamic linker cannot say.
+std::string ModuleDirectory() {
+  Dl_info info;
+  if (dladdr(reinterpret_cast<const void*>(&ModuleDirectory), &info) == 0 ||
+      info.dli_fname == nullptr || info.dli_fname[0] != '/') {
+    return "";
+  }
+  const std::string module = info.dli_fname;
+  return module.substr(0, module.rfind('/'));
+}
+
 bool HasModelFiles(const std::string& directory) {
   const std::string base = directory + "/" + kModelFileName + ".wmm";
   return std::ifstream(base).good() && std::ifstream(base + ".cof").good();
@@ -77,10 +91,17 @@ std::vector<std::string> CandidateDirectories() {
   const char* from_environment = std::getenv("IRONFIT_MAGNETIC_DIR");
   if (from_environment != nullptr && *from_environment != '\0') return {from_environment};
   const std::string exe_directory = ExecutableDirectory();
-  // Beside a build tree's binary, an installed binary's, then the installed prefix's, which is
-  // where a program using libironfit from elsewhere (a Python interpreter) finds it.
-  return {exe_directory + "/share/ironfit/magnetic", exe_directory + "/../share/ironfit/magnetic",
-          IRONFIT_INSTALLED_MAGNETIC_DIR};
+  // Beside a build tree's binary, an installed binary's (PREFIX/bin), then from libironfit.so
+  // in PREFIX/lib or PREFIX/lib/<multiarch>, then the prefix the build was configured for.
+  std::vector<std::string> candidates = {exe_directory + "/share/ironfit/magnetic",
+                                         exe_directory + "/../share/ironfit/magnetic"};
+  const std::string module_directory = ModuleDirectory();
+  if (!module_directory.empty() && module_directory != exe_directory) {
+    candidates.push_back(module_directory + "/../share/ironfit/magnetic");
+    candidates.push_back(module_directory + "/../../share/ironfit/magnetic");
+  }
+  candidates.push_back(IRONFIT_INSTALLED_MAGNETIC_DIR);
+  return candidates;
 }
 
 std::string ValidityText(const GeographicLib::MagneticModel& model) {

@@ -38,6 +38,9 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ironfitConfigVersio
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ironfitConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/ironfitConfigVersion.cmake DESTINATION ${IRONFIT_CMAKE_DIR})
+# The prefix as a path from the .pc file's own directory, so that the file stays right in a
+# prefix given only at install time (`cmake --install --prefix`, a package's staging root).
+file(RELATIVE_PATH IRONFIT_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
 configure_file(ironfit.pc.in ${CMAKE_CURRENT_BINARY_DIR}/ironfit.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ironfit.pc
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -78,12 +78,9 @@ include(CPack)
 
 # tests/deb_package_test.sh: builds the package, installs it into the system, checks what it
 # installed, and purges it; only where CI or IRONFIT_PACKAGE_TEST=1 is set (else exit 77, a
-# skip). The root adds this directory before it defines IRONFIT_BUILD_TESTS and calls
-# enable_testing(), so the test is added at the end of the root directory instead.
-function(ironfit_add_deb_package_test)
-  if(NOT IRONFIT_BUILD_TESTS)
-    return()
-  endif()
+# skip). It shares the build tree's install scripts and install_manifest.txt with the ctest
+# `install` (tests/install_test.sh), hence the lock.
+if(IRONFIT_BUILD_TESTS)
   add_test(NAME deb_package
            COMMAND ${PROJECT_SOURCE_DIR}/tests/deb_package_test.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(deb_package PROPERTIES
@@ -91,5 +88,4 @@ function(ironfit_add_deb_package_test)
     SKIP_RETURN_CODE 77
     RESOURCE_LOCK system_packages
     TIMEOUT 300)
-endfunction()
-cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL ironfit_add_deb_package_test)
+endif()

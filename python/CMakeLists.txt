@@ -67,11 +67,7 @@ if(NOT "${CMAKE_INSTALL_FULL_LIBDIR}" IN_LIST CMAKE_CXX_IMPLICIT_LINK_DIRECTORIE
 endif()
 install(TARGETS ironfit_python LIBRARY DESTINATION ${python_install_dir})
 
-# The root CMakeLists declares the option after this directory; declared here too (the cache
-# keeps one value) so that a first configure sees it.
-option(IRONFIT_BUILD_TESTS "Build the test suite and benchmarks" ON)
 if(IRONFIT_BUILD_TESTS)
-  enable_testing()
   # Python's unittest: the module's numbers against `ironfit fit --json` run on the bundled
   # recordings (tests/test_against_cli.py).
   add_test(NAME python_bindings

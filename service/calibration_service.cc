@@ -53,14 +53,8 @@ Status ParseQuery(const httplib::Request& request, std::string* device, FitParam
 std::string RecomputeJson(const Json& query, const QualityGates& gates) {
   Json recompute;
   recompute["query"] = query;
-  recompute["gates"] = {{"max_rms_percent", gates.max_rms_percent},
-                        {"min_coverage", gates.min_coverage},
-                        {"max_direction_error_deg", gates.max_direction_error_deg},
-                        {"min_field_ut", gates.min_field_ut},
-                        {"max_field_ut", gates.max_field_ut},
-                        {"max_offset_ut", gates.max_offset_ut},
-                        {"max_field_error_percent", gates.max_field_error_percent},
-                        {"max_dip_error_deg", gates.max_dip_error_deg}};
+  Json& gates_json = recompute["gates"];
+  for (const QualityGateName& gate : QualityGateNames()) gates_json[gate.name] = gates.*gate.limit;
   recompute["ironfit_version"] = IRONFIT_VERSION;
   // The query's names were checked as UTF-8 as the command line's flags are; DumpJson writes
   // strings by the calibration file's rule and never throws.

@@ -5,6 +5,31 @@
 
 namespace ironfit {
 
+const std::vector<QualityGateName>& QualityGateNames() {
+  static const std::vector<QualityGateName> names = {
+      {"max_rms_percent", &QualityGates::max_rms_percent},
+      {"min_coverage", &QualityGates::min_coverage},
+      {"max_direction_error_deg", &QualityGates::max_direction_error_deg},
+      {"min_field_ut", &QualityGates::min_field_ut},
+      {"max_field_ut", &QualityGates::max_field_ut},
+      {"max_offset_ut", &QualityGates::max_offset_ut},
+      {"max_field_error_percent", &QualityGates::max_field_error_percent},
+      {"max_dip_error_deg", &QualityGates::max_dip_error_deg}};
+  return names;
+}
+
+Status SetQualityGate(const std::string& name, double limit, QualityGates* gates) {
+  std::string known;
+  for (const QualityGateName& gate : QualityGateNames()) {
+    if (name == gate.name) {
+      gates->*gate.limit = limit;
+      return Status::Ok();
+    }
+    known += (known.empty() ? "" : ", ") + std::string(gate.name);
+  }
+  return Status::BadInput("no quality gate is named '" + name + "' (the gates: " + known + ")");
+}
+
 Status QualityGates::Check() const {
   for (const double limit :
        {max_rms_percent, min_coverage, max_direction_error_deg, min_field_ut, max_field_ut,

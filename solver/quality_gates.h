@@ -50,6 +50,17 @@ struct QualityGates {
   Status Check() const;
 };
 
+// Each gate's limit by its name: the flag's (the field range as its two bounds, min_field_ut
+// and max_field_ut), which is also its key in the service's stored gates and in the library's
+// options.
+struct QualityGateName {
+  const char* name;
+  double QualityGates::*limit;
+};
+const std::vector<QualityGateName>& QualityGateNames();
+// Sets the gate `name`; BadInput naming the known gates when there is none of that name.
+Status SetQualityGate(const std::string& name, double limit, QualityGates* gates);
+
 // The field the calibration says the sensor measures: the radius once S is scaled to
 // det S = 1, whichever radius convention the fit used.
 double MeasuredFieldUt(const Calibration& calibration);

@@ -90,28 +90,37 @@ add_test(NAME shape_checker COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/shape_test.sh --
 # The documentation's sample outputs, links and wording against the build (tests/docs_test.sh).
 add_test(NAME docs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.sh $<TARGET_FILE_DIR:ironfit>)
 
-# Benchmarks are built but not run by ctest: speed is measured, not asserted.
-add_executable(csv_read_benchmark csv_read_benchmark.cc)
+# `cmake --install` into a scratch prefix, and a separate project built against it
+# (tests/consumer/) that must print the command line's numbers (tests/install_test.sh).
+add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install PROPERTIES LABELS package TIMEOUT 300 RESOURCE_LOCK system_packages)
+
+# Benchmarks and report tools are not run by ctest (speed is measured, not asserted) and not
+# built by default (they were a minute of CI's 30): `cmake --build build --target benchmarks`.
+# tests/fit_benchmark.sh and tests/service_benchmark.sh build what they run.
+add_executable(csv_read_benchmark EXCLUDE_FROM_ALL csv_read_benchmark.cc)
 target_link_libraries(csv_read_benchmark PRIVATE ironfit_io benchmark::benchmark)
 
 # Requests per second and latency of `ironfit serve` (tests/service_benchmark.sh runs it).
-add_executable(service_benchmark service_benchmark.cc service_load.cc)
+add_executable(service_benchmark EXCLUDE_FROM_ALL service_benchmark.cc service_load.cc)
 target_link_libraries(service_benchmark PRIVATE ironfit_solver PkgConfig::HTTPLIB Threads::Threads)
 
 # The floor that tests/fit_benchmark.sh compares the whole `ironfit fit` run with.
-add_executable(csv_floor csv_floor.cc)
+add_executable(csv_floor EXCLUDE_FROM_ALL csv_floor.cc)
 
 # The README's accuracy table over 50 seeds (tests assert the bounds on fewer).
-add_executable(accuracy_report accuracy_report.cc)
-add_executable(robustness_report robustness_report.cc gross_values.cc)
+add_executable(accuracy_report EXCLUDE_FROM_ALL accuracy_report.cc)
+add_executable(robustness_report EXCLUDE_FROM_ALL robustness_report.cc gross_values.cc)
 target_link_libraries(robustness_report PRIVATE ironfit_io ironfit_solver)
 target_compile_definitions(robustness_report PRIVATE IRONFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(accuracy_report PRIVATE ironfit_solver)
 
 # Accelerometer alignment over 50 seeds and misalignments of 1-5 degrees (issue 15's table).
-add_executable(alignment_report alignment_report.cc)
+add_executable(alignment_report EXCLUDE_FROM_ALL alignment_report.cc)
 target_link_libraries(alignment_report PRIVATE ironfit_solver)
 
 # `ironfit live`'s refit and per-line cost beside their floors (docs/performance.md).
-add_executable(live_refit_benchmark live_refit_benchmark.cc)
+add_executable(live_refit_benchmark EXCLUDE_FROM_ALL live_refit_benchmark.cc)
 target_link_libraries(live_refit_benchmark PRIVATE ironfit_pipeline benchmark::benchmark)
+add_custom_target(benchmarks DEPENDS csv_read_benchmark service_benchmark csv_floor accuracy_report
+  robustness_report alignment_report live_refit_benchmark)

@@ -6,6 +6,8 @@
 #   tests/fit_benchmark.sh [BUILD_DIR] [SIZES...]      (default: build 1000 100000 1000000 10000000)
 set -euo pipefail
 build=${1:-build}
+# The floor is a development tool, outside the default build (tests/CMakeLists.txt).
+cmake --build "$build" --target csv_floor ironfit >/dev/null
 shift || true
 sizes=("$@")
 [ ${#sizes[@]} -gt 0 ] || sizes=(1000 100000 1000000 10000000)

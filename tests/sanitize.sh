@@ -65,7 +65,10 @@ start=$SECONDS
 # The docs test compares the documents' sample outputs with what this build prints; they are
 # the Release build's output (the README's test command checks them), and clang's code gives
 # other last digits in synth's noise and the fits after it, so it is left out here.
-ctest --test-dir "$build" -j2 --output-on-failure -E '^docs$'
+# The package tests (label package: the install, the Debian package, the Python module) test
+# what is installed and how, not the code's memory: the Release build's suite runs them, and
+# this build makes neither the module nor a package.
+ctest --test-dir "$build" -j2 --output-on-failure -E '^docs$' -LE package
 echo "sanitize: test suite took $((SECONDS - start)) s"
 unset TEST_TMPDIR
 rm -rf "$test_tmp"

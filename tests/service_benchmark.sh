@@ -6,6 +6,8 @@
 #   tests/service_benchmark.sh [BUILD_DIR=build] [REQUESTS=2000] [CLIENTS=8] [THREADS=0]
 set -euo pipefail
 build=${1:-build}
+# The load generator is a development tool, outside the default build (tests/CMakeLists.txt).
+cmake --build "$build" --target service_benchmark ironfit >/dev/null
 requests=${2:-2000}
 clients=${3:-8}
 threads=${4:-0}

@@ -91,11 +91,11 @@ class Samples {
   Samples& operator=(Samples&& other) noexcept;
 
   std::size_t size() const;
-  std::vector<Vector3> values() const;       // As written, one per row.
-  std::vector<std::string> imus() const;     // Each row's IMU name ("0" without an IMU column).
-  std::vector<Vector3> accel() const;        // Empty without accelerometer values.
-  const std::string& source() const;         // The file's name, or the name given to FromValues.
-  const std::string& format() const;         // "csv", "motioncal", "ulog", or "values".
+  std::vector<Vector3> values() const;    // As written, one per row.
+  std::vector<std::string> imus() const;  // Each row's IMU name ("0" without an IMU column).
+  std::vector<Vector3> accel() const;     // Empty without accelerometer values.
+  const std::string& source() const;      // The file's name, or the name given to FromValues.
+  const std::string& format() const;      // "csv", "motioncal", "ulog", or "values".
 
   struct Impl;  // Internal.
   const Impl& impl() const { return *impl_; }
@@ -117,13 +117,24 @@ Status ParseSamples(const std::string& bytes, const std::string& source_name,
 Status SamplesFromValues(const std::vector<Vector3>& values, const std::vector<Vector3>& accel,
                          const std::string& source_name, Samples* samples);
 
-// The classic min/max method: per-axis offset and scale, from the extremes.
+// The classic min/max method: per axis, offset = (max + min) / 2, scale = (max − min) / 2, and
+// calibrated = (m − offset) / scale · average, average being the mean of the three scales.
 struct MinMax {
   bool ok = false;
   Vector3 offset_ut{};
-  Vector3 scale{};  // Per axis: the average half-range over this axis's.
-  double radius_ut = 0.0;
-  double rms_ut = 0.0;  // Residual rms of |min/max-calibrated sample| − radius.
+  Vector3 scale_ut{};
+  double average_ut = 0.0;
+  Vector3 min_ut{};
+  Vector3 max_ut{};
+  double rms_ut = 0.0;  // Residual rms of |calibrated| − average over the unsaturated samples.
+};
+
+// One quality gate's judgement (docs/cli.md, "Quality gates").
+struct Gate {
+  std::string name;  // The flag's: "max_rms_percent", ...
+  double value = 0.0;
+  double limit = 0.0;
+  bool passed = true;
 };
 
 // One IMU's calibration: calibrated = soft_iron · (measured_ut − offset_ut), on a sphere of
@@ -134,8 +145,9 @@ struct ImuResult {
   Status status;  // Why this IMU could not be calibrated (kUndetermined), when it could not.
   std::size_t samples_read = 0;
   std::size_t samples_saturated = 0;
-  std::size_t samples_used = 0;  // By the fit: not saturated, not left out for spacing.
-  std::size_t outliers = 0;
+  // Kept by the fit: neither saturated, left out for --spacing_ut, nor an outlier.
+  std::size_t samples_used = 0;
+  std::size_t outliers = 0;  // Rejected by the robust fit.
   MinMax minmax;
 
   bool fit_ok = false;
@@ -148,9 +160,11 @@ struct ImuResult {
   double radius_stddev_ut = 0.0;
   double rms_ut = 0.0;  // Residual rms over the samples the fit kept.
   double rms_percent = 0.0;
-  double coverage = 0.0;  // Share of the 100 equal-area cells of directions the samples hit.
-  // |soft_iron · (m − offset_ut)| − radius_ut, µT, for each sample the fit was given, in the
-  // samples' order; outliers included and flagged in `outlier`.
+  // Share of the 100 equal-area cells of directions the samples hit (the calibration file's
+  // "coverage"; without a fit, of the min/max-calibrated samples).
+  double coverage = 0.0;
+  // |soft_iron · (m − offset_ut)| − radius_ut, µT, for each sample the fit was given
+  // (samples_used + outliers of them), in the samples' order; outliers flagged in `outlier`.
   std::vector<double> residuals_ut;
   std::vector<bool> outlier;
 
@@ -159,8 +173,8 @@ struct ImuResult {
   Matrix3 correction{};  // rotation · soft_iron when aligned, else soft_iron.
   double dip_deg = 0.0;  // When aligned.
 
-  std::string verdict;                    // "pass", "fail", or "" without a fit.
-  std::vector<std::string> failed_gates;  // "max_rms_percent: 3.41 % > 3 %", one per gate.
+  std::string verdict;      // "pass", "fail", or "" without a fit.
+  std::vector<Gate> gates;  // Every gate that is on, passed or not.
   std::vector<std::string> warnings;
 };
 

@@ -1,0 +1,46 @@
+// What the public interface's opaque types hold, and the conversions between the public types
+// (include/ironfit/ironfit.h) and the layers' own, shared by the library's files.
+#ifndef IRONFIT_LIBRARY_LIBRARY_INTERNAL_H_
+#define IRONFIT_LIBRARY_LIBRARY_INTERNAL_H_
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "io/samples_csv.h"
+#include "ironfit/ironfit.h"
+#include "pipeline/calibration_run.h"
+#include "pipeline/fit_parameters.h"
+
+namespace ironfit {
+namespace api {
+
+struct Samples::Impl {
+  SampleTable table;
+};
+
+struct Result::Impl {
+  CalibrationRun run;  // imus[k].field_ut stays: the residuals are computed from it.
+  std::vector<ImuResult> imus;
+  std::string verdict = "fail";
+  api::Status outcome;
+};
+
+// The layers' Status as the public one: the same message, the code as `ironfit` exits.
+api::Status PublicStatus(const ironfit::Status& status);
+
+// Options checked as `ironfit fit` checks its flags: every parameter and gate by name, then
+// the whole (MakeFitSettings).
+ironfit::Status SettingsFor(const Options& options, FitSettings* settings);
+
+Vector3 PublicVector(const Eigen::Vector3d& vector);
+Matrix3 PublicMatrix(const Eigen::Matrix3d& matrix);
+
+// One IMU's public result, from its calibration and the samples it was fitted to.
+ImuResult PublicImuResult(const ImuCalibration& calibration, const ImuSamples& samples);
+
+}  // namespace api
+}  // namespace ironfit
+
+#endif  // IRONFIT_LIBRARY_LIBRARY_INTERNAL_H_
