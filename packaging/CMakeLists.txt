@@ -1,7 +1,7 @@
 # What an installed ironfit needs besides the program, the library and the magnetic model: the
 # man page and the bash completion (both generated from the built binary's own help, so that
 # they cannot drift from it), the systemd unit of `ironfit serve`, the copyright file; and
-# CPack's Debian package of the whole install (packaging/README.md).
+# CPack's Debian package of the whole install (docs/package.md).
 
 set(IRONFIT_MANPAGE ${CMAKE_CURRENT_BINARY_DIR}/ironfit.1.gz)
 add_custom_command(
@@ -31,7 +31,7 @@ install(FILES ${IRONFIT_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-co
 install(FILES ironfit.service DESTINATION lib/systemd/system)
 install(FILES copyright DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/ironfit)
 
-# The Debian package: `cpack -G DEB` in the build directory (packaging/README.md).
+# The Debian package: `cpack -G DEB` in the build directory (docs/package.md).
 set(IRONFIT_PACKAGE_MAINTAINER "ironfit maintainers <maintainers@ironfit.invalid>"
     CACHE STRING "Maintainer field of the Debian package (Name <address>)")
 set(CPACK_GENERATOR DEB)

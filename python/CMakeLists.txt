@@ -1,4 +1,4 @@
-# The Python module `ironfit` (python/README.md): pybind11 bindings of the public C++ interface,
+# The Python module `ironfit` (docs/library.md): pybind11 bindings of the public C++ interface,
 # linking libironfit (ironfit_library) and using its one header only. Without pybind11,
 # Python's headers or NumPy the module is skipped with a message; the rest of the build does not
 # need it.

@@ -1,6 +1,6 @@
 // The Python module `ironfit`: ironfit's public C++ interface (include/ironfit/ironfit.h) with
 // NumPy arrays for its vectors and matrices and keyword arguments for the flags of `ironfit fit`
-// (python/README.md). It uses that header only, so its numbers are the command line's.
+// (docs/library.md). It uses that header only, so its numbers are the command line's.
 //
 // One translation unit: pybind11's templates make each file slow to compile, and most of the
 // cost is in the headers. The attributes of an IMU's result are one table (kImuAttributes), so

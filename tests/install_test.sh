@@ -89,5 +89,13 @@ refused unknown_sensor "$source_dir/datasets/wwr-magcal/samples.csv" sensor=hmc9
   || fail "the installed binary does not find the installed magnetic model"
 "$scratch/consumer/calibrate" "$source_dir/datasets/wwr-magcal/samples.csv" ak8963 \
   >"$scratch/example.out" || fail "docs/library.md's program failed"
-grep -q "^IMU 0: pass, offset" "$scratch/example.out" || fail "docs/library.md's program: $(cat "$scratch/example.out")"
+# docs/library.md shows that program as it is, and what it prints.
+/usr/bin/python3 - "$source_dir/docs/library.md" "$source_dir/docs/examples/calibrate.cc" \
+    "$scratch/example.out" <<'PYTHON' || fail "docs/library.md does not show the program or its output"
+import re, sys
+page, program, output = (open(path, encoding="utf-8").read() for path in sys.argv[1:4])
+code = re.search(r"<!-- example-cpp: begin -->\n```cpp\n(.*?)```\n", page, re.DOTALL)
+shown = re.search(r"<!-- example-cpp-output: begin -->\n```\n\$ [^\n]*\n(.*?)```\n", page, re.DOTALL)
+sys.exit(0 if code and shown and code.group(1) == program and shown.group(1) == output else 1)
+PYTHON
 echo "install_test: ok"

@@ -1,4 +1,4 @@
-"""python/README.md's example prints what the README says it prints (run from a directory
+"""docs/library.md's Python example prints what the page says it prints (run from a directory
 holding the bundled recordings, so that its outputs land there, not in the source tree)."""
 
 import os
@@ -11,9 +11,9 @@ import unittest
 import cli
 
 
-class Readme(unittest.TestCase):
+class LibraryPage(unittest.TestCase):
     def test_example_prints_its_output(self):
-        with open(os.path.join(cli.SOURCE_DIR, "python", "README.md"), encoding="utf-8") as readme:
+        with open(os.path.join(cli.SOURCE_DIR, "docs", "library.md"), encoding="utf-8") as readme:
             text = readme.read()
         example = re.search(r"<!-- example: begin -->\n```python\n(.*?)```\nprints\n```\n(.*?)```\n"
                             r"<!-- example: end -->", text, re.DOTALL)
