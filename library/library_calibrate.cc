@@ -5,6 +5,7 @@
 #include "common/outcome.h"
 #include "library/library_internal.h"
 #include "pipeline/imu_samples.h"
+#include "report/verdict.h"
 
 namespace ironfit {
 namespace api {
@@ -20,9 +21,7 @@ std::string OutcomeMessage(const CalibrationRun& run) {
       reason = imu.status.message();
     } else if (imu.verdict && !imu.verdict->pass) {
       for (const GateResult& gate : imu.verdict->gates) {
-        if (gate.passed) continue;
-        reason += (reason.empty() ? "fails " : ", ") + gate.gate + " (" +
-                  std::to_string(gate.value) + ", limit " + std::to_string(gate.limit) + ")";
+        if (!gate.passed) reason += (reason.empty() ? "fails " : ", ") + FormatFailedGate(gate);
       }
     }
     if (!reason.empty())
@@ -34,50 +33,54 @@ std::string OutcomeMessage(const CalibrationRun& run) {
 }  // namespace
 
 api::Status Calibrate(const Samples& samples, const Options& options, Result* result) {
-  FitSettings settings;
-  ironfit::Status status = SettingsFor(options, &settings);
-  if (!status.ok()) return PublicStatus(status);
-  Result calibrated;
-  Result::Impl& impl = calibrated.impl();
-  SampleTable table = samples.impl().table;  // CalibrateTable consumes its table.
-  status = CalibrateTable(std::move(table), settings, &impl.run);
-  if (!status.ok()) return PublicStatus(status);
-  for (std::size_t k = 0; k < impl.run.results.size(); ++k) {
-    impl.imus.push_back(PublicImuResult(impl.run.results[k], impl.run.imus[k]));
-  }
-  impl.verdict = RunVerdict(impl.run);
-  if (impl.run.outcome != Outcome::kCalibrated) {
-    impl.outcome = {static_cast<Code>(ExitStatus(impl.run.outcome)), OutcomeMessage(impl.run)};
-  }
-  *result = std::move(calibrated);
-  return {};
+  return Guarded([&]() -> api::Status {
+    FitSettings settings;
+    ironfit::Status status = SettingsFor(options, &settings);
+    if (!status.ok()) return PublicStatus(status);
+    Result calibrated;
+    Result::Impl& impl = calibrated.impl();
+    SampleTable table = samples.impl().table;  // CalibrateTable consumes its table.
+    status = CalibrateTable(std::move(table), settings, &impl.run);
+    if (!status.ok()) return PublicStatus(status);
+    for (std::size_t k = 0; k < impl.run.results.size(); ++k) {
+      impl.imus.push_back(PublicImuResult(impl.run.results[k], impl.run.imus[k]));
+    }
+    impl.verdict = RunVerdict(impl.run);
+    if (impl.run.outcome != Outcome::kCalibrated) {
+      impl.outcome = {static_cast<Code>(ExitStatus(impl.run.outcome)), OutcomeMessage(impl.run)};
+    }
+    *result = std::move(calibrated);
+    return {};
+  });
 }
 
 api::Status Apply(const Result& calibration, const Samples& samples,
                   std::vector<Vector3>* calibrated_ut) {
-  const CalibrationRun& run = calibration.impl().run;
-  const SampleTable& table = samples.impl().table;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<Vector3> applied(table.values.size(), Vector3{nan, nan, nan});
-  // The rows converted to µT by the chain the calibration was made with, saturated ones left
-  // out, per IMU (pipeline/imu_samples.h).
-  for (const ImuSamples& imu : SplitByImu(table, run.chain)) {
-    const ImuCalibration* fitted = nullptr;
-    for (const ImuCalibration& result : run.results) {
-      if (result.imu == imu.name && result.fit_ok) fitted = &result;
+  return Guarded([&]() -> api::Status {
+    const CalibrationRun& run = calibration.impl().run;
+    const SampleTable& table = samples.impl().table;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::vector<Vector3> applied(table.values.size(), Vector3{nan, nan, nan});
+    // The rows converted to µT by the chain the calibration was made with, saturated ones left
+    // out, per IMU (pipeline/imu_samples.h).
+    for (const ImuSamples& imu : SplitByImu(table, run.chain)) {
+      const ImuCalibration* fitted = nullptr;
+      for (const ImuCalibration& result : run.results) {
+        if (result.imu == imu.name && result.fit_ok) fitted = &result;
+      }
+      if (fitted == nullptr) continue;
+      // Rotated after the soft iron, in `ironfit apply`'s order (pipeline/apply.cc), so that the
+      // two give the same bits.
+      const Eigen::Matrix3d rotation =
+          fitted->alignment ? fitted->alignment->rotation : Eigen::Matrix3d::Identity();
+      for (std::size_t i = 0; i < imu.field_ut.size(); ++i) {
+        applied[imu.RowOf(i)] =
+            PublicVector(rotation * fitted->fit.calibration.Apply(imu.field_ut[i]));
+      }
     }
-    if (fitted == nullptr) continue;
-    // Rotated after the soft iron, in `ironfit apply`'s order (pipeline/apply.cc), so that the
-    // two give the same bits.
-    const Eigen::Matrix3d rotation =
-        fitted->alignment ? fitted->alignment->rotation : Eigen::Matrix3d::Identity();
-    for (std::size_t i = 0; i < imu.field_ut.size(); ++i) {
-      applied[imu.RowOf(i)] =
-          PublicVector(rotation * fitted->fit.calibration.Apply(imu.field_ut[i]));
-    }
-  }
-  *calibrated_ut = std::move(applied);
-  return {};
+    *calibrated_ut = std::move(applied);
+    return {};
+  });
 }
 
 }  // namespace api

@@ -4,6 +4,8 @@
 #define IRONFIT_LIBRARY_LIBRARY_INTERNAL_H_
 
 #include <Eigen/Core>
+#include <exception>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,22 @@ struct Result::Impl {
   std::string verdict = "fail";
   api::Status outcome;
 };
+
+// Runs a public function's body. The layers report what a user's input can make fail as a
+// Status; what is left (an allocation that fails on a huge input, a library's exception) must
+// not cross the interface either, so it becomes kUnavailable with what it said.
+template <typename Body>
+api::Status Guarded(Body body) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return {Code::kUnavailable, "out of memory"};
+  } catch (const std::exception& error) {
+    return {Code::kUnavailable, std::string("internal error: ") + error.what()};
+  } catch (...) {
+    return {Code::kUnavailable, "internal error"};
+  }
+}
 
 // The layers' Status as the public one: the same message, the code as `ironfit` exits.
 api::Status PublicStatus(const ironfit::Status& status);

@@ -108,14 +108,16 @@ std::string Result::ToJson() const {
 }
 
 api::Status Result::Write(const OutputFiles& files) const {
-  OutputPaths paths;
-  paths.json = files.json;
-  paths.header = files.header;
-  paths.report = files.report;
-  paths.plots_dir = files.plots_dir;
-  paths.ardupilot = files.ardupilot;
-  paths.px4 = files.px4;
-  return PublicStatus(WriteRunOutputs(impl_->run, paths, FormatUtcDate(std::time(nullptr))));
+  return Guarded([&]() -> api::Status {
+    OutputPaths paths;
+    paths.json = files.json;
+    paths.header = files.header;
+    paths.report = files.report;
+    paths.plots_dir = files.plots_dir;
+    paths.ardupilot = files.ardupilot;
+    paths.px4 = files.px4;
+    return PublicStatus(WriteRunOutputs(impl_->run, paths, FormatUtcDate(std::time(nullptr))));
+  });
 }
 
 }  // namespace api

@@ -96,58 +96,64 @@ ironfit::Status ReadOptionsOf(const Options& options, SamplesCsvOptions* csv) {
 }  // namespace
 
 api::Status ReadSamples(const std::string& path, const Options& options, Samples* samples) {
-  SamplesCsvOptions csv;
-  ironfit::Status status = ReadOptionsOf(options, &csv);
-  SampleTable table;
-  if (status.ok()) status = ReadSamplesFile(path, csv, &table);
-  if (status.ok()) samples->impl().table = std::move(table);
-  return PublicStatus(status);
+  return Guarded([&]() -> api::Status {
+    SamplesCsvOptions csv;
+    ironfit::Status status = ReadOptionsOf(options, &csv);
+    SampleTable table;
+    if (status.ok()) status = ReadSamplesFile(path, csv, &table);
+    if (status.ok()) samples->impl().table = std::move(table);
+    return PublicStatus(status);
+  });
 }
 
 api::Status ParseSamples(const std::string& bytes, const std::string& source_name,
                          const Options& options, Samples* samples) {
-  SamplesCsvOptions csv;
-  ironfit::Status status = ReadOptionsOf(options, &csv);
-  SampleTable table;
-  if (status.ok()) status = ReadSamplesBytes(bytes, source_name, csv, &table);
-  if (status.ok()) samples->impl().table = std::move(table);
-  return PublicStatus(status);
+  return Guarded([&]() -> api::Status {
+    SamplesCsvOptions csv;
+    ironfit::Status status = ReadOptionsOf(options, &csv);
+    SampleTable table;
+    if (status.ok()) status = ReadSamplesBytes(bytes, source_name, csv, &table);
+    if (status.ok()) samples->impl().table = std::move(table);
+    return PublicStatus(status);
+  });
 }
 
 api::Status SamplesFromValues(const std::vector<Vector3>& values, const std::vector<Vector3>& accel,
                               const std::string& source_name, Samples* samples) {
-  if (!accel.empty() && accel.size() != values.size()) {
-    return {Code::kBadInput, source_name + ": " + std::to_string(accel.size()) +
-                                 " accelerometer values for " + std::to_string(values.size()) +
-                                 " field values (give one per field value, or none)"};
-  }
-  const auto check = [&](const std::vector<Vector3>& rows, const char* what, std::string* error) {
-    for (std::size_t row = 0; row < rows.size(); ++row) {
-      for (int axis = 0; axis < 3; ++axis) {
-        if (std::isfinite(rows[row][axis])) continue;
-        std::ostringstream message;
-        message << source_name << ": " << what << " " << row << " (from 0) has " << rows[row][axis]
-                << " in "
-                << "xyz"[axis] << ": values must be finite";
-        *error = message.str();
-        return false;
-      }
+  return Guarded([&]() -> api::Status {
+    if (!accel.empty() && accel.size() != values.size()) {
+      return {Code::kBadInput, source_name + ": " + std::to_string(accel.size()) +
+                                   " accelerometer values for " + std::to_string(values.size()) +
+                                   " field values (give one per field value, or none)"};
     }
-    return true;
-  };
-  std::string error;
-  if (!check(values, "value", &error) || !check(accel, "accelerometer value", &error)) {
-    return {Code::kBadInput, error};
-  }
-  SampleTable table;
-  table.format = "values";
-  table.source = source_name;
-  table.columns = {"x", "y", "z"};
-  table.first_line = 1;
-  for (const Vector3& value : values) table.values.emplace_back(value[0], value[1], value[2]);
-  for (const Vector3& value : accel) table.accel.emplace_back(value[0], value[1], value[2]);
-  samples->impl().table = std::move(table);
-  return {};
+    const auto check = [&](const std::vector<Vector3>& rows, const char* what, std::string* error) {
+      for (std::size_t row = 0; row < rows.size(); ++row) {
+        for (int axis = 0; axis < 3; ++axis) {
+          if (std::isfinite(rows[row][axis])) continue;
+          std::ostringstream message;
+          message << source_name << ": " << what << " " << row << " (from 0) has "
+                  << rows[row][axis] << " in "
+                  << "xyz"[axis] << ": values must be finite";
+          *error = message.str();
+          return false;
+        }
+      }
+      return true;
+    };
+    std::string error;
+    if (!check(values, "value", &error) || !check(accel, "accelerometer value", &error)) {
+      return {Code::kBadInput, error};
+    }
+    SampleTable table;
+    table.format = "values";
+    table.source = source_name;
+    table.columns = {"x", "y", "z"};
+    table.first_line = 1;
+    for (const Vector3& value : values) table.values.emplace_back(value[0], value[1], value[2]);
+    for (const Vector3& value : accel) table.accel.emplace_back(value[0], value[1], value[2]);
+    samples->impl().table = std::move(table);
+    return {};
+  });
 }
 
 }  // namespace api

@@ -68,7 +68,12 @@ start=$SECONDS
 # The package tests (label package: the install, the Debian package, the Python module) test
 # what is installed and how, not the code's memory: the Release build's suite runs them, and
 # this build makes neither the module nor a package.
-ctest --test-dir "$build" -j2 --output-on-failure -E '^docs$' -LE package
+# The two tests of an uncertainty's honesty repeat one fit 50 times each to measure a
+# statistic; the Release suite runs them, and here the same code runs in the tests of one fit
+# (EllipsoidFitTest.EveryModelOnItsOwnDataWithinFourSigma, AccelAlignmentTest.Recovers...):
+# under the sanitizers they were 41 s of the suite's 250.
+statistics='^(AccelAlignmentTest.RotationUncertaintyIsHonestOverFiftySeeds|EllipsoidFitTest.StandardErrorsAreHonest)$'
+ctest --test-dir "$build" -j2 --output-on-failure -E "^docs\$|$statistics" -LE package
 echo "sanitize: test suite took $((SECONDS - start)) s"
 unset TEST_TMPDIR
 rm -rf "$test_tmp"
