@@ -167,14 +167,18 @@ void CalibrationService::GetCalibration(const httplib::Request& request,
 }
 
 void CalibrationService::GetHealth(const httplib::Request&, httplib::Response& response) {
-  int64_t count = 0;
-  const Status status = store_->Count(&count);
-  if (!status.ok()) return SendError(response, HttpStatus(OutcomeOf(status)), status.message());
-  SendJson(response, 200,
-           {{"status", "ok"},
-            {"version", IRONFIT_VERSION},
-            {"schema_version", store_->schema_version()},
-            {"calibrations", count}});
+  // The store's real state: 503 with its reason whenever a POST could not be stored now.
+  const StoreHealth health = store_->Health();
+  Json answer = {{"status", health.state},
+                 {"version", IRONFIT_VERSION},
+                 {"schema_version", store_->schema_version()},
+                 {"calibrations", health.calibrations},
+                 {"free_bytes", health.free_bytes}};
+  if (!health.ok) {
+    answer["error"] = health.message;
+    response.set_header("Retry-After", "60");
+  }
+  SendJson(response, health.ok ? 200 : HttpStatus(Outcome::kUnavailable), answer);
 }
 
 void CalibrationService::GetMetrics(const httplib::Request&, httplib::Response& response) {

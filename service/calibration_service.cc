@@ -180,13 +180,14 @@ void CalibrationService::PostCalibration(const httplib::Request& request, std::s
   StoredCalibration stored;
   stored.device = device;
   stored.verdict = RunVerdict(run);
-  metrics_.RecordFit(stored.verdict, fit_seconds);
   stored.parameters_json = RecomputeJson(query, options_.gates);
   stored.calibration_json = DumpJson(outputs.calibration);
   stored.header = std::move(outputs.header);
   stored.samples_csv = std::move(body_text);
   // The answer is sent only after the calibration is committed: a 201 means it is on disk.
   status = store_->Insert(&stored);
+  // Counted by what was stored, not what was attempted: a fit whose row failed is "unstored".
+  metrics_.RecordFit(status.ok() ? stored.verdict : "unstored", fit_seconds);
   if (!status.ok()) {
     LOG(ERROR) << "storing a calibration of device " << device << ": " << status.message();
     return SendError(response, HttpStatus(Outcome::kUnavailable),

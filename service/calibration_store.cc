@@ -2,6 +2,7 @@
 
 #include <glog/logging.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -12,12 +13,17 @@
 #include <exception>
 #include <limits>
 
+#include "service/store_sql.h"
+#include "service/store_vfs.h"
+
 #ifndef IRONFIT_VERSION
 #define IRONFIT_VERSION "unknown"
 #endif
 
 namespace ironfit {
 namespace {
+
+using namespace store_sql;  // NOLINT: the store's own plumbing (store_sql.h).
 
 // Long enough to ride out another process's checkpoint or a burst of writers, short enough that
 // a station gets an answer (Unavailable) rather than a hung request when the file stays locked.
@@ -29,84 +35,6 @@ constexpr int kCompressionLevel = 6;
 // Deflate cannot expand more than this (zlib's FAQ: 1032:1); a stored size beyond it means a
 // corrupt row, which must not make us allocate gigabytes before uncompress finds out.
 constexpr int64_t kMaxDeflateRatio = 1032;
-
-class Statement {
- public:
-  Statement() = default;
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  sqlite3_stmt* get() const { return stmt_; }
-  sqlite3_stmt** out() { return &stmt_; }
-  void Finalize() {
-    sqlite3_finalize(stmt_);
-    stmt_ = nullptr;
-  }
-
- private:
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
-// SQLite's words for the last error and, when it comes from the system (a missing directory,
-// a full disk), the system's too, which say more.
-std::string Describe(sqlite3* db, int rc) {
-  std::string text = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-  const int primary = rc & 0xff;
-  const int system_errno = db != nullptr ? sqlite3_system_errno(db) : 0;
-  if ((primary == SQLITE_CANTOPEN || primary == SQLITE_IOERR || primary == SQLITE_FULL) &&
-      system_errno != 0) {
-    text += std::string(" (") + std::strerror(system_errno) + ")";
-  }
-  return text;
-}
-
-// Every failure once the database is open is the storage's, not the request's.
-Status Failure(sqlite3* db, const std::string& path, const std::string& what, int rc) {
-  return Status::Unavailable(path + ": cannot " + what + ": " + Describe(db, rc));
-}
-
-Status Prepare(sqlite3* db, const std::string& path, const std::string& sql, Statement* stmt) {
-  const int rc = sqlite3_prepare_v2(db, sql.c_str(), -1, stmt->out(), nullptr);
-  if (rc != SQLITE_OK) return Failure(db, path, "prepare a query", rc);
-  return Status::Ok();
-}
-
-// For constant SQL only (schema steps, pragmas, transaction control): nothing from a request.
-Status Exec(sqlite3* db, const std::string& path, const std::string& what, const char* sql) {
-  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, nullptr);
-  if (rc != SQLITE_OK) return Failure(db, path, what, rc);
-  return Status::Ok();
-}
-
-int BindText(sqlite3_stmt* stmt, int index, const std::string& text) {
-  // SQLITE_STATIC: the strings outlive the step that reads them.
-  return sqlite3_bind_text64(stmt, index, text.data(), text.size(), SQLITE_STATIC, SQLITE_UTF8);
-}
-
-std::string ColumnText(sqlite3_stmt* stmt, int column) {
-  const unsigned char* text = sqlite3_column_text(stmt, column);
-  if (text == nullptr) return std::string();
-  return std::string(reinterpret_cast<const char*>(text),
-                     static_cast<std::size_t>(sqlite3_column_bytes(stmt, column)));
-}
-
-// Prepares a constant query (a pragma, a count) and steps to its first row.
-Status StepToRow(sqlite3* db, const std::string& path, const std::string& what, const char* sql,
-                 Statement* stmt, int* rc_out = nullptr) {
-  int rc = sqlite3_prepare_v2(db, sql, -1, stmt->out(), nullptr);
-  if (rc == SQLITE_OK) rc = sqlite3_step(stmt->get());
-  if (rc_out != nullptr) *rc_out = rc;
-  if (rc != SQLITE_ROW) return Failure(db, path, what, rc);
-  return Status::Ok();
-}
-
-Status ReadUserVersion(sqlite3* db, const std::string& path, int* rc, int* version) {
-  Statement stmt;
-  Status status = StepToRow(db, path, "read the schema version", "PRAGMA user_version", &stmt, rc);
-  if (status.ok()) *version = sqlite3_column_int(stmt.get(), 0);
-  return status;
-}
 
 std::string NowUtc() {
   const int64_t ms = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -120,96 +48,6 @@ std::string NowUtc() {
   char text[48];
   std::snprintf(text, sizeof(text), "%s.%03dZ", date, static_cast<int>(ms % 1000));
   return text;
-}
-
-// --- Schema. Each step takes the schema from the previous version to its own; Migrate runs it in
-// a transaction together with the user_version update. Steps are never edited once released:
-// a change is a new step.
-
-Status CreateVersion1(sqlite3* db, const std::string& path) {
-  return Exec(db, path, "create the table", R"sql(
-      CREATE TABLE calibrations(
-        id INTEGER PRIMARY KEY AUTOINCREMENT,
-        device TEXT NOT NULL,
-        created_at TEXT NOT NULL,
-        verdict TEXT NOT NULL CHECK(verdict IN ('pass', 'fail')),
-        parameters TEXT NOT NULL,
-        calibration TEXT NOT NULL,
-        header TEXT NOT NULL DEFAULT '',
-        samples BLOB NOT NULL,
-        samples_bytes INTEGER NOT NULL);
-  )sql");
-}
-
-Status MigrateToVersion2(sqlite3* db, const std::string& path) {
-  // Latest and History look a device up; without the index each request scans the table.
-  // samples_encoding lets a later version change the compression without rewriting old rows.
-  Status status = Exec(db, path, "add the index, the encoding column and the meta table", R"sql(
-      CREATE INDEX calibrations_by_device ON calibrations(device, id);
-      ALTER TABLE calibrations ADD COLUMN samples_encoding TEXT NOT NULL DEFAULT 'zlib';
-      CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
-  )sql");
-  if (!status.ok()) return status;
-  Statement stmt;
-  status = Prepare(db, path, "INSERT INTO meta(key, value) VALUES('created_by', ?1)", &stmt);
-  if (!status.ok()) return status;
-  static const std::string kCreatedBy = "ironfit " IRONFIT_VERSION;
-  int rc = BindText(stmt.get(), 1, kCreatedBy);
-  if (rc == SQLITE_OK) rc = sqlite3_step(stmt.get());
-  if (rc != SQLITE_DONE) return Failure(db, path, "record the creator", rc);
-  return Status::Ok();
-}
-
-struct Migration {
-  int version;
-  Status (*step)(sqlite3* db, const std::string& path);
-};
-
-// The schema this build writes: the last migration's version.
-constexpr int kCurrentSchemaVersion = 2;
-
-constexpr Migration kMigrations[] = {
-    {1, &CreateVersion1},
-    {2, &MigrateToVersion2},
-};
-static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kCurrentSchemaVersion,
-              "one migration step per schema version");
-
-void RollbackIfOpen(sqlite3* db) {
-  if (sqlite3_get_autocommit(db) == 0) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
-}
-
-Status Migrate(sqlite3* db, const std::string& path, int* version) {
-  for (const Migration& migration : kMigrations) {
-    CHECK_EQ(migration.version, (&migration - kMigrations) + 1) << "migration steps out of order";
-    if (migration.version <= *version) continue;
-    // IMMEDIATE takes the write lock at once: another ironfit opening the same file waits here
-    // instead of both running the step.
-    Status status = Exec(db, path, "start the schema migration", "BEGIN IMMEDIATE");
-    if (!status.ok()) return status;
-    int now = 0;
-    // Read again under the lock: another process may have migrated since Open's first read.
-    status = ReadUserVersion(db, path, nullptr, &now);
-    if (status.ok() && now < migration.version) {
-      status = migration.step(db, path);
-      if (status.ok()) {
-        // An integer of ours, not user text: a pragma's value cannot be bound.
-        const std::string sql = "PRAGMA user_version = " + std::to_string(migration.version);
-        status = Exec(db, path, "record the schema version", sql.c_str());
-      }
-      now = migration.version;
-    }
-    if (status.ok()) status = Exec(db, path, "commit the schema migration", "COMMIT");
-    if (!status.ok()) {
-      RollbackIfOpen(db);
-      return Status::Unavailable(
-          status.message() + " (migrating the schema from version " + std::to_string(*version) +
-          " to " + std::to_string(migration.version) + "; the database stays at version " +
-          std::to_string(*version) + ")");
-    }
-    *version = now;
-  }
-  return Status::Ok();
 }
 
 // --- Rows.
@@ -309,9 +147,21 @@ Status CalibrationStore::Open(const std::string& path, std::unique_ptr<Calibrati
   CHECK(store != nullptr);
   store->reset();
   if (path.empty()) return Status::BadInput("no path given for the calibration database");
+  struct stat file_stat;
+  const bool existed = ::stat(path.c_str(), &file_stat) == 0;
+  if (!existed) {
+    for (const char* suffix : {"-wal", "-shm"}) {
+      if (::stat((path + suffix).c_str(), &file_stat) == 0) {
+        return Status::BadInput(path + ": the database is missing but its " + suffix +
+                                " file is there: it was deleted or moved; restore it, or remove " +
+                                path + "-wal and " + path + "-shm to start an empty one");
+      }
+    }
+  }
   sqlite3* db = nullptr;
   const int open_rc = sqlite3_open_v2(
-      path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+      path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+      GuardedVfsName());
   // The store owns the handle from here, even a failed one, which must be closed too.
   std::unique_ptr<CalibrationStore> opened(new CalibrationStore(path, db));
   if (db == nullptr) {
@@ -374,6 +224,8 @@ Status CalibrationStore::Open(const std::string& path, std::unique_ptr<Calibrati
   if (status.ok()) status = Migrate(db, path, &version);
   if (!status.ok()) return Status::BadInput(status.message());
   opened->schema_version_ = version;
+  opened->RecordFiles();
+  if (!existed) LOG(WARNING) << path << ": no database there; created a new, empty one";
   *store = std::move(opened);
   return Status::Ok();
 }
@@ -402,7 +254,7 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
     return Status::Unavailable(path_ + ": cannot compress the samples: " + zError(zrc));
   }
   pending.compressed.resize(compressed_size);
-  pending.created_at = calibration->created_at.empty() ? NowUtc() : calibration->created_at;
+  pending.created_at = calibration->created_at;  // Filled in the transaction when empty.
 
   // Group commit: the fsync of a commit costs milliseconds, the insert microseconds. Whoever
   // finds no commit running takes every insert waiting and commits them in one transaction;
@@ -444,8 +296,26 @@ void CalibrationStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
   const auto fail_all = [&](const Status& status) {
     for (PendingInsert* pending : batch) pending->status = status;
   };
-  Status status = Exec(db_, path_, "start storing calibrations", "BEGIN IMMEDIATE");
+  Status status = CheckFilesLocked();
   if (!status.ok()) return fail_all(status);
+  status = Exec(db_, path_, "start storing calibrations", "BEGIN IMMEDIATE");
+  if (!status.ok()) return fail_all(status);
+  // The time is taken under the write lock, and never before the last row's: a row that waited
+  // for its batch must not look older than one committed before it.
+  std::string last_created_at;
+  {
+    Statement last;
+    status = StepToRow(db_, path_, "read the last calibration's time",
+                       "SELECT coalesce(max(created_at), '') FROM calibrations "
+                       "WHERE id = (SELECT max(id) FROM calibrations)",
+                       &last);
+    if (status.ok()) last_created_at = ColumnText(last.get(), 0);
+  }
+  for (PendingInsert* pending : batch) {
+    if (!status.ok()) break;
+    if (pending->created_at.empty()) pending->created_at = std::max(NowUtc(), last_created_at);
+    last_created_at = std::max(last_created_at, pending->created_at);
+  }
   Statement stmt;
   status = Prepare(db_, path_,
                    "INSERT INTO calibrations(device, created_at, verdict, parameters, "
@@ -482,10 +352,14 @@ void CalibrationStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
   // batch is durable. A failure anywhere rolls the whole batch back; each caller is told.
   if (status.ok()) status = Exec(db_, path_, "commit the calibrations", "COMMIT");
   if (!status.ok()) {
-    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    RollbackIfOpen(db_);
     for (PendingInsert* pending : batch) pending->calibration->id = 0;
+    last_write_error_ = status.message();
     return fail_all(status);
   }
+  last_write_error_.clear();
+  status = CheckFilesLocked();  // A SIGBUS in the commit: stored or not, it is not confirmed.
+  if (!status.ok()) return fail_all(status);
   VLOG(1) << "committed " << batch.size() << " calibration(s) in one transaction";
 }
 
@@ -494,6 +368,10 @@ Status CalibrationStore::Latest(const std::string& device, bool with_samples,
   CHECK(out != nullptr && found != nullptr);
   *found = false;
   std::lock_guard<std::mutex> lock(mutex_);
+  {
+    const Status files = CheckFilesLocked();
+    if (!files.ok()) return files;
+  }
   Statement stmt;
   Status status = Prepare(
       db_, path_, SelectSql(with_samples, "WHERE device = ?1 ORDER BY id DESC LIMIT 1"), &stmt);
@@ -513,6 +391,10 @@ Status CalibrationStore::History(const std::string& device, std::size_t limit,
           ? -1
           : static_cast<int64_t>(limit);
   std::lock_guard<std::mutex> lock(mutex_);
+  {
+    const Status files = CheckFilesLocked();
+    if (!files.ok()) return files;
+  }
   Statement stmt;
   // Newest first so that LIMIT keeps the newest; reversed below.
   Status status =
@@ -534,6 +416,10 @@ Status CalibrationStore::Get(int64_t id, bool with_samples, StoredCalibration* o
   CHECK(out != nullptr && found != nullptr);
   *found = false;
   std::lock_guard<std::mutex> lock(mutex_);
+  {
+    const Status files = CheckFilesLocked();
+    if (!files.ok()) return files;
+  }
   Statement stmt;
   Status status = Prepare(db_, path_, SelectSql(with_samples, "WHERE id = ?1"), &stmt);
   if (!status.ok()) return status;
@@ -545,6 +431,10 @@ Status CalibrationStore::Get(int64_t id, bool with_samples, StoredCalibration* o
 Status CalibrationStore::Count(int64_t* count) {
   CHECK(count != nullptr);
   std::lock_guard<std::mutex> lock(mutex_);
+  {
+    const Status files = CheckFilesLocked();
+    if (!files.ok()) return files;
+  }
   Statement stmt;
   Status status =
       StepToRow(db_, path_, "count the calibrations", "SELECT count(*) FROM calibrations", &stmt);
@@ -557,6 +447,10 @@ Status CalibrationStore::IntegrityCheck(std::string* result) {
   CHECK(result != nullptr);
   result->clear();
   std::lock_guard<std::mutex> lock(mutex_);
+  {
+    const Status files = CheckFilesLocked();
+    if (!files.ok()) return files;
+  }
   Statement stmt;
   Status status = Prepare(db_, path_, "PRAGMA integrity_check", &stmt);
   if (!status.ok()) return status;

@@ -15,6 +15,13 @@
 // Errors: Open returns BadInput (the database named on the command line cannot be used); once
 // open, a failure of the storage (disk full, I/O error, a lock held too long, a corrupt row) is
 // Unavailable, worth retrying or reporting as a server fault. Messages name the database file.
+//
+// The files under the store (store_health.cc): Open records the device and inode of the
+// database and of its -wal and -shm files; every call first checks that the paths still name
+// those files. A file deleted or replaced behind the store's back (rm, a restore copied over
+// it) makes that call and every later one Unavailable, for good: writing on into an unlinked
+// inode would answer 201 for calibrations that no restart can find. Health() says the same,
+// and also a read-only file, a disk below its free-space floor, or a last write that failed.
 #ifndef IRONFIT_SERVICE_CALIBRATION_STORE_H_
 #define IRONFIT_SERVICE_CALIBRATION_STORE_H_
 
@@ -33,10 +40,22 @@ struct sqlite3;
 
 namespace ironfit {
 
+// What Health() found: ok, or the first reason the store cannot take a calibration now.
+struct StoreHealth {
+  bool ok = false;
+  // "ok", "deleted", "replaced", "read_only", "disk_full", "write_failed" or "unavailable".
+  std::string state;
+  std::string message;        // Empty when ok.
+  int64_t calibrations = -1;  // Rows stored; -1 when they cannot be counted.
+  int64_t free_bytes = -1;    // Free space for the database's directory; -1 when unknown.
+};
+
 struct StoredCalibration {
   int64_t id = 0;      // Assigned by Insert.
   std::string device;  // Serial number as given by the station.
-  // UTC, ISO 8601 with milliseconds: "2026-12-14T23:17:00.123Z"; Insert fills it when empty.
+  // UTC, ISO 8601 with milliseconds: "2026-12-14T23:17:00.123Z". Insert fills it when empty,
+  // inside the write transaction and never earlier than the row before, so that it never goes
+  // backwards as ids go forwards.
   std::string created_at;
   std::string verdict;               // "pass" or "fail".
   std::string parameters_json;       // The request's parameters (a JSON object), to recompute.
@@ -51,6 +70,8 @@ class CalibrationStore {
  public:
   // Opens (creating if missing) the SQLite database at `path`: WAL journal, synchronous=FULL,
   // busy timeout, foreign keys; creates or migrates the schema to the current version.
+  // A missing file is created (and logged) only when no -wal or -shm of that name is left: those
+  // alone mean the database was deleted, and an empty one in its place would hide it.
   // BadInput when the file cannot be opened or created, is read-only, is not an SQLite database
   // (left untouched), is another program's database, cannot use WAL (e.g. on a network
   // filesystem), or has a schema version newer than this program knows (left untouched).
@@ -77,6 +98,11 @@ class CalibrationStore {
   // database is sound, otherwise SQLite's findings, one a line.
   Status IntegrityCheck(std::string* result);
 
+  // The store's real state: the files are still those opened, writable, with at least
+  // min_free_bytes free, and the last commit did not fail. Never blocks on the group commit.
+  StoreHealth Health();
+  void set_min_free_bytes(int64_t bytes) { min_free_bytes_ = bytes; }
+
   int schema_version() const { return schema_version_; }  // After Open: the current version.
   const std::string& path() const { return path_; }
   static int CurrentSchemaVersion();
@@ -91,13 +117,30 @@ class CalibrationStore {
     bool done = false;
   };
 
+  // A file the store has open, as the path named it at Open.
+  struct FileIdentity {
+    std::string path;
+    uint64_t device = 0;
+    uint64_t inode = 0;
+  };
+
   CalibrationStore(std::string path, sqlite3* db) : path_(std::move(path)), db_(db) {}
   void CommitBatch(const std::vector<PendingInsert*>& batch);
+  // store_health.cc. RecordFiles: after Open, the identities to compare with. CheckFilesLocked
+  // (mutex_ held): Unavailable when a file was deleted or replaced, or the store failed before.
+  void RecordFiles();
+  Status CheckFilesLocked();
 
   const std::string path_;
   std::mutex mutex_;   // Guards db_: the connection is opened without SQLite's own mutex.
   sqlite3* const db_;  // Owned; closed by the destructor.
   int schema_version_ = 0;
+  std::vector<FileIdentity> files_;  // The database, its -wal and -shm; set by Open.
+  std::string broken_;               // Guarded by mutex_: why every call now fails, for good.
+  std::string broken_state_;         // Guarded by mutex_: Health's state for broken_.
+  std::string last_write_error_;     // Guarded by mutex_: the last commit's failure, if any.
+  int64_t min_free_bytes_ = 64ll << 20;
+  int shm_faults_at_open_ = 0;
 
   std::mutex queue_mutex_;  // Guards queue_, committing_ and each PendingInsert::done.
   std::condition_variable queue_done_;

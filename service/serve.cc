@@ -36,6 +36,9 @@ Status ServeOptions::Check() const {
   if (port < 0 || port > 65535) return Status::BadInput("--port must be 0 to 65535");
   if (bind.empty()) return Status::BadInput("--bind needs an address (127.0.0.1, 0.0.0.0, ...)");
   if (db.empty()) return Status::BadInput("--db needs a database file");
+  if (min_free_mb < 0 || min_free_mb > (int64_t{1} << 40)) {
+    return Status::BadInput("--min_free_mb must be 0 or more (megabytes)");
+  }
   return service.Check();
 }
 
@@ -61,6 +64,7 @@ Status Serve(const ServeOptions& options) {
     pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
     return status;
   }
+  store->set_min_free_bytes(options.min_free_mb << 20);
   ListeningServer server;
   CalibrationService service(store.get(), options.service);
   service.Install(&server);

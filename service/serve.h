@@ -4,6 +4,7 @@
 #ifndef IRONFIT_SERVICE_SERVE_H_
 #define IRONFIT_SERVICE_SERVE_H_
 
+#include <cstdint>
 #include <string>
 
 #include "common/status.h"
@@ -15,6 +16,8 @@ struct ServeOptions {
   std::string bind = "127.0.0.1";  // Loopback: a station on another host needs --bind.
   int port = 8080;                 // 0: any free port (printed on stdout).
   std::string db = "ironfit.db";
+  // /healthz answers 503 "disk_full" below this much free space beside the database.
+  int64_t min_free_mb = 64;
   ServiceOptions service;
 
   Status Check() const;

@@ -101,11 +101,12 @@ std::string ServiceMetrics::Format(int64_t stored_calibrations) const {
   out += "# TYPE ironfit_http_requests_in_flight gauge\n";
   out += "ironfit_http_requests_in_flight " + std::to_string(in_flight_) + "\n";
   out +=
-      "# HELP ironfit_fits_total Calibrations computed, by verdict (undetermined: the data "
-      "could not determine one).\n";
+      "# HELP ironfit_fits_total Calibrations computed, by verdict: pass and fail count the "
+      "stored ones, unstored those the store refused (answered 503), undetermined those the "
+      "data could not determine.\n";
   out += "# TYPE ironfit_fits_total counter\n";
   // Every verdict appears from the start, so that a rate() over it never lacks a series.
-  for (const char* verdict : {"pass", "fail", "undetermined"}) {
+  for (const char* verdict : {"pass", "fail", "unstored", "undetermined"}) {
     const auto found = fits_.find(verdict);
     out += std::string("ironfit_fits_total{verdict=\"") + verdict + "\"} " +
            std::to_string(found == fits_.end() ? 0 : found->second) + "\n";

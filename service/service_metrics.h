@@ -19,7 +19,8 @@ class ServiceMetrics {
   // route: a route template ("POST /v1/calibrations"), never a raw path, so that the number of
   // series stays bounded whatever clients send.
   void RecordRequest(const std::string& route, int status, double seconds);
-  // verdict: "pass", "fail" or "undetermined" (the data could not determine a calibration).
+  // verdict: "pass" or "fail" (stored), "unstored" (the store refused it), or "undetermined"
+  // (the data could not determine a calibration).
   void RecordFit(const std::string& verdict, double seconds);
   void RequestStarted();
   void RequestFinished();

@@ -56,6 +56,7 @@ add_executable(ironfit_tests
   samples_reader_test.cc
   server_process.cc
   service_load.cc
+  service_store_test.cc
   service_test.cc
   sensor_chain_test.cc
   sensor_registry_test.cc

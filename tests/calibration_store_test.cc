@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <mutex>
 #include <regex>
 #include <set>
@@ -588,6 +589,86 @@ TEST_F(CalibrationStoreTest, CorruptSamplesAreUnavailable) {
     EXPECT_TRUE(found);
     EXPECT_EQ(out.device, c->device);
   }
+}
+
+TEST_F(CalibrationStoreTest, CreatedAtNeverGoesBackwardsAsIdsGoForwards) {
+  auto store = OpenOrDie(PathOf("clock.db"));
+  ASSERT_NE(store, nullptr);
+  // A row stamped later than the clock (a clock stepped back since): the next is not earlier.
+  StoredCalibration ahead = Calibration("SN-T");
+  ahead.created_at = "2999-01-01T00:00:00.000Z";
+  ASSERT_TRUE(store->Insert(&ahead).ok());
+  StoredCalibration next = Calibration("SN-T");
+  ASSERT_TRUE(store->Insert(&next).ok());
+  EXPECT_EQ(next.created_at, ahead.created_at);
+  // Many writers through the group commit: the stamps follow the ids.
+  auto fresh = OpenOrDie(PathOf("clock2.db"));
+  ASSERT_NE(fresh, nullptr);
+  std::vector<std::thread> writers;
+  for (int w = 0; w < 4; ++w) {
+    writers.emplace_back([&] {
+      for (int i = 0; i < 25; ++i) {
+        StoredCalibration c = Calibration("SN-M");
+        c.samples_csv = RealisticCsv(200 + 50 * i);
+        EXPECT_TRUE(fresh->Insert(&c).ok());
+      }
+    });
+  }
+  for (std::thread& writer : writers) writer.join();
+  std::vector<StoredCalibration> history;
+  ASSERT_TRUE(fresh->History("SN-M", 0, &history).ok());
+  ASSERT_EQ(history.size(), 100u);
+  for (std::size_t i = 1; i < history.size(); ++i) {
+    EXPECT_LE(history[i - 1].created_at, history[i].created_at) << "id " << history[i].id;
+  }
+}
+
+TEST_F(CalibrationStoreTest, ADeletedFileMakesEveryCallUnavailable) {
+  const std::string path = PathOf("deleted.db");
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  StoredCalibration first = Calibration("SN-X");
+  ASSERT_TRUE(store->Insert(&first).ok());
+  EXPECT_TRUE(store->Health().ok);
+  fs::remove(path);
+  StoredCalibration second = Calibration("SN-X");
+  const Status status = store->Insert(&second);
+  EXPECT_EQ(status.code(), Status::Code::kUnavailable);
+  EXPECT_NE(status.message().find("deleted"), std::string::npos) << status.message();
+  EXPECT_EQ(second.id, 0);
+  int64_t count = 0;
+  EXPECT_EQ(store->Count(&count).code(), Status::Code::kUnavailable);
+  const StoreHealth health = store->Health();
+  EXPECT_FALSE(health.ok);
+  EXPECT_EQ(health.state, "deleted");
+  // Its -wal and -shm are still there (the store has them open): a new Open must not make an
+  // empty database beside them.
+  const std::string message = ExpectOpenRefused(path);
+  EXPECT_NE(message.find("-wal"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST_F(CalibrationStoreTest, AReplacedFileIsUnavailable) {
+  const std::string path = PathOf("replaced.db");
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  StoredCalibration first = Calibration("SN-R");
+  ASSERT_TRUE(store->Insert(&first).ok());
+  fs::copy_file(path, path + ".copy");
+  fs::rename(path + ".copy", path);
+  StoredCalibration second = Calibration("SN-R");
+  EXPECT_EQ(store->Insert(&second).code(), Status::Code::kUnavailable);
+  EXPECT_EQ(store->Health().state, "replaced");
+}
+
+TEST_F(CalibrationStoreTest, HealthSaysDiskFullBelowTheFloor) {
+  auto store = OpenOrDie(PathOf("floor.db"));
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->Health().state, "ok");
+  store->set_min_free_bytes(std::numeric_limits<int64_t>::max());
+  const StoreHealth health = store->Health();
+  EXPECT_EQ(health.state, "disk_full");
+  EXPECT_EQ(health.calibrations, 0);
 }
 
 }  // namespace

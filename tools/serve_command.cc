@@ -22,6 +22,7 @@ DEFINE_string(db, "ironfit.db", "serve: the SQLite database of calibrations (mad
 DEFINE_int32(max_connections, 64, "serve: connections served at once");
 DEFINE_uint64(max_body_bytes, 16u << 20, "serve: largest request body (413 beyond)");
 DEFINE_uint64(max_samples, 500000, "serve: most samples in one request (413 beyond)");
+DEFINE_int64(min_free_mb, 64, "serve: /healthz is 503 with less free space beside --db");
 DEFINE_double(request_timeout_s, 30, "serve: socket read/write and fit-queue time limit");
 
 namespace ironfit {
@@ -58,6 +59,7 @@ int RunServeCommand(const std::vector<std::string>& arguments) {
   Status status = ParseServePort(FLAGS_port, &options.port);
   if (!status.ok()) return ReportFailure(status);
   options.db = FLAGS_db;
+  options.min_free_mb = FLAGS_min_free_mb;
   // --threads fits side by side, each on one thread: requests are small, and one core per fit
   // keeps a slow request from slowing the others.
   options.service.fit_threads = ParallelThreads();

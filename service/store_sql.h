@@ -1,0 +1,110 @@
+// The SQL plumbing the store's files share (calibration_store.cc, store_schema.cc,
+// attempt_store.cc): a statement that finalizes itself, errors that name the file, and the
+// schema's version and migration. Private to service/: SQLite stays out of the store's header.
+#ifndef IRONFIT_SERVICE_STORE_SQL_H_
+#define IRONFIT_SERVICE_STORE_SQL_H_
+
+#include <sqlite3.h>
+
+#include <cstring>
+#include <string>
+
+#include "common/status.h"
+
+namespace ironfit {
+namespace store_sql {
+
+// The schema this build writes: the last migration's version (store_schema.cc).
+constexpr int kCurrentSchemaVersion = 2;
+
+// Takes the schema from *version to kCurrentSchemaVersion one step at a time, each step in its
+// own transaction; *version is the version reached, also on failure (store_schema.cc).
+Status Migrate(sqlite3* db, const std::string& path, int* version);
+
+class Statement {
+ public:
+  Statement() = default;
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  sqlite3_stmt* get() const { return stmt_; }
+  sqlite3_stmt** out() { return &stmt_; }
+  void Finalize() {
+    sqlite3_finalize(stmt_);
+    stmt_ = nullptr;
+  }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+// SQLite's words for the last error and, when it comes from the system (a missing directory,
+// a full disk), the system's too, which say more.
+inline std::string Describe(sqlite3* db, int rc) {
+  std::string text = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  const int primary = rc & 0xff;
+  const int system_errno = db != nullptr ? sqlite3_system_errno(db) : 0;
+  if ((primary == SQLITE_CANTOPEN || primary == SQLITE_IOERR || primary == SQLITE_FULL) &&
+      system_errno != 0) {
+    text += std::string(" (") + std::strerror(system_errno) + ")";
+  }
+  return text;
+}
+
+// Every failure once the database is open is the storage's, not the request's.
+inline Status Failure(sqlite3* db, const std::string& path, const std::string& what, int rc) {
+  return Status::Unavailable(path + ": cannot " + what + ": " + Describe(db, rc));
+}
+
+inline Status Prepare(sqlite3* db, const std::string& path, const std::string& sql,
+                      Statement* stmt) {
+  const int rc = sqlite3_prepare_v2(db, sql.c_str(), -1, stmt->out(), nullptr);
+  if (rc != SQLITE_OK) return Failure(db, path, "prepare a query", rc);
+  return Status::Ok();
+}
+
+// For constant SQL only (schema steps, pragmas, transaction control): nothing from a request.
+inline Status Exec(sqlite3* db, const std::string& path, const std::string& what, const char* sql) {
+  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK) return Failure(db, path, what, rc);
+  return Status::Ok();
+}
+
+inline int BindText(sqlite3_stmt* stmt, int index, const std::string& text) {
+  // SQLITE_STATIC: the strings outlive the step that reads them.
+  return sqlite3_bind_text64(stmt, index, text.data(), text.size(), SQLITE_STATIC, SQLITE_UTF8);
+}
+
+inline std::string ColumnText(sqlite3_stmt* stmt, int column) {
+  const unsigned char* text = sqlite3_column_text(stmt, column);
+  if (text == nullptr) return std::string();
+  return std::string(reinterpret_cast<const char*>(text),
+                     static_cast<std::size_t>(sqlite3_column_bytes(stmt, column)));
+}
+
+// Prepares a constant query (a pragma, a count) and steps to its first row.
+inline Status StepToRow(sqlite3* db, const std::string& path, const std::string& what,
+                        const char* sql, Statement* stmt, int* rc_out = nullptr) {
+  int rc = sqlite3_prepare_v2(db, sql, -1, stmt->out(), nullptr);
+  if (rc == SQLITE_OK) rc = sqlite3_step(stmt->get());
+  if (rc_out != nullptr) *rc_out = rc;
+  if (rc != SQLITE_ROW) return Failure(db, path, what, rc);
+  return Status::Ok();
+}
+
+inline Status ReadUserVersion(sqlite3* db, const std::string& path, int* rc, int* version) {
+  Statement stmt;
+  Status status = StepToRow(db, path, "read the schema version", "PRAGMA user_version", &stmt, rc);
+  if (status.ok()) *version = sqlite3_column_int(stmt.get(), 0);
+  return status;
+}
+
+inline void RollbackIfOpen(sqlite3* db) {
+  if (sqlite3_get_autocommit(db) == 0) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+}  // namespace store_sql
+}  // namespace ironfit
+
+#endif  // IRONFIT_SERVICE_STORE_SQL_H_
