@@ -1,5 +1,5 @@
 # The calibration service's storage. SQLite and zlib stay private: the header names neither.
-add_library(ironfit_store calibration_store.cc store_health.cc store_schema.cc store_vfs.cc)
+add_library(ironfit_store attempt_store.cc calibration_store.cc store_health.cc store_schema.cc store_vfs.cc)
 target_link_libraries(ironfit_store PUBLIC ironfit_common PRIVATE SQLite::SQLite3 ZLIB::ZLIB glog::glog)
 
 # The HTTP service: Debian's cpp-httplib, a compiled library whose header must see the same

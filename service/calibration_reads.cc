@@ -116,6 +116,32 @@ void CalibrationService::GetHistory(const httplib::Request& request, httplib::Re
   SendJson(response, 200, answer);
 }
 
+void CalibrationService::GetAttempts(const httplib::Request& request, httplib::Response& response) {
+  std::string device;
+  std::vector<StoredAttempt> attempts;
+  if (!ReadDevice(request, response, &device)) return;
+  const Status status = store_->Attempts(device, 0, &attempts);
+  if (!AnswerStore(status, !attempts.empty(), "device " + device + " has no refused request",
+                   response)) {
+    return;
+  }
+  Json answer;
+  answer["device"] = device;
+  Json list = Json::array();
+  for (const StoredAttempt& attempt : attempts) {
+    Json query = Json::parse(attempt.query_json, nullptr, /*allow_exceptions=*/false);
+    list.push_back({{"id", attempt.id},
+                    {"created_at", attempt.created_at},
+                    {"status", attempt.http_status},
+                    {"error", attempt.reason},
+                    {"query", query.is_discarded() ? Json(attempt.query_json) : query},
+                    {"samples_bytes", attempt.samples_bytes},
+                    {"samples_kept", attempt.samples_kept}});
+  }
+  answer["attempts"] = std::move(list);
+  SendJson(response, 200, answer);
+}
+
 void CalibrationService::GetCalibration(const httplib::Request& request,
                                         httplib::Response& response) {
   const std::string text = request.matches[1];

@@ -151,8 +151,40 @@ bool CalibrationService::Calibrate(const std::string& body_text, const FitSettin
   return calibrated.ok();
 }
 
-void CalibrationService::PostCalibration(const httplib::Request& request, std::string body_text,
+void CalibrationService::PostCalibration(const httplib::Request& request, std::string body,
                                          httplib::Response& response) {
+  AnswerPost(request, body, response);
+  if (response.status == 400 || response.status == 422) RecordAttempt(request, body, response);
+}
+
+void CalibrationService::RecordAttempt(const httplib::Request& request, std::string& body,
+                                       const httplib::Response& response) {
+  StoredAttempt attempt;
+  attempt.device = request.get_param_value("device");
+  // Listed by device: a request without a well-formed one cannot be asked for, so is not kept.
+  if (!CheckDevice(attempt.device).ok()) return;
+  attempt.http_status = response.status;
+  const Json answer = Json::parse(response.body, nullptr, /*allow_exceptions=*/false);
+  attempt.reason = answer.is_object() && answer.contains("error") && answer["error"].is_string()
+                       ? answer["error"].get<std::string>()
+                       : "HTTP " + std::to_string(response.status);
+  // The query as sent, as a calibration's request keeps it; echoed text by the one UTF-8 rule.
+  Json query = Json::object();
+  for (const auto& [name, value] : request.params) {
+    const std::string key = Printable(name);
+    if (!query.contains(key)) query[key] = Printable(value);
+  }
+  attempt.query_json = DumpJson(query);
+  attempt.samples_csv = std::move(body);
+  const Status status = store_->InsertAttempt(options_.store_failed_samples, &attempt);
+  if (!status.ok()) {
+    LOG(WARNING) << "storing a refused request of device " << attempt.device << ": "
+                 << status.message();
+  }
+}
+
+void CalibrationService::AnswerPost(const httplib::Request& request, std::string& body_text,
+                                    httplib::Response& response) {
   std::string device;
   FitParameters parameters;
   Json query;

@@ -2,6 +2,7 @@
 //   POST /v1/calibrations?device=SERIAL&sensor=...   body: samples CSV  -> 201 calibration
 //   GET  /v1/devices/SERIAL/calibration    the latest     GET /v1/devices/SERIAL/calibrations
 //   GET  /v1/calibrations/ID[?format=json|header|csv|html|parm|params]
+//   GET  /v1/devices/SERIAL/attempts       its refused POSTs (400, 422), stored as attempts
 //   GET  /healthz    GET /metrics
 // A request goes through the same parameters, reader, calibration and quality gates as
 // `ironfit fit` (pipeline/fit_parameters.h, pipeline/calibration_run.h) and its outputs are
@@ -46,6 +47,9 @@ struct ServiceOptions {
   int max_connections = 64;
   // Socket reads and writes, and the wait for a fit slot, give up after this long.
   double request_timeout_s = 30.0;
+  // A refused POST (400, 422) is stored as an attempt; its samples too only when this is set
+  // (they may be large, and are mostly a station's mistake).
+  bool store_failed_samples = false;
   QualityGates gates;  // The line's policy: set by the server, not by a station.
 
   Status Check() const;
@@ -61,8 +65,14 @@ class CalibrationService {
   const ServiceMetrics& metrics() const { return metrics_; }
 
  private:
+  // Answers the POST (AnswerPost), then stores a 400 or 422 as an attempt (RecordAttempt).
   void PostCalibration(const httplib::Request& request, std::string body,
                        httplib::Response& response);
+  // Moves from `body` only when it stores a calibration.
+  void AnswerPost(const httplib::Request& request, std::string& body, httplib::Response& response);
+  void RecordAttempt(const httplib::Request& request, std::string& body,
+                     const httplib::Response& response);
+  void GetAttempts(const httplib::Request& request, httplib::Response& response);
   // Reads the body and calibrates it in a fit slot; false when it answered a refusal.
   bool Calibrate(const std::string& body_text, const FitSettings& settings, CalibrationRun* run,
                  httplib::Response& response);

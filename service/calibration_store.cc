@@ -29,26 +29,9 @@ using namespace store_sql;  // NOLINT: the store's own plumbing (store_sql.h).
 // a station gets an answer (Unavailable) rather than a hung request when the file stays locked.
 constexpr int kBusyTimeoutMs = 5000;
 
-// Level 6 is zlib's default: nearly the ratio of 9 for CSV text, at a fraction of the time.
-constexpr int kCompressionLevel = 6;
-
 // Deflate cannot expand more than this (zlib's FAQ: 1032:1); a stored size beyond it means a
 // corrupt row, which must not make us allocate gigabytes before uncompress finds out.
 constexpr int64_t kMaxDeflateRatio = 1032;
-
-std::string NowUtc() {
-  const int64_t ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-                         std::chrono::system_clock::now().time_since_epoch())
-                         .count();
-  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
-  std::tm tm{};
-  gmtime_r(&seconds, &tm);
-  char date[32];
-  std::strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%S", &tm);
-  char text[48];
-  std::snprintf(text, sizeof(text), "%s.%03dZ", date, static_cast<int>(ms % 1000));
-  return text;
-}
 
 // --- Rows.
 
@@ -245,15 +228,8 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
   PendingInsert pending;
   pending.calibration = calibration;
   const std::string& samples = calibration->samples_csv;
-  pending.compressed.resize(compressBound(static_cast<uLong>(samples.size())));
-  uLongf compressed_size = static_cast<uLongf>(pending.compressed.size());
-  const int zrc = compress2(reinterpret_cast<Bytef*>(&pending.compressed[0]), &compressed_size,
-                            reinterpret_cast<const Bytef*>(samples.data()),
-                            static_cast<uLong>(samples.size()), kCompressionLevel);
-  if (zrc != Z_OK) {
-    return Status::Unavailable(path_ + ": cannot compress the samples: " + zError(zrc));
-  }
-  pending.compressed.resize(compressed_size);
+  const Status compressed = Deflate(path_, samples, &pending.compressed);
+  if (!compressed.ok()) return compressed;
   pending.created_at = calibration->created_at;  // Filled in the transaction when empty.
 
   // Group commit: the fsync of a commit costs milliseconds, the insert microseconds. Whoever
@@ -313,7 +289,8 @@ void CalibrationStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
   }
   for (PendingInsert* pending : batch) {
     if (!status.ok()) break;
-    if (pending->created_at.empty()) pending->created_at = std::max(NowUtc(), last_created_at);
+    if (pending->created_at.empty())
+      pending->created_at = std::max(FormatUtcMs(NowUnixMs()), last_created_at);
     last_created_at = std::max(last_created_at, pending->created_at);
   }
   Statement stmt;

@@ -66,6 +66,19 @@ struct StoredCalibration {
   int64_t samples_stored_bytes = 0;  // Size on disk after compression; filled by Insert and reads.
 };
 
+// A POST the service refused with 400 or 422 (attempt_store.cc): why a unit failed.
+struct StoredAttempt {
+  int64_t id = 0;             // Assigned by InsertAttempt.
+  std::string device;         // As for a calibration.
+  std::string created_at;     // As for a calibration; InsertAttempt fills it when empty.
+  int http_status = 0;        // 400 or 422.
+  std::string reason;         // The answer's "error" message.
+  std::string query_json;     // The query as sent (a JSON object).
+  std::string samples_csv;    // The body, stored only when the server keeps failed samples.
+  bool samples_kept = false;  // Whether samples_csv was stored (reads leave it empty).
+  int64_t samples_bytes = 0;  // The body's size, kept or not.
+};
+
 class CalibrationStore {
  public:
   // Opens (creating if missing) the SQLite database at `path`: WAL journal, synchronous=FULL,
@@ -92,6 +105,17 @@ class CalibrationStore {
   // samples_csv (sizes filled).
   Status History(const std::string& device, std::size_t limit, std::vector<StoredCalibration>* out);
   Status Get(int64_t id, bool with_samples, StoredCalibration* out, bool* found);
+  // Stores a refused request (one transaction; no group commit: refusals are rare). With
+  // keep_samples, samples_csv is stored (compressed); otherwise only its size.
+  Status InsertAttempt(bool keep_samples, StoredAttempt* attempt);
+  // The `limit` newest attempts of a device (0 = all), oldest first, without samples.
+  Status Attempts(const std::string& device, std::size_t limit, std::vector<StoredAttempt>* out);
+  // Deletes the calibrations and attempts created before `before` (a created_at), in one
+  // transaction; the ids of what is left are not reused (AUTOINCREMENT).
+  Status Prune(const std::string& before, int64_t* calibrations_deleted, int64_t* attempts_deleted);
+  // The created_at of `unix_ms` (milliseconds since 1970, UTC), for Prune's cutoff.
+  static std::string FormatTime(int64_t unix_ms);
+  static int64_t NowMs();
   // How many calibrations are stored (for /metrics and tests).
   Status Count(int64_t* count);
   // PRAGMA integrity_check (the full one, which reads every page): *result is "ok" when the

@@ -6,10 +6,13 @@
 #include <sys/socket.h>
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <ctime>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <thread>
 
 #include "service/calibration_store.h"
@@ -30,6 +33,54 @@ class ListeningServer : public httplib::Server {
   }
 };
 
+// --retention_days: deletes what is older, once at start and then every hour, on a thread of
+// its own, until destroyed. Each pass is one transaction, during which POSTs wait.
+class Retention {
+ public:
+  Retention(CalibrationStore* store, int days) : store_(store), days_(days) {
+    if (days_ <= 0) return;
+    PruneOnce();
+    thread_ = std::thread([this] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      while (!stop_.load()) {
+        wake_.wait_for(lock, std::chrono::hours(1), [this] { return stop_.load(); });
+        if (!stop_.load()) PruneOnce();
+      }
+    });
+  }
+  ~Retention() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+ private:
+  void PruneOnce() {
+    const int64_t day_ms = 24ll * 3600 * 1000;
+    const std::string before =
+        CalibrationStore::FormatTime(CalibrationStore::NowMs() - days_ * day_ms);
+    int64_t calibrations = 0, attempts = 0;
+    const Status status = store_->Prune(before, &calibrations, &attempts);
+    if (!status.ok()) {
+      LOG(ERROR) << "retention: " << status.message();
+      return;
+    }
+    LOG(INFO) << "retention: deleted " << calibrations << " calibrations and " << attempts
+              << " attempts created before " << before << " (--retention_days=" << days_ << ")";
+  }
+
+  CalibrationStore* store_;
+  const int64_t days_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 }  // namespace
 
 Status ServeOptions::Check() const {
@@ -38,6 +89,9 @@ Status ServeOptions::Check() const {
   if (db.empty()) return Status::BadInput("--db needs a database file");
   if (min_free_mb < 0 || min_free_mb > (int64_t{1} << 40)) {
     return Status::BadInput("--min_free_mb must be 0 or more (megabytes)");
+  }
+  if (retention_days < 0 || retention_days > 365000) {
+    return Status::BadInput("--retention_days must be 0 (keep everything) to 365000");
   }
   return service.Check();
 }
@@ -65,6 +119,7 @@ Status Serve(const ServeOptions& options) {
     return status;
   }
   store->set_min_free_bytes(options.min_free_mb << 20);
+  std::unique_ptr<Retention> retention(new Retention(store.get(), options.retention_days));
   ListeningServer server;
   CalibrationService service(store.get(), options.service);
   service.Install(&server);
@@ -128,6 +183,7 @@ Status Serve(const ServeOptions& options) {
   // listen_after_bind returns once the worker threads have joined: nothing is in flight now.
   int64_t count = 0;
   store->Count(&count).ok();
+  retention.reset();
   store.reset();
   // A signal that came after the stop began is still pending: take it, or restoring the mask
   // would deliver it and end the process with its status after a clean stop.

@@ -18,6 +18,9 @@ struct ServeOptions {
   std::string db = "ironfit.db";
   // /healthz answers 503 "disk_full" below this much free space beside the database.
   int64_t min_free_mb = 64;
+  // Calibrations and attempts older than this many days are deleted at start and then every
+  // hour; 0 keeps everything.
+  int retention_days = 0;
   ServiceOptions service;
 
   Status Check() const;

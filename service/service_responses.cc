@@ -67,6 +67,7 @@ std::string RouteTemplate(const std::string& path) {
   if (starts("/v1/calibrations/")) return "/v1/calibrations/{id}";
   if (starts("/v1/devices/") && ends("/calibrations")) return "/v1/devices/{serial}/calibrations";
   if (starts("/v1/devices/") && ends("/calibration")) return "/v1/devices/{serial}/calibration";
+  if (starts("/v1/devices/") && ends("/attempts")) return "/v1/devices/{serial}/attempts";
   return "";
 }
 

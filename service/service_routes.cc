@@ -190,6 +190,8 @@ void CalibrationService::Install(httplib::Server* server) {
               [this](const httplib::Request& q, httplib::Response& r) { GetLatest(q, r); });
   server->Get(R"(/v1/devices/([^/]*)/calibrations)",
               [this](const httplib::Request& q, httplib::Response& r) { GetHistory(q, r); });
+  server->Get(R"(/v1/devices/([^/]*)/attempts)",
+              [this](const httplib::Request& q, httplib::Response& r) { GetAttempts(q, r); });
   server->Get(R"(/v1/calibrations/([^/]*))",
               [this](const httplib::Request& q, httplib::Response& r) { GetCalibration(q, r); });
   server->Get("/healthz",

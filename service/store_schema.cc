@@ -51,6 +51,26 @@ Status MigrateToVersion2(sqlite3* db, const std::string& path) {
   return Status::Ok();
 }
 
+Status MigrateToVersion3(sqlite3* db, const std::string& path) {
+  // Refusals (400, 422) kept so that support can see why a unit failed; samples only when the
+  // server keeps them (NULL otherwise). The time indexes serve the retention's deletes.
+  return Exec(db, path, "add the attempts table", R"sql(
+      CREATE TABLE attempts(
+        id INTEGER PRIMARY KEY AUTOINCREMENT,
+        device TEXT NOT NULL,
+        created_at TEXT NOT NULL,
+        http_status INTEGER NOT NULL,
+        reason TEXT NOT NULL,
+        query TEXT NOT NULL,
+        samples BLOB,
+        samples_bytes INTEGER NOT NULL,
+        samples_encoding TEXT NOT NULL DEFAULT 'zlib');
+      CREATE INDEX attempts_by_device ON attempts(device, id);
+      CREATE INDEX attempts_by_time ON attempts(created_at);
+      CREATE INDEX calibrations_by_time ON calibrations(created_at);
+  )sql");
+}
+
 struct Migration {
   int version;
   Status (*step)(sqlite3* db, const std::string& path);
@@ -59,6 +79,7 @@ struct Migration {
 constexpr Migration kMigrations[] = {
     {1, &CreateVersion1},
     {2, &MigrateToVersion2},
+    {3, &MigrateToVersion3},
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kCurrentSchemaVersion,
               "one migration step per schema version");

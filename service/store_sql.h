@@ -5,8 +5,13 @@
 #define IRONFIT_SERVICE_STORE_SQL_H_
 
 #include <sqlite3.h>
+#include <zlib.h>
 
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 
 #include "common/status.h"
@@ -15,7 +20,7 @@ namespace ironfit {
 namespace store_sql {
 
 // The schema this build writes: the last migration's version (store_schema.cc).
-constexpr int kCurrentSchemaVersion = 2;
+constexpr int kCurrentSchemaVersion = 3;
 
 // Takes the schema from *version to kCurrentSchemaVersion one step at a time, each step in its
 // own transaction; *version is the version reached, also on failure (store_schema.cc).
@@ -102,6 +107,38 @@ inline Status ReadUserVersion(sqlite3* db, const std::string& path, int* rc, int
 
 inline void RollbackIfOpen(sqlite3* db) {
   if (sqlite3_get_autocommit(db) == 0) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
+// Samples as stored: zlib. Level 6 is zlib's default: nearly the ratio of 9 for CSV text, at a
+// fraction of the time.
+inline Status Deflate(const std::string& path, const std::string& text, std::string* out) {
+  out->resize(compressBound(static_cast<uLong>(text.size())));
+  uLongf size = static_cast<uLongf>(out->size());
+  const int rc =
+      compress2(reinterpret_cast<Bytef*>(&(*out)[0]), &size,
+                reinterpret_cast<const Bytef*>(text.data()), static_cast<uLong>(text.size()), 6);
+  if (rc != Z_OK) return Status::Unavailable(path + ": cannot compress the samples: " + zError(rc));
+  out->resize(size);
+  return Status::Ok();
+}
+
+inline int64_t NowUnixMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// The stored form of a time: UTC, ISO 8601 with milliseconds, "2026-12-14T23:17:00.123Z"; as
+// text of one width, it sorts as the times do.
+inline std::string FormatUtcMs(int64_t unix_ms) {
+  const std::time_t seconds = static_cast<std::time_t>(unix_ms / 1000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char date[32];
+  std::strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%S", &tm);
+  char text[48];
+  std::snprintf(text, sizeof(text), "%s.%03dZ", date, static_cast<int>(unix_ms % 1000));
+  return text;
 }
 
 }  // namespace store_sql

@@ -177,8 +177,8 @@ TEST_F(CalibrationStoreTest, CreatesDatabaseAtCurrentVersion) {
   const std::string path = PathOf("new.db");
   auto store = OpenOrDie(path);
   ASSERT_NE(store, nullptr);
-  EXPECT_EQ(CalibrationStore::CurrentSchemaVersion(), 2);
-  EXPECT_EQ(store->schema_version(), 2);
+  EXPECT_EQ(CalibrationStore::CurrentSchemaVersion(), 3);
+  EXPECT_EQ(store->schema_version(), 3);
   EXPECT_EQ(store->path(), path);
   int64_t count = -1;
   ASSERT_TRUE(store->Count(&count).ok());
@@ -186,7 +186,7 @@ TEST_F(CalibrationStoreTest, CreatesDatabaseAtCurrentVersion) {
 
   RawDb raw(path);
   EXPECT_EQ(raw.Query("PRAGMA journal_mode"), "wal");
-  EXPECT_EQ(raw.Query("PRAGMA user_version"), "2");
+  EXPECT_EQ(raw.Query("PRAGMA user_version"), "3");
   EXPECT_EQ(raw.Query("SELECT value FROM meta WHERE key = 'created_by'"),
             "ironfit " IRONFIT_VERSION);
   EXPECT_EQ(raw.Query("SELECT count(*) FROM sqlite_master WHERE type = 'index' AND "
@@ -342,7 +342,7 @@ TEST_F(CalibrationStoreTest, SurvivesReopen) {
   }
   auto store = OpenOrDie(path);
   ASSERT_NE(store, nullptr);
-  EXPECT_EQ(store->schema_version(), 2);
+  EXPECT_EQ(store->schema_version(), 3);
   ExpectCountAndSound(store.get(), 3);
   for (const StoredCalibration& expected : inserted) {
     StoredCalibration out;
@@ -451,7 +451,7 @@ TEST_F(CalibrationStoreTest, MigratesVersion1Database) {
   }
   auto store = OpenOrDie(path);
   ASSERT_NE(store, nullptr);
-  EXPECT_EQ(store->schema_version(), 2);
+  EXPECT_EQ(store->schema_version(), 3);
 
   StoredCalibration out;
   bool found = false;
@@ -474,13 +474,114 @@ TEST_F(CalibrationStoreTest, MigratesVersion1Database) {
   EXPECT_EQ(c.id, 2);
 
   RawDb raw(path);
-  EXPECT_EQ(raw.Query("PRAGMA user_version"), "2");
+  EXPECT_EQ(raw.Query("PRAGMA user_version"), "3");
   EXPECT_EQ(raw.Query("SELECT count(*) FROM sqlite_master WHERE type = 'index' AND "
                       "name = 'calibrations_by_device'"),
             "1");
   EXPECT_EQ(raw.Query("SELECT samples_encoding FROM calibrations WHERE id = 1"), "zlib");
   EXPECT_EQ(raw.Query("SELECT value FROM meta WHERE key = 'created_by'"),
             "ironfit " IRONFIT_VERSION);
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM attempts"), "0");
+}
+
+// Version 2 to 3: the attempts table and the time indexes; the rows stay.
+TEST_F(CalibrationStoreTest, MigratesVersion2DatabaseWithAttempts) {
+  const std::string path = PathOf("v2.db");
+  CreateVersion1(path, "x,y,z\n1,2,3\n");
+  {
+    RawDb raw(path);
+    raw.Exec(
+        "CREATE INDEX calibrations_by_device ON calibrations(device, id);"
+        "ALTER TABLE calibrations ADD COLUMN samples_encoding TEXT NOT NULL DEFAULT 'zlib';"
+        "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+        "PRAGMA user_version = 2");
+  }
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->schema_version(), 3);
+  StoredAttempt attempt;
+  attempt.device = "OLD-1";
+  attempt.http_status = 422;
+  attempt.reason = "IMU 0: the samples lie near one plane";
+  attempt.query_json = R"({"device":"OLD-1"})";
+  ASSERT_TRUE(store->InsertAttempt(false, &attempt).ok());
+  std::vector<StoredAttempt> attempts;
+  ASSERT_TRUE(store->Attempts("OLD-1", 0, &attempts).ok());
+  ASSERT_EQ(attempts.size(), 1u);
+  EXPECT_EQ(attempts[0].reason, attempt.reason);
+  int64_t count = 0;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, 1);
+  RawDb raw(path);
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM sqlite_master WHERE type = 'index' AND "
+                      "name IN ('attempts_by_device', 'attempts_by_time', 'calibrations_by_time')"),
+            "3");
+}
+
+TEST_F(CalibrationStoreTest, AttemptsKeepTheirSamplesOnlyWhenAsked) {
+  const std::string path = PathOf("attempts.db");
+  auto store = OpenOrDie(path);
+  ASSERT_NE(store, nullptr);
+  for (bool keep : {false, true}) {
+    StoredAttempt attempt;
+    attempt.device = "SN-A";
+    attempt.http_status = keep ? 422 : 400;
+    attempt.reason = keep ? "undetermined" : "bad flag";
+    attempt.query_json = R"({"device":"SN-A","sensor":"nope"})";
+    attempt.samples_csv = RealisticCsv(100);
+    ASSERT_TRUE(store->InsertAttempt(keep, &attempt).ok());
+    EXPECT_GT(attempt.id, 0);
+    EXPECT_FALSE(attempt.created_at.empty());
+  }
+  std::vector<StoredAttempt> attempts;
+  ASSERT_TRUE(store->Attempts("SN-A", 0, &attempts).ok());
+  ASSERT_EQ(attempts.size(), 2u);
+  EXPECT_EQ(attempts[0].http_status, 400);  // Oldest first.
+  EXPECT_FALSE(attempts[0].samples_kept);
+  EXPECT_TRUE(attempts[1].samples_kept);
+  EXPECT_EQ(attempts[0].samples_bytes, static_cast<int64_t>(RealisticCsv(100).size()));
+  ASSERT_TRUE(store->Attempts("SN-A", 1, &attempts).ok());
+  ASSERT_EQ(attempts.size(), 1u);
+  EXPECT_EQ(attempts[0].http_status, 422);  // The newest kept by the limit.
+  RawDb raw(path);
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM attempts WHERE samples IS NULL"), "1");
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM calibrations"), "0");
+}
+
+TEST_F(CalibrationStoreTest, PruneDeletesOnlyWhatIsOlderAndIdsAreNotReused) {
+  auto store = OpenOrDie(PathOf("prune.db"));
+  ASSERT_NE(store, nullptr);
+  const std::string cutoff = "2026-06-01T00:00:00.000Z";
+  for (const char* when : {"2026-05-31T23:59:59.999Z", "2026-06-01T00:00:00.000Z", ""}) {
+    StoredCalibration c = Calibration("SN-P");
+    c.created_at = when;
+    ASSERT_TRUE(store->Insert(&c).ok());
+    StoredAttempt attempt;
+    attempt.device = "SN-P";
+    attempt.created_at = when;
+    attempt.http_status = 400;
+    attempt.reason = "r";
+    attempt.query_json = "{}";
+    ASSERT_TRUE(store->InsertAttempt(false, &attempt).ok());
+  }
+  int64_t calibrations = -1, attempts = -1;
+  ASSERT_TRUE(store->Prune(cutoff, &calibrations, &attempts).ok());
+  EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(attempts, 1);
+  std::vector<StoredCalibration> history;
+  ASSERT_TRUE(store->History("SN-P", 0, &history).ok());
+  ASSERT_EQ(history.size(), 2u);
+  EXPECT_EQ(history[0].id, 2);
+  std::vector<StoredAttempt> left;
+  ASSERT_TRUE(store->Attempts("SN-P", 0, &left).ok());
+  EXPECT_EQ(left.size(), 2u);
+  // AUTOINCREMENT: a deleted id is never given again, even after deleting the newest.
+  ASSERT_TRUE(store->Prune("9999-01-01T00:00:00.000Z", &calibrations, &attempts).ok());
+  EXPECT_EQ(calibrations, 2);
+  StoredCalibration next = Calibration("SN-P");
+  ASSERT_TRUE(store->Insert(&next).ok());
+  EXPECT_EQ(next.id, 4);
+  EXPECT_EQ(CalibrationStore::FormatTime(0), "1970-01-01T00:00:00.000Z");
 }
 
 // A step that fails halfway (here: a table in the way of step 2's meta table, created after the

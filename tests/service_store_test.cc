@@ -1,6 +1,8 @@
 // `ironfit serve` tells the truth about its store (issue 16, item 5): a database deleted,
 // replaced, or whose shared memory cannot be written under the running server answers 503, never
 // 201, and the server lives; /healthz says what is wrong; fits_total counts what was stored.
+// And attempts are records too (item 6): a 400 or 422 is listed by its device's attempts route,
+// its samples kept only with --store_failed_samples; --retention_days deletes what is older.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -11,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "service/calibration_store.h"
 #include "tests/server_process.h"
 #include "tests/service_load.h"
 #include "tests/testing.h"
@@ -58,11 +61,19 @@ class ServiceStoreTest : public testing::Test {
   }
   std::string db() const { return dir_ + "/calibrations.db"; }
   std::string log() const { return dir_ + "/server.log"; }
-  int Post(const std::string& device = "SN-1") {
-    static const std::string body = LoadBodies(2000, 1)[0];
-    const httplib::Result reply = client_->Post(
-        ("/v1/calibrations?device=" + device + "&" + LoadQuery()).c_str(), body, "text/csv");
+  // A POST of a good recording (or `body`) with `query`: its status, -1 without an answer.
+  int Post(const std::string& device = "SN-1", const std::string& query = LoadQuery(),
+           const std::string* body = nullptr) {
+    static const std::string good = LoadBodies(2000, 1)[0];
+    const httplib::Result reply =
+        client_->Post(("/v1/calibrations?device=" + device + "&" + query).c_str(),
+                      body != nullptr ? *body : good, "text/csv");
     return reply ? reply->status : -1;
+  }
+  Json GetJson(const std::string& path, int* status) {
+    const httplib::Result reply = client_->Get(path.c_str());
+    *status = reply ? reply->status : -1;
+    return reply ? Json::parse(reply->body, nullptr, false) : Json();
   }
   // /healthz's status code and document.
   int Health(Json* health) {
@@ -134,6 +145,82 @@ TEST_F(ServiceStoreTest, HealthSaysDiskFullBelowTheFloor) {
   EXPECT_EQ(Health(&health), 503);
   EXPECT_EQ(health["status"], "disk_full") << health;
   EXPECT_GE(health["free_bytes"].get<int64_t>(), 0);
+}
+
+TEST_F(ServiceStoreTest, RefusedPostsAreListedAsAttempts) {
+  Start();
+  const std::string flat = "x,y,z\n1,2,3\n1,2,3\n";
+  ASSERT_EQ(Post("SN-A", "sensor=nope"), 400);
+  ASSERT_EQ(Post("SN-A", LoadQuery(), &flat), 422);
+  ASSERT_EQ(Post("SN-A"), 201);                        // Not an attempt.
+  ASSERT_EQ(Post("bad device!", "sensor=nope"), 400);  // No device to list it under.
+  int status = 0;
+  const Json list = GetJson("/v1/devices/SN-A/attempts", &status);
+  ASSERT_EQ(status, 200) << list;
+  EXPECT_EQ(list["device"], "SN-A");
+  const Json& attempts = list["attempts"];
+  ASSERT_EQ(attempts.size(), 2u) << list;
+  EXPECT_EQ(attempts[0]["status"], 400);
+  EXPECT_EQ(attempts[0]["query"]["sensor"], "nope");
+  EXPECT_EQ(attempts[1]["status"], 422);
+  EXPECT_LT(attempts[0]["id"].get<int64_t>(), attempts[1]["id"].get<int64_t>());
+  // The reason is the answer's own message, as the station got it.
+  const httplib::Result again =
+      client_->Post("/v1/calibrations?device=SN-B&sensor=nope", flat, "text/csv");
+  ASSERT_TRUE(again);
+  const Json answered = Json::parse(again->body);
+  const Json b = GetJson("/v1/devices/SN-B/attempts", &status);
+  ASSERT_EQ(status, 200);
+  EXPECT_EQ(b["attempts"][0]["error"], answered["error"]);
+  EXPECT_EQ(b["attempts"][0]["samples_kept"], false);
+  EXPECT_EQ(b["attempts"][0]["samples_bytes"], static_cast<int64_t>(flat.size()));
+  GetJson("/v1/devices/SN-C/attempts", &status);
+  EXPECT_EQ(status, 404);
+}
+
+TEST_F(ServiceStoreTest, FailedSamplesAreStoredOnlyWithTheFlag) {
+  Start({"--store_failed_samples"});
+  ASSERT_EQ(Post("SN-S", "sensor=nope"), 400);
+  int status = 0;
+  const Json list = GetJson("/v1/devices/SN-S/attempts", &status);
+  ASSERT_EQ(status, 200);
+  EXPECT_EQ(list["attempts"][0]["samples_kept"], true) << list;
+}
+
+TEST_F(ServiceStoreTest, RetentionDeletesWhatIsOlderAtStart) {
+  // Rows written in the past, by the store itself, before the server starts.
+  {
+    std::unique_ptr<CalibrationStore> store;
+    ASSERT_TRUE(CalibrationStore::Open(db(), &store).ok());
+    const std::string long_ago =
+        CalibrationStore::FormatTime(CalibrationStore::NowMs() - 31ll * 24 * 3600 * 1000);
+    for (const std::string& when : {long_ago, std::string()}) {
+      StoredCalibration c;
+      c.device = "SN-OLD";
+      c.created_at = when;
+      c.verdict = "pass";
+      c.parameters_json = c.calibration_json = "{}";
+      ASSERT_TRUE(store->Insert(&c).ok());
+      StoredAttempt attempt;
+      attempt.device = "SN-OLD";
+      attempt.created_at = when;
+      attempt.http_status = 400;
+      attempt.reason = "r";
+      attempt.query_json = "{}";
+      ASSERT_TRUE(store->InsertAttempt(false, &attempt).ok());
+    }
+  }
+  Start({"--retention_days=30"});
+  int status = 0;
+  GetJson("/v1/calibrations/1", &status);
+  EXPECT_EQ(status, 404) << "a calibration 31 days old outlived --retention_days=30";
+  GetJson("/v1/calibrations/2", &status);
+  EXPECT_EQ(status, 200);
+  const Json attempts = GetJson("/v1/devices/SN-OLD/attempts", &status);
+  EXPECT_EQ(attempts["attempts"].size(), 1u) << attempts;
+  EXPECT_EQ(server_.Stop(), 0);
+  EXPECT_NE(Slurp(log()).find("retention: deleted 1 calibrations and 1 attempts"),
+            std::string::npos);
 }
 
 }  // namespace

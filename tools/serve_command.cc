@@ -23,6 +23,11 @@ DEFINE_int32(max_connections, 64, "serve: connections served at once");
 DEFINE_uint64(max_body_bytes, 16u << 20, "serve: largest request body (413 beyond)");
 DEFINE_uint64(max_samples, 500000, "serve: most samples in one request (413 beyond)");
 DEFINE_int64(min_free_mb, 64, "serve: /healthz is 503 with less free space beside --db");
+DEFINE_int32(retention_days, 0,
+             "serve: delete calibrations and attempts older than this many days, at start and "
+             "hourly (0: keep everything)");
+DEFINE_bool(store_failed_samples, false,
+            "serve: also store the samples of a refused POST (400, 422) with its attempt");
 DEFINE_double(request_timeout_s, 30, "serve: socket read/write and fit-queue time limit");
 
 namespace ironfit {
@@ -60,6 +65,8 @@ int RunServeCommand(const std::vector<std::string>& arguments) {
   if (!status.ok()) return ReportFailure(status);
   options.db = FLAGS_db;
   options.min_free_mb = FLAGS_min_free_mb;
+  options.retention_days = FLAGS_retention_days;
+  options.service.store_failed_samples = FLAGS_store_failed_samples;
   // --threads fits side by side, each on one thread: requests are small, and one core per fit
   // keeps a slow request from slowing the others.
   options.service.fit_threads = ParallelThreads();
