@@ -35,11 +35,14 @@ void CalibrationStore::RecordFiles() {
 }
 
 Status CalibrationStore::CheckFilesLocked() {
-  if (broken_.empty() && GuardedShmFaults() != shm_faults_at_open_) {
+  if (!broken_.empty()) {
+    return Status::Unavailable(broken_ + "; restart the server once the database is restored");
+  }
+  if (GuardedShmFaults() != shm_faults_at_open_) {
     broken_state_ = "unavailable";
     broken_ = path_ +
-              "-shm: SQLite's shared memory could not be written (SIGBUS on its "
-              "mapping: the file made immutable, or its filesystem full or read-only)";
+              "-shm: SQLite's shared memory could not be written (SIGBUS on its mapping: the "
+              "file made immutable, or its filesystem full or read-only)";
   }
   for (const FileIdentity& file : files_) {
     if (!broken_.empty()) break;
@@ -52,11 +55,10 @@ Status CalibrationStore::CheckFilesLocked() {
       broken_state_ = "replaced";
       broken_ = file.path + ": replaced by another file while the server had it open";
     }
-    if (!broken_.empty()) {
-      LOG(ERROR) << broken_ << "; nothing more is stored or read until the server is restarted";
-    }
   }
   if (broken_.empty()) return Status::Ok();
+  // Once: from here every call fails with this message, without a line each.
+  LOG(ERROR) << broken_ << "; nothing more is stored or read until the server is restarted";
   return Status::Unavailable(broken_ + "; restart the server once the database is restored");
 }
 

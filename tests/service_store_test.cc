@@ -135,7 +135,9 @@ TEST_F(ServiceStoreTest, AnUnwritableSharedMemoryAnswers503AndTheServerLives) {
   std::system(("chattr -i '" + db() + "-shm'").c_str());
   immutable_ = false;
   EXPECT_EQ(server_.Stop(), 0);
-  EXPECT_NE(Slurp(log()).find("SIGBUS"), std::string::npos) << Slurp(log());
+  EXPECT_NE(Slurp(log()).find("shared memory could not be written (SIGBUS on its mapping"),
+            std::string::npos)
+      << Slurp(log());
 }
 
 TEST_F(ServiceStoreTest, HealthSaysDiskFullBelowTheFloor) {
