@@ -1,4 +1,8 @@
-// The storage of `ironfit serve`: every calibration answered to a station, in one SQLite file.
+// The storage of `ironfit serve`: every calibration answered to a station, and every POST
+// refused with 400 or 422 (an attempt, attempt_store.cc), in one SQLite file; Prune deletes
+// both by age (--retention_days). The interface names no SQL, so that another store (PostgreSQL)
+// can keep the same contract: ids that grow, created_at that never goes back as they do, a
+// commit before Ok, and Unavailable, never a wrong answer, when the storage under it changed.
 //
 // A row keeps what is needed to answer again and to recompute: the request's parameters and
 // samples (zlib-compressed), the calibration JSON and the firmware header that were answered.
