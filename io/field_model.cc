@@ -91,15 +91,18 @@ std::vector<std::string> CandidateDirectories() {
   const char* from_environment = std::getenv("IRONFIT_MAGNETIC_DIR");
   if (from_environment != nullptr && *from_environment != '\0') return {from_environment};
   const std::string exe_directory = ExecutableDirectory();
-  // Beside a build tree's binary, an installed binary's (PREFIX/bin), then from libironfit.so
-  // in PREFIX/lib or PREFIX/lib/<multiarch>, then the prefix the build was configured for.
-  std::vector<std::string> candidates = {exe_directory + "/share/ironfit/magnetic",
-                                         exe_directory + "/../share/ironfit/magnetic"};
+  // In a program that links libironfit.so, first the library's own model (PREFIX/lib or
+  // PREFIX/lib/<multiarch>): the program's directory (/usr/bin for python3) may hold another
+  // ironfit's. Then beside a build tree's binary, an installed binary's (PREFIX/bin), then the
+  // prefix the build was configured for.
+  std::vector<std::string> candidates;
   const std::string module_directory = ModuleDirectory();
   if (!module_directory.empty() && module_directory != exe_directory) {
     candidates.push_back(module_directory + "/../share/ironfit/magnetic");
     candidates.push_back(module_directory + "/../../share/ironfit/magnetic");
   }
+  candidates.push_back(exe_directory + "/share/ironfit/magnetic");
+  candidates.push_back(exe_directory + "/../share/ironfit/magnetic");
   candidates.push_back(IRONFIT_INSTALLED_MAGNETIC_DIR);
   return candidates;
 }

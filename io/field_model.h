@@ -3,11 +3,11 @@
 //
 // GeographicLib::MagneticModel evaluates the model (Debian libgeographiclib-dev), from the
 // files the build converts out of NOAA's WMM.COF (data/wmm_to_geographiclib.cc, data/README.md).
-// The model directory at run time: $IRONFIT_MAGNETIC_DIR if set, else
-// <directory of the executable>/share/ironfit/magnetic (the build tree), else
-// <directory of the executable>/../share/ironfit/magnetic (an installed binary), else
-// <directory of libironfit.so>/../share or /../../share (a program using the installed
-// library, even from a moved prefix), else the install prefix's compiled in.
+// The model directory at run time: $IRONFIT_MAGNETIC_DIR if set, else, in a program using
+// libironfit.so, <its directory>/../share or /../../share/ironfit/magnetic (its own model, even
+// from a moved prefix), else <directory of the executable>/share/ironfit/magnetic (the build
+// tree), else <directory of the executable>/../share/ironfit/magnetic (an installed binary),
+// else the install prefix's compiled in.
 #ifndef IRONFIT_IO_FIELD_MODEL_H_
 #define IRONFIT_IO_FIELD_MODEL_H_
 

@@ -11,7 +11,9 @@ set_target_properties(ironfit_library PROPERTIES
   OUTPUT_NAME ironfit
   EXPORT_NAME ironfit
   VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR}
+  # While 0.x a minor version may change the interface (ironfitConfigVersion below), so the
+  # soname names it: a program built against 0.6 never loads 0.7's library.
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
 target_include_directories(ironfit_library PUBLIC

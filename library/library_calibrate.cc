@@ -1,6 +1,8 @@
 // The public interface's calibration and its application (include/ironfit/ironfit.h): the
 // command line's CalibrateTable behind Calibrate, the calibration file's correction behind Apply.
+#include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "common/outcome.h"
 #include "library/library_internal.h"
@@ -30,12 +32,40 @@ std::string OutcomeMessage(const CalibrationRun& run) {
   return message;
 }
 
+// Values given in memory (SamplesFromValues) meet the rule a file's rows meet when read with
+// these options (pipeline/imu_samples.h CsvOptionsForSensor): whole counts within the
+// register's range for a counts sensor, a field some magnetometer could measure otherwise; the
+// message is the CSV reader's, with the row for the line.
+ironfit::Status CheckValues(const SampleTable& table, const SamplesCsvOptions& rule) {
+  if (table.format != "values") return ironfit::Status::Ok();  // Checked when read.
+  for (std::size_t row = 0; row < table.values.size(); ++row) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const double value = table.values[row][axis];
+      std::ostringstream message;
+      message << table.source << ": value " << row << " (from 0), "
+              << "xyz"[axis] << ": " << value;
+      if (rule.integers_only && value != std::floor(value)) {
+        message << " is not a whole count";
+        if (!rule.range_description.empty()) message << " (" << rule.range_description << ")";
+        return ironfit::Status::BadInput(message.str());
+      }
+      if (value < rule.min_value || value > rule.max_value) {
+        message << " is outside " << rule.min_value << ".." << rule.max_value;
+        if (!rule.range_description.empty()) message << ", " << rule.range_description;
+        return ironfit::Status::BadInput(message.str());
+      }
+    }
+  }
+  return ironfit::Status::Ok();
+}
+
 }  // namespace
 
 api::Status Calibrate(const Samples& samples, const Options& options, Result* result) {
   return Guarded([&]() -> api::Status {
     FitSettings settings;
     ironfit::Status status = SettingsFor(options, &settings);
+    if (status.ok()) status = CheckValues(samples.impl().table, settings.csv);
     if (!status.ok()) return PublicStatus(status);
     Result calibrated;
     Result::Impl& impl = calibrated.impl();

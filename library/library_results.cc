@@ -95,20 +95,34 @@ const std::vector<ImuResult>& Result::imus() const { return impl_->imus; }
 const std::string& Result::verdict() const { return impl_->verdict; }
 const api::Status& Result::outcome() const { return impl_->outcome; }
 
+// "" when the text cannot be made (memory): the interface lets no exception through.
 std::string Result::ToText() const {
-  const CalibrationRun& run = impl_->run;
-  return FormatTextReport(run.source, run.chain, run.results, run.input);
+  std::string text;
+  (void)Guarded([&]() -> api::Status {
+    const CalibrationRun& run = impl_->run;
+    text = FormatTextReport(run.source, run.chain, run.results, run.input);
+    return {};
+  });
+  return text;
 }
 
 std::string Result::ToJson() const {
-  RunOutputs outputs;
-  // Only an asked-for header or autopilot file can fail; the calibration file is always made.
-  (void)FormatRunOutputs(impl_->run, OutputRequest{}, &outputs);
-  return FormatJson(outputs.calibration);
+  std::string text;
+  (void)Guarded([&]() -> api::Status {
+    RunOutputs outputs;
+    // Only an asked-for header or autopilot file can fail; the calibration file is always made.
+    (void)FormatRunOutputs(impl_->run, OutputRequest{}, &outputs);
+    text = FormatJson(outputs.calibration);
+    return {};
+  });
+  return text;
 }
 
 api::Status Result::Write(const OutputFiles& files) const {
   return Guarded([&]() -> api::Status {
+    if (impl_->run.results.empty()) {
+      return {Code::kUndetermined, "no calibration to write: Calibrate has not made this result"};
+    }
     OutputPaths paths;
     paths.json = files.json;
     paths.header = files.header;

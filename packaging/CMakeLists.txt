@@ -56,7 +56,7 @@ set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 # Depends: from dpkg-shlibdeps, the run-time libraries of the program and libironfit only.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-# A shlibs file for libironfit.so.0 (and the ldconfig trigger CPack adds for a library).
+# A shlibs file for libironfit.so.0.6 (and the ldconfig trigger CPack adds for a library).
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "bash-completion")
 # The Python module (python/), where built, is for one Python version (its ABI tag) and uses
@@ -70,6 +70,10 @@ if(TARGET ironfit_python)
       "python3 (>= 3.${python_minor}~), python3 (<< 3.${python_next}), python3-numpy")
   string(APPEND CPACK_PACKAGE_DESCRIPTION "\nThe Python module ironfit binds the library.")
 endif()
+# Maintainer scripts: ldconfig (CPack's own, which these replace) and the systemd unit's
+# handling that dh_installsystemd would add: stop on remove, an enablement removed on purge.
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst
+    ${CMAKE_CURRENT_SOURCE_DIR}/debian/prerm ${CMAKE_CURRENT_SOURCE_DIR}/debian/postrm)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 # gzip at its default level: the package is a few MB and this is its build time that counts
 # (tests/deb_package_test.sh makes one in every CI run).

@@ -69,14 +69,16 @@ install(TARGETS ironfit_python LIBRARY DESTINATION ${python_install_dir})
 
 if(IRONFIT_BUILD_TESTS)
   # Python's unittest: the module's numbers against `ironfit fit --json` run on the bundled
-  # recordings (tests/test_against_cli.py).
+  # recordings (tests/test_fit_matches_cli.py).
   add_test(NAME python_bindings
     COMMAND ${Python_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tests -v)
   set(python_test_environment
     PYTHONPATH=$<TARGET_FILE_DIR:ironfit_python>
     IRONFIT_BINARY=$<TARGET_FILE:ironfit>
-    IRONFIT_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-    IRONFIT_MAGNETIC_DIR=${PROJECT_BINARY_DIR}/share/ironfit/magnetic)
+    IRONFIT_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+  # No IRONFIT_MAGNETIC_DIR: the module's fits with a location find the model from libironfit's
+  # own directory (build/lib/../share), as an installed one does.
   set_tests_properties(python_bindings PROPERTIES
-    LABELS package ENVIRONMENT "${python_test_environment}")
+    LABELS package ENVIRONMENT "${python_test_environment}"
+    ENVIRONMENT_MODIFICATION IRONFIT_MAGNETIC_DIR=unset:)
 endif()

@@ -65,8 +65,15 @@ std::string OptionText(const std::string& name, py::handle value, bool in_list =
   if (py::hasattr(value, "__fspath__")) {
     return py::str(py::module_::import("os").attr("fspath")(value)).cast<std::string>();
   }
+  // A NumPy array (which has __index__ and __float__ but is a list of values) as a sequence.
+  if (!in_list && py::isinstance<py::array>(value) &&
+      py::reinterpret_borrow<py::array>(value).ndim() > 0) {
+    return OptionText(name, value.attr("tolist")(), in_list);
+  }
   if (py::hasattr(value, "__index__")) {  // int, and NumPy's integer types.
-    return py::str(py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr())));
+    PyObject* index = PyNumber_Index(value.ptr());
+    if (index == nullptr) throw py::error_already_set();
+    return py::str(py::reinterpret_steal<py::object>(index));
   }
   if (py::hasattr(value, "__float__")) {  // float, and NumPy's floating types.
     return py::repr(py::float_(py::reinterpret_borrow<py::object>(value))).cast<std::string>();
@@ -98,12 +105,19 @@ api::Options MakeOptions(const py::dict& keywords, const py::object& gates,
     for (auto item : gates.cast<py::dict>()) {
       std::string name = py::str(item.first);
       // The command line's one flag for the two bounds, which the options hold as two gates.
-      if (name == "field_range_ut") {
-        auto range = item.second.cast<std::vector<double>>();
-        if (range.size() != 2) throw py::value_error("field_range_ut: two numbers are needed");
-        base.SetGate("min_field_ut", range[0]).SetGate("max_field_ut", range[1]);
-      } else {
-        base.SetGate(name, item.second.cast<double>());
+      try {
+        if (name == "field_range_ut") {
+          auto range = item.second.cast<std::vector<double>>();
+          if (range.size() != 2) throw py::value_error("field_range_ut: two numbers are needed");
+          base.SetGate("min_field_ut", range[0]).SetGate("max_field_ut", range[1]);
+        } else {
+          base.SetGate(name, item.second.cast<double>());
+        }
+      } catch (const py::cast_error&) {
+        throw py::type_error(
+            "gate " + name + ": " + (name == "field_range_ut" ? "two numbers" : "a number") +
+            " is needed, not " +
+            py::str(py::type::of(item.second).attr("__name__")).cast<std::string>());
       }
     }
   }
@@ -249,7 +263,7 @@ const ImuAttribute kImuAttributes[] = {
     {"samples_saturated", [](const api::ImuResult& i) { return py::cast(i.samples_saturated); },
      ""},
     {"samples_used", [](const api::ImuResult& i) { return py::cast(i.samples_used); },
-     "Samples the fit used: not saturated, not left out for spacing."},
+     "Samples the fit kept: neither saturated, left out for spacing, nor an outlier."},
     {"outliers", [](const api::ImuResult& i) { return py::cast(i.outliers); }, ""},
     {"minmax",
      [](const api::ImuResult& i) -> py::object {
@@ -282,8 +296,12 @@ const ImuAttribute kImuAttributes[] = {
      "Residual rms over the samples the fit kept."},
     {"rms_percent", [](const api::ImuResult& i) { return IfFit(i, py::float_(i.rms_percent)); },
      ""},
-    {"coverage", [](const api::ImuResult& i) { return IfFit(i, py::float_(i.coverage)); },
-     "Share of the 100 equal-area cells of directions the samples hit; None without a fit."},
+    {"coverage",
+     [](const api::ImuResult& i) -> py::object {
+       return i.minmax.ok ? py::object(py::float_(i.coverage)) : py::none();
+     },
+     "Share of the 100 equal-area cells of directions the samples hit (the calibration file's "
+     "coverage; without a fit, of the min/max-calibrated samples); None without min/max."},
     {"residuals",
      [](const api::ImuResult& i) -> py::object {
        return py::array_t<double>(i.residuals_ut.size(), i.residuals_ut.data());

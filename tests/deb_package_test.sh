@@ -128,10 +128,23 @@ flags=$(pkg-config --cflags --libs ironfit) || fail "pkg-config finds no ironfit
 for flag in $flags; do
   case $flag in -I* | -L*) [ -d "${flag:2}" ] || fail "pkg-config ironfit: no ${flag:2}" ;; esac
 done
-if printf '%s\n' "${files[@]}" | grep -q '/python3[^/]*/dist-packages/ironfit'; then
-  module=$(cd "$work" && env -u PYTHONPATH /usr/bin/python3 -c 'import ironfit; print(ironfit.__file__)') ||
-    fail "/usr/bin/python3 cannot import the installed module"
+# The module is in the package whenever the build made it; it finds its own model.
+if [ -e "$build/python" ] && ls "$build"/python/ironfit*.so >/dev/null 2>&1; then
+  printf '%s\n' "${files[@]}" | grep -q '/python3[^/]*/dist-packages/ironfit' ||
+    fail "the build made the Python module, the package does not hold it"
+  module=$(cd "$work" && env -u PYTHONPATH -u IRONFIT_MAGNETIC_DIR /usr/bin/python3 -c \
+    'import ironfit; print(ironfit.__file__)') || fail "/usr/bin/python3 cannot import the installed module"
   printf '%s\n' "${files[@]}" | grep -qxF "$module" || fail "python3 imports $module, not the package's"
+  # The same fit as the located compare_fit above, whose build.json is the build's answer.
+  located=$(cd "$work" && env -u PYTHONPATH -u IRONFIT_MAGNETIC_DIR /usr/bin/python3 -c \
+    "import ironfit; print(repr(ironfit.fit('$samples', sensor='ak8963', \
+location=(35.68, 139.69), date='2026-01-01').radius_ut))") ||
+    fail "the installed module's fit with a location failed"
+  expected=$(/usr/bin/python3 -c 'import json, sys
+print(repr(json.load(open(sys.argv[1]))["imus"][0]["fit"]["radius_ut"]))' "$work/build.json") ||
+    fail "no radius in the build's located fit"
+  [ "$located" = "$expected" ] ||
+    fail "the installed module's radius with a location is $located, the build's $expected"
 fi
 
 step "the man page"
@@ -174,6 +187,11 @@ verify=$(systemd-analyze verify "$unit" 2>&1) || fail "systemd-analyze verify: $
 # Installed, not enabled.
 [ ! -e /etc/systemd/system/multi-user.target.wants/ironfit.service ] || fail "the unit is enabled"
 
+# An administrator's enablement (what `systemctl enable` makes) must not outlive a purge.
+# --root: the links only, without a running systemd (a container's or CI's machine).
+systemctl --root=/ enable ironfit.service >/dev/null 2>&1 || fail "systemctl enable ironfit.service"
+[ -L /etc/systemd/system/multi-user.target.wants/ironfit.service ] || fail "the unit could not be enabled"
+
 step "apt-get remove --purge ironfit"
 DEBIAN_FRONTEND=noninteractive apt-get remove --purge -y -qq ironfit >"$scratch/apt.log" 2>&1 ||
   { cat "$scratch/apt.log"; fail "apt-get remove --purge"; }
@@ -187,4 +205,7 @@ for path in "${files[@]}"; do
   if [ -e "$path" ] || [ -L "$path" ]; then left+=("$path"); fi
 done
 [ ${#left[@]} -eq 0 ] || fail "left after the purge: ${left[*]}"
+[ ! -e /etc/systemd/system/multi-user.target.wants/ironfit.service ] &&
+  [ ! -L /etc/systemd/system/multi-user.target.wants/ironfit.service ] ||
+  fail "the unit's enablement is left after the purge"
 step "ok: ${#files[@]} paths installed and removed"

@@ -18,8 +18,9 @@ cmake --install "$build" --prefix "$prefix" >"$scratch/install.log" \
 for file in bin/ironfit include/ironfit/ironfit.h share/ironfit/magnetic/wmm2025.wmm; do
   [ -e "$prefix/$file" ] || fail "the prefix has no $file"
 done
-libdir=$(dirname "$(find "$prefix" -name 'libironfit.so' | head -n 1)")
-[ -n "$libdir" ] || fail "the prefix has no libironfit.so"
+library=$(find "$prefix" -name 'libironfit.so' | head -n 1)
+[ -n "$library" ] || fail "the prefix has no libironfit.so"
+libdir=$(dirname "$library")
 # Only the public interface is exported: no symbol of the layers' internals.
 if nm -D --defined-only "$libdir/libironfit.so" | c++filt | grep -v ' ironfit::api::' \
     | grep ' ironfit::'; then

@@ -113,7 +113,8 @@ Status ReadSamples(const std::string& path, const Options& options, Samples* sam
 Status ParseSamples(const std::string& bytes, const std::string& source_name,
                     const Options& options, Samples* samples);
 // Samples from values already in memory, one IMU; accel is empty or one per value. Values
-// must be finite (kBadInput naming the first that is not).
+// must be finite (kBadInput naming the first that is not); Calibrate holds them to the rule a
+// file's rows meet for its sensor options (whole counts in range for a counts sensor).
 Status SamplesFromValues(const std::vector<Vector3>& values, const std::vector<Vector3>& accel,
                          const std::string& source_name, Samples* samples);
 
@@ -182,7 +183,7 @@ struct ImuResult {
 // or none is (an existing file is replaced only once every output is ready).
 struct OutputFiles {
   std::string json;       // The calibration file (docs/calibration-format.md).
-  std::string header;     // The C header for firmware (counts sensors).
+  std::string header;     // The C header for firmware.
   std::string report;     // The HTML report.
   std::string plots_dir;  // The SVG plots.
   std::string ardupilot;  // ArduPilot's .parm parameters.
@@ -207,8 +208,8 @@ class Result {
   std::string ToText() const;
   // The calibration file `ironfit fit --json` writes (docs/calibration-format.md).
   std::string ToJson() const;
-  // Writes the outputs `files` names; kBadInput for an output this calibration cannot have (a
-  // header without a counts sensor, autopilot parameters without a fit).
+  // Writes the outputs `files` names; not ok for an output this calibration cannot have
+  // (autopilot parameters without a fit, kUndetermined), or for a Result Calibrate did not make.
   Status Write(const OutputFiles& files) const;
 
   struct Impl;  // Internal.

@@ -150,6 +150,32 @@ class Api(unittest.TestCase):
         with self.assertRaises(ValueError):  # BadInputError is one.
             ironfit.fit(WWR, no_such_flag=1)
 
+    def test_numpy_arrays_as_options_are_their_values(self):
+        as_tuples = ironfit.fit(WWR, sensor="ak8963", asa=(176, 178, 165),
+                                location=(45.07, 7.69, 240.0), date="2026-06-01")
+        as_arrays = ironfit.fit(WWR, sensor="ak8963", asa=np.array([176, 178, 165]),
+                                location=np.array([45.07, 7.69, 240.0]), date="2026-06-01")
+        self.assertEqual(as_arrays.to_json(), as_tuples.to_json())
+
+    def test_values_in_memory_meet_the_rule_of_a_files_rows(self):
+        # Half counts in a file: the command line refuses them (exit 2); in an array, too.
+        values = ironfit.read_samples(WWR, sensor="ak8963").values + 0.5
+        half_counts = self.path("half_counts.csv")
+        np.savetxt(half_counts, values, delimiter=",", header="x,y,z", comments="", fmt="%.1f")
+        done = cli.run("fit", "--sensor=ak8963", half_counts)
+        self.assertEqual(done.returncode, 2, done.stderr)
+        self.assertIn("is not a whole count", cli.message(done))
+        with self.assertRaises(ironfit.BadInputError) as raised:
+            ironfit.fit(values, sensor="ak8963")
+        self.assertIn("is not a whole count", str(raised.exception))
+        self.assertEqual(raised.exception.exit_status, 2)
+
+    def test_a_gate_of_the_wrong_type_is_a_type_error_naming_it(self):
+        with self.assertRaisesRegex(TypeError, "max_rms_percent"):
+            ironfit.fit(WWR, gates={"max_rms_percent": "2"})
+        with self.assertRaisesRegex(TypeError, "field_range_ut"):
+            ironfit.fit(WWR, gates={"field_range_ut": 5})
+
     def test_missing_field_model_is_unavailable(self):
         # The model's directory is read from the environment: another process, as for the CLI.
         env = dict(os.environ, IRONFIT_MAGNETIC_DIR=self.temp.name)

@@ -94,7 +94,7 @@ class FitMatchesCli(unittest.TestCase):
             self.assertEqual(imu.status.code, ironfit.Code.UNDETERMINED)
             self.assertIsNone(imu.offset_ut)
             self.assertIsNone(imu.stddev)
-            self.assertIsNone(imu.coverage)
+            self.assertEqual(imu.coverage, expected["coverage"]["fraction"])
             self.assertEqual(imu.verdict, "")
             self.assertEqual(imu.gates, [])
             return
