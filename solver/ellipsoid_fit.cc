@@ -129,10 +129,11 @@ DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& the
   const int n = ParameterCount(model);
   DirectionDifference result;
   double sum = 0.0;
-  const std::vector<Eigen::Vector3d> directions = FibonacciSphere(500);
+  const std::vector<Eigen::Vector3d>& directions = FibonacciSphere(500);
   for (const Eigen::Vector3d& u : directions) {
     const Eigen::Vector3d d = S_inverse * (radius * u);  // m − b
-    Eigen::MatrixXd J(3, n);
+    // At most 9 columns: on the stack, not 500 allocations a fit.
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 9> J(3, n);
     J.leftCols(3) = -S;
     for (int j = 0; j < n - 3; ++j) J.col(3 + j) = SoftIronBasis(model, j) * d;
     const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - u * u.transpose();

@@ -30,6 +30,15 @@ void AddSampleBlocks(const std::vector<Eigen::Vector3d>& samples, double radius,
   }
 }
 
+// Ceres evaluates residual blocks in parallel, one at a time per thread: more threads than
+// blocks only start threads that wait (2,000 samples are one block), and each Solve starts its
+// pool anew, a fixed cost that was a fifth of a small fit's time.
+int ThreadsFor(std::size_t samples, const EllipsoidFitOptions& options) {
+  const std::size_t blocks = (samples + options.block_samples - 1) / options.block_samples;
+  return static_cast<int>(std::max<std::size_t>(
+      1, std::min<std::size_t>(static_cast<std::size_t>(options.num_threads), blocks)));
+}
+
 ceres::Problem::Options ProblemOptions() {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -39,13 +48,13 @@ ceres::Problem::Options ProblemOptions() {
 // JᵀJ and Jᵀf at p, from the compressed Jacobian: exactly the per-sample problem's
 // (ellipsoid_cost.h), in one pass over the samples; and with with_covariance (JᵀJ)⁻¹ from
 // Ceres' covariance, which finds that Jacobian in the blocks' cache. Returns the cost ½|f|².
-double AddInformation(const EllipsoidFitOptions& options, bool with_covariance,
+double AddInformation(std::size_t samples, const EllipsoidFitOptions& options, bool with_covariance,
                       EllipsoidParameters* p, ceres::Problem* problem, SolveResult* result) {
   double cost = 0.0;
   ceres::CRSMatrix crs;
   std::vector<double> gradient;
   ceres::Problem::EvaluateOptions evaluate_options;
-  evaluate_options.num_threads = options.num_threads;
+  evaluate_options.num_threads = ThreadsFor(samples, options);
   problem->Evaluate(evaluate_options, &cost, nullptr, &gradient, &crs);
   result->gradient = Eigen::Map<const Eigen::VectorXd>(gradient.data(), gradient.size());
   Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
@@ -58,7 +67,8 @@ double AddInformation(const EllipsoidFitOptions& options, bool with_covariance,
 
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.num_threads = options.num_threads;
+  // The SVD of a 9 × 9 matrix: one thread.
+  covariance_options.num_threads = 1;
   ceres::Covariance covariance(covariance_options);
   const std::vector<std::pair<const double*, const double*>> blocks = {
       {p->offset, p->offset}, {p->offset, p->soft_iron}, {p->soft_iron, p->soft_iron}};
@@ -96,7 +106,7 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   AddSampleBlocks(samples, radius, options, loss, excluded, &p, &problem);
   // Dense QR: a few rows per block, ≤ 9 columns.
   const ceres::Solver::Options solver_options =
-      TightSilentSolverOptions(max_iterations, options.num_threads);
+      TightSilentSolverOptions(max_iterations, ThreadsFor(samples.size(), options));
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
 
@@ -112,7 +122,8 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   result.cost = summary.final_cost;
   result.message = summary.message;
   *theta = FromParameters(options.model, p);
-  if (result.usable && with_covariance) AddInformation(options, true, &p, &problem, &result);
+  if (result.usable && with_covariance)
+    AddInformation(samples.size(), options, true, &p, &problem, &result);
   return result;
 }
 
@@ -123,7 +134,7 @@ SolveResult Linearize(const std::vector<Eigen::Vector3d>& samples, double radius
   ceres::Problem problem(ProblemOptions());
   AddSampleBlocks(samples, radius, options, nullptr, excluded, &p, &problem);
   SolveResult result;
-  result.cost = AddInformation(options, with_covariance, &p, &problem, &result);
+  result.cost = AddInformation(samples.size(), options, with_covariance, &p, &problem, &result);
   result.usable = std::isfinite(result.cost);
   result.converged = false;  // The caller judges from the Newton decrement.
   result.message = result.usable ? "linearised" : "the cost is not finite";

@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 
 namespace ironfit {
 
-std::vector<Eigen::Vector3d> FibonacciSphere(int n) {
+namespace {
+
+std::vector<Eigen::Vector3d> MakeFibonacciSphere(int n) {
   std::vector<Eigen::Vector3d> points;
   points.reserve(n);
   const double golden_angle = M_PI * (3.0 - std::sqrt(5.0));
@@ -15,6 +20,18 @@ std::vector<Eigen::Vector3d> FibonacciSphere(int n) {
     points.emplace_back(r * std::cos(golden_angle * i), r * std::sin(golden_angle * i), z);
   }
   return points;
+}
+
+}  // namespace
+
+const std::vector<Eigen::Vector3d>& FibonacciSphere(int n) {
+  static std::mutex mutex;
+  static std::map<int, std::unique_ptr<const std::vector<Eigen::Vector3d>>> lattices;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<const std::vector<Eigen::Vector3d>>& lattice = lattices[n];
+  if (!lattice)
+    lattice = std::make_unique<const std::vector<Eigen::Vector3d>>(MakeFibonacciSphere(n));
+  return *lattice;
 }
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {

@@ -11,8 +11,10 @@
 namespace ironfit {
 
 // n unit vectors spread evenly over the sphere (a Fibonacci lattice): deterministic, and each
-// covers about the same area, so a mean over them is a mean over the sphere.
-std::vector<Eigen::Vector3d> FibonacciSphere(int n);
+// covers about the same area, so a mean over them is a mean over the sphere. Made once per n
+// and kept for the process (every fit asks for the same few lattices, and making one of 2,000
+// points cost as much as the comparison over it); safe from any thread.
+const std::vector<Eigen::Vector3d>& FibonacciSphere(int n);
 
 // Angle in degrees between two vectors.
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);

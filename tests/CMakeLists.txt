@@ -94,7 +94,9 @@ add_test(NAME docs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.sh $<TARGET_FIL
 # `cmake --install` into a scratch prefix, and a separate project built against it
 # (tests/consumer/) that must print the command line's numbers (tests/install_test.sh).
 add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
-set_tests_properties(install PROPERTIES LABELS package TIMEOUT 300 RESOURCE_LOCK system_packages)
+# The prefix's model must be found without IRONFIT_MAGNETIC_DIR (io/field_model.h).
+set_tests_properties(install PROPERTIES LABELS package TIMEOUT 300 RESOURCE_LOCK system_packages
+  ENVIRONMENT_MODIFICATION IRONFIT_MAGNETIC_DIR=unset:)
 
 # Benchmarks and report tools are not run by ctest (speed is measured, not asserted) and not
 # built by default (they were a minute of CI's 30): `cmake --build build --target benchmarks`.
@@ -123,5 +125,9 @@ target_link_libraries(alignment_report PRIVATE ironfit_solver)
 # `ironfit live`'s refit and per-line cost beside their floors (docs/performance.md).
 add_executable(live_refit_benchmark EXCLUDE_FROM_ALL live_refit_benchmark.cc)
 target_link_libraries(live_refit_benchmark PRIVATE ironfit_pipeline benchmark::benchmark)
-add_custom_target(benchmarks DEPENDS csv_read_benchmark service_benchmark csv_floor accuracy_report
-  robustness_report alignment_report live_refit_benchmark)
+# One calibration as the service runs it, 200 to a million samples, beside its floor (issue 16).
+add_executable(calibrate_benchmark EXCLUDE_FROM_ALL calibrate_benchmark.cc)
+target_link_libraries(calibrate_benchmark PRIVATE ironfit_pipeline benchmark::benchmark)
+
+add_custom_target(benchmarks DEPENDS calibrate_benchmark csv_read_benchmark service_benchmark
+  csv_floor accuracy_report robustness_report alignment_report live_refit_benchmark)
