@@ -123,9 +123,13 @@ const std::vector<Command>& CommandTable() {
        "                       one per core)\n"
        "  --max_connections=64 --max_body_bytes=16777216 --max_samples=500000\n"
        "  --request_timeout_s=30  limits (413 beyond the body and sample limits)\n"
+       "  --min_free_mb=64     /healthz is 503 with less free space beside --db\n"
+       "  --retention_days=0   delete calibrations and attempts older than this, at start and\n"
+       "                       hourly (0: keep everything)\n"
+       "  --store_failed_samples  keep a refused POST's samples with its attempt\n"
        "  the quality gates of fit apply to every request (a failing one: verdict fail)\n"
        "  routes: POST /v1/calibrations?device=SERIAL&<fit flags>  (body: samples CSV)\n"
-       "          GET /v1/devices/SERIAL/calibration[s],\n"
+       "          GET /v1/devices/SERIAL/calibration[s], /v1/devices/SERIAL/attempts,\n"
        "          /v1/calibrations/ID[?format=json|header|csv|html|parm|params]\n"
        "          GET /healthz, /metrics; the access log goes to stderr (glog)\n",
        RunServeCommand},
