@@ -67,8 +67,8 @@ double AddInformation(std::size_t samples, const EllipsoidFitOptions& options, b
 
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
-  // The SVD of a 9 × 9 matrix: one thread.
-  covariance_options.num_threads = 1;
+  // It evaluates the Jacobian of every block again: as many threads as blocks, up to the setting.
+  covariance_options.num_threads = ThreadsFor(samples, options);
   ceres::Covariance covariance(covariance_options);
   const std::vector<std::pair<const double*, const double*>> blocks = {
       {p->offset, p->offset}, {p->offset, p->soft_iron}, {p->soft_iron, p->soft_iron}};
