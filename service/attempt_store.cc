@@ -58,10 +58,7 @@ Status CalibrationStore::Attempts(const std::string& device, std::size_t limit,
                                   std::vector<StoredAttempt>* out) {
   CHECK(out != nullptr);
   out->clear();
-  const int64_t sql_limit =
-      limit == 0 || limit > static_cast<std::size_t>(std::numeric_limits<int64_t>::max())
-          ? -1
-          : static_cast<int64_t>(limit);
+  const int64_t sql_limit = SqlLimit(limit);
   std::lock_guard<std::mutex> lock(mutex_);
   Status status = CheckFilesLocked();
   if (!status.ok()) return status;

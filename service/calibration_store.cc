@@ -362,11 +362,7 @@ Status CalibrationStore::History(const std::string& device, std::size_t limit,
                                  std::vector<StoredCalibration>* out) {
   CHECK(out != nullptr);
   out->clear();
-  // Negative is SQLite's "no limit"; a limit beyond int64 is no limit either.
-  const int64_t sql_limit =
-      limit == 0 || limit > static_cast<std::size_t>(std::numeric_limits<int64_t>::max())
-          ? -1
-          : static_cast<int64_t>(limit);
+  const int64_t sql_limit = SqlLimit(limit);
   std::lock_guard<std::mutex> lock(mutex_);
   {
     const Status files = CheckFilesLocked();

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <string>
 
 #include "common/status.h"
@@ -74,6 +75,14 @@ inline Status Exec(sqlite3* db, const std::string& path, const std::string& what
   const int rc = sqlite3_exec(db, sql, nullptr, nullptr, nullptr);
   if (rc != SQLITE_OK) return Failure(db, path, what, rc);
   return Status::Ok();
+}
+
+// A row limit as SQL's LIMIT takes it: 0 (all) and a limit beyond int64 are -1, SQLite's "no
+// limit".
+inline int64_t SqlLimit(std::size_t limit) {
+  return limit == 0 || limit > static_cast<std::size_t>(std::numeric_limits<int64_t>::max())
+             ? -1
+             : static_cast<int64_t>(limit);
 }
 
 inline int BindText(sqlite3_stmt* stmt, int index, const std::string& text) {
