@@ -45,10 +45,7 @@ bool RowParser::ParseSimpleRow(const char** cursor, const char* end, int64_t lin
   Eigen::Vector3d value;
   for (int k = 0; k < 3; ++k) {
     const double v = parsed[header_.field_index[k]];
-    if ((options_.integers_only && v != std::floor(v)) || v < options_.min_value ||
-        v > options_.max_value) {
-      return false;
-    }
+    if (!MeetsValueRule(v, options_)) return false;
     value[k] = v;
   }
   part->Add(value, line);
@@ -83,18 +80,9 @@ bool RowParser::ParseFields(int64_t line, RowsPart* part, Eigen::Vector3d* value
         return part->Fail(line,
                           where() + QuoteForMessage(trimmed) + " is out of the range of a double");
     }
-    if (options_.integers_only && (*value)[k] != std::floor((*value)[k])) {
+    if (!MeetsValueRule((*value)[k], options_)) {
       return part->Fail(
-          line,
-          where() + QuoteForMessage(trimmed) + " is not a whole count" +
-              (options_.range_description.empty() ? "" : " (" + options_.range_description + ")"));
-    }
-    if ((*value)[k] < options_.min_value || (*value)[k] > options_.max_value) {
-      std::ostringstream message;
-      message << QuoteForMessage(trimmed) << " is outside " << options_.min_value << ".."
-              << options_.max_value;
-      if (!options_.range_description.empty()) message << ", " << options_.range_description;
-      return part->Fail(line, where() + message.str());
+          line, where() + ValueRuleProblem((*value)[k], QuoteForMessage(trimmed), options_));
     }
   }
   return true;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <sstream>
 #include <string_view>
 #include <unordered_map>
 
@@ -16,6 +17,19 @@
 #include "io/csv_tokens.h"
 
 namespace ironfit {
+
+std::string ValueRuleProblem(double value, const std::string& quoted,
+                             const SamplesCsvOptions& options) {
+  std::ostringstream message;
+  if (options.integers_only && value != std::floor(value)) {
+    message << quoted << " is not a whole count";
+    if (!options.range_description.empty()) message << " (" << options.range_description << ")";
+  } else {
+    message << quoted << " is outside " << options.min_value << ".." << options.max_value;
+    if (!options.range_description.empty()) message << ", " << options.range_description;
+  }
+  return message.str();
+}
 namespace {
 
 using csv::CsvHeader;

@@ -44,6 +44,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <iosfwd>
 #include <limits>
@@ -145,6 +146,18 @@ struct SampleTable {
     return lines.empty() ? first_line + static_cast<int64_t>(row) : lines[row];
   }
 };
+
+// Whether a field value meets the rule `options` hold for the sensor (CsvOptionsForSensor): a
+// whole count within the register's range, or a field some magnetometer could measure. Inline:
+// the reader tests every value of every row.
+inline bool MeetsValueRule(double value, const SamplesCsvOptions& options) {
+  return !(options.integers_only && value != std::floor(value)) && value >= options.min_value &&
+         value <= options.max_value;
+}
+// What is wrong with a value that does not meet it, after `quoted`, the value as written:
+// "'230.5' is not a whole count (…)", "'40000' is outside -32768..32767, …".
+std::string ValueRuleProblem(double value, const std::string& quoted,
+                             const SamplesCsvOptions& options);
 
 // source_name is used in messages. On error the table is left unspecified.
 Status ReadSamplesCsv(std::istream& in, const std::string& source_name,

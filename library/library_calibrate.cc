@@ -1,6 +1,5 @@
 // The public interface's calibration and its application (include/ironfit/ironfit.h): the
 // command line's CalibrateTable behind Calibrate, the calibration file's correction behind Apply.
-#include <cmath>
 #include <limits>
 #include <sstream>
 
@@ -41,19 +40,12 @@ ironfit::Status CheckValues(const SampleTable& table, const SamplesCsvOptions& r
   for (std::size_t row = 0; row < table.values.size(); ++row) {
     for (int axis = 0; axis < 3; ++axis) {
       const double value = table.values[row][axis];
-      std::ostringstream message;
-      message << table.source << ": value " << row << " (from 0), "
-              << "xyz"[axis] << ": " << value;
-      if (rule.integers_only && value != std::floor(value)) {
-        message << " is not a whole count";
-        if (!rule.range_description.empty()) message << " (" << rule.range_description << ")";
-        return ironfit::Status::BadInput(message.str());
-      }
-      if (value < rule.min_value || value > rule.max_value) {
-        message << " is outside " << rule.min_value << ".." << rule.max_value;
-        if (!rule.range_description.empty()) message << ", " << rule.range_description;
-        return ironfit::Status::BadInput(message.str());
-      }
+      if (MeetsValueRule(value, rule)) continue;
+      std::ostringstream written;
+      written << "'" << value << "'";
+      return ironfit::Status::BadInput(table.source + ": value " + std::to_string(row) +
+                                       " (from 0), " + "xyz"[axis] + ": " +
+                                       ValueRuleProblem(value, written.str(), rule));
     }
   }
   return ironfit::Status::Ok();
@@ -75,7 +67,6 @@ api::Status Calibrate(const Samples& samples, const Options& options, Result* re
     for (std::size_t k = 0; k < impl.run.results.size(); ++k) {
       impl.imus.push_back(PublicImuResult(impl.run.results[k], impl.run.imus[k]));
     }
-    impl.verdict = RunVerdict(impl.run);
     if (impl.run.outcome != Outcome::kCalibrated) {
       impl.outcome = {static_cast<Code>(ExitStatus(impl.run.outcome)), OutcomeMessage(impl.run)};
     }
