@@ -38,28 +38,17 @@ std::string StoredDate(const std::string& created_at) {
 }
 
 Status StoredGates(const Json& gates_json, QualityGates* gates) {
-  const std::pair<const char*, double*> gates_by_name[] = {
-      {"max_rms_percent", &gates->max_rms_percent},
-      {"min_coverage", &gates->min_coverage},
-      {"max_direction_error_deg", &gates->max_direction_error_deg},
-      {"min_field_ut", &gates->min_field_ut},
-      {"max_field_ut", &gates->max_field_ut},
-      {"max_offset_ut", &gates->max_offset_ut}};
-  for (const auto& [name, value] : gates_by_name) {
-    const auto found = gates_json.find(name);
-    if (found == gates_json.end() || !found->is_number()) {
-      return Status::Unavailable(std::string("the stored gates have no ") + name);
+  for (const QualityGateName& gate : QualityGateNames()) {
+    const auto found = gates_json.find(gate.name);
+    if (found != gates_json.end() && found->is_number()) {
+      gates->*gate.limit = found->get<double>();
+      continue;
     }
-    *value = found->get<double>();
-  }
-  // The field model's gates (unreleased): records stored before them keep the defaults, which
-  // only act with a location, which their queries could not hold.
-  const std::pair<const char*, double*> model_gates[] = {
-      {"max_field_error_percent", &gates->max_field_error_percent},
-      {"max_dip_error_deg", &gates->max_dip_error_deg}};
-  for (const auto& [name, value] : model_gates) {
-    const auto found = gates_json.find(name);
-    if (found != gates_json.end() && found->is_number()) *value = found->get<double>();
+    // The field model's gates (0.6.0): records stored before them keep the defaults, which
+    // only act with a location, which their queries could not hold.
+    const std::string name = gate.name;
+    if (name == "max_field_error_percent" || name == "max_dip_error_deg") continue;
+    return Status::Unavailable("the stored gates have no " + name);
   }
   return Status::Ok();
 }
