@@ -23,9 +23,8 @@ struct Samples::Impl {
 };
 
 struct Result::Impl {
-  CalibrationRun run;  // imus[k].field_ut stays: the residuals are computed from it.
+  CalibrationRun run;  // Whole, samples included: Write draws the plots from run.imus.
   std::vector<ImuResult> imus;
-  std::string verdict = "fail";
   api::Status outcome;
 };
 

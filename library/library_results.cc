@@ -92,7 +92,7 @@ Result& Result::operator=(Result&& other) noexcept {
 }
 
 const std::vector<ImuResult>& Result::imus() const { return impl_->imus; }
-const std::string& Result::verdict() const { return impl_->verdict; }
+std::string Result::verdict() const { return RunVerdict(impl_->run); }
 const api::Status& Result::outcome() const { return impl_->outcome; }
 
 // "" when the text cannot be made (memory): the interface lets no exception through.

@@ -201,7 +201,7 @@ class Result {
 
   const std::vector<ImuResult>& imus() const;
   // "pass" when every IMU was calibrated and passes its gates, else "fail".
-  const std::string& verdict() const;
+  std::string verdict() const;
   // The worst IMU's: ok, kUndetermined or kGateFailed, as `ironfit fit` would exit.
   const Status& outcome() const;
   // The report `ironfit fit` prints.

@@ -18,9 +18,7 @@ def numbers_by_imu(path):
                 current = imus.setdefault(line[4:].rstrip("\n"), {})
                 continue
             key, *values = line.split()
-            if key == "imu":
-                current = imus.setdefault(values[0], {})
-            elif current is not None:
+            if current is not None:
                 current[key] = values
     return imus
 
