@@ -9,6 +9,8 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 add_library(ironfit_service
   calibration_reads.cc
   calibration_service.cc
+  front_stream.cc
+  http_front.cc
   live_http.cc
   serve.cc
   service_metrics.cc

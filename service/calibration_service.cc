@@ -87,9 +87,6 @@ Status ServiceOptions::Check() const {
   if (fit_threads < 1 || fit_threads > 1024) {
     return Status::BadInput("--threads must be 1 to 1024 (0: one per core)");
   }
-  if (max_connections < fit_threads || max_connections > 4096) {
-    return Status::BadInput("--max_connections must be at least --threads and at most 4096");
-  }
   if (!(request_timeout_s > 0.0 && request_timeout_s <= 3600.0)) {
     return Status::BadInput("--request_timeout_s must be more than 0 and at most 3600 seconds");
   }

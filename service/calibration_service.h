@@ -40,12 +40,11 @@ struct ServiceOptions {
   std::size_t max_body_bytes = 16u << 20;
   std::size_t max_samples = 500000;
   // Calibrations computed at once: CPU-bound, so one per core, each fit on ParallelThreads()
-  // threads (`ironfit serve` sets 1). Connections beyond this wait for a slot (at most
+  // threads (`ironfit serve` sets 1). Requests beyond this wait for a slot (at most
   // request_timeout_s) instead of slowing every fit down.
   int fit_threads = 2;
-  // Connections served at once; each holds a thread while it is open, mostly waiting.
-  int max_connections = 64;
-  // Socket reads and writes, and the wait for a fit slot, give up after this long.
+  // A request's body must come within this long, and the wait for a fit slot gives up after it
+  // (the front's limits on connections and heads: service/http_front.h).
   double request_timeout_s = 30.0;
   // A refused POST (400, 422) is stored as an attempt; its samples too only when this is set
   // (they may be large, and are mostly a station's mistake).
@@ -62,7 +61,11 @@ class CalibrationService {
   // Routes, limits, error and exception handlers and the access log, on `server`.
   void Install(httplib::Server* server);
 
+  // What the front answered by itself (408, 431, 503), in the access log and the metrics.
+  void LogFrontAnswer(int status, double seconds, const std::string& remote);
+
   const ServiceMetrics& metrics() const { return metrics_; }
+  ServiceMetrics& metrics() { return metrics_; }
 
  private:
   // Answers the POST (AnswerPost), then stores a 400 or 422 as an attempt (RecordAttempt).

@@ -23,16 +23,6 @@
 namespace ironfit {
 namespace {
 
-// httplib listens with a backlog of 5, fixed when Debian built the library: 8 stations
-// reconnecting at once then lose SYNs and wait a second for the retransmission. Calling
-// listen() again on the bound socket raises the backlog (Linux updates it in place).
-class ListeningServer : public httplib::Server {
- public:
-  void RaiseBacklog(int backlog) {
-    if (::listen(svr_sock_, backlog) != 0) PLOG(WARNING) << "listen backlog stays at 5";
-  }
-};
-
 // --retention_days: deletes what is older, once at start and then every hour, on a thread of
 // its own, until destroyed. Each pass is one transaction, during which POSTs wait.
 class Retention {
@@ -93,6 +83,11 @@ Status ServeOptions::Check() const {
   if (retention_days < 0 || retention_days > 365000) {
     return Status::BadInput("--retention_days must be 0 (keep everything) to 365000");
   }
+  Status front_status = front.Check();
+  if (!front_status.ok()) return front_status;
+  if (front.max_connections < service.fit_threads) {
+    return Status::BadInput("--max_connections must be at least --threads");
+  }
   return service.Check();
 }
 
@@ -120,47 +115,36 @@ Status Serve(const ServeOptions& options) {
   }
   store->set_min_free_bytes(options.min_free_mb << 20);
   std::unique_ptr<Retention> retention(new Retention(store.get(), options.retention_days));
-  ListeningServer server;
   CalibrationService service(store.get(), options.service);
-  service.Install(&server);
-  // httplib's default also sets SO_REUSEPORT, with which a second server on the same port starts
-  // without a word and the kernel splits the stations between two databases.
-  server.set_socket_options([](socket_t socket) {
-    const int on = 1;
-    setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &on, sizeof(on));
+  FrontOptions front_options = options.front;
+  front_options.io_timeout_s = options.service.request_timeout_s;
+  HttpFront front(front_options, [&service](int status, double seconds, const std::string& remote) {
+    service.LogFrontAnswer(status, seconds, remote);
   });
+  service.Install(front.server());
+  service.metrics().set_open_connections([&front] { return front.open_connections(); });
+  // What the Keep-Alive header of an answer tells a client; the front holds to it.
+  front.server()->set_keep_alive_max_count(
+      static_cast<std::size_t>(front_options.max_requests_per_connection));
+  front.server()->set_keep_alive_timeout(static_cast<time_t>(front_options.keep_alive_s));
 
-  int port = options.port;
-  if (port == 0) {
-    port = server.bind_to_any_port(options.bind);
-  } else if (!server.bind_to_port(options.bind, port)) {
-    port = -1;
-  }
+  const int port = front.Listen(options.bind, options.port);
   if (port < 0) {
     pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
     return Status::BadInput("cannot listen on " + options.bind + ":" +
                             std::to_string(options.port) +
                             " (address in use, or not an address of this host)");
   }
-  server.RaiseBacklog(SOMAXCONN);
   std::cout << "ironfit serve: listening on http://" << options.bind << ":" << port << " (db "
             << store->path() << ", schema " << store->schema_version() << ", "
             << options.service.fit_threads << " fit threads)" << std::endl;
   LOG(INFO) << "listening on " << options.bind << ":" << port << ", db " << store->path();
 
-  std::atomic<bool> listening_done{false};
+  std::atomic<bool> serving_done{false};
   std::thread signal_waiter([&] {
     const timespec tick = {0, 50 * 1000 * 1000};
     bool stopping = false;
-    bool stop_sent = false;
-    while (!listening_done.load()) {
-      // httplib's stop() does nothing before listen_after_bind has begun: a signal in that
-      // moment (a supervisor's stop right after the start) would leave the server running.
-      // The stop is sent once the server runs.
-      if (stopping && !stop_sent && server.is_running()) {
-        server.stop();
-        stop_sent = true;
-      }
+    while (!serving_done.load()) {
       const int signal_number = sigtimedwait(&stop_signals, nullptr, &tick);
       if (signal_number != SIGTERM && signal_number != SIGINT) continue;
       if (!stopping) {
@@ -168,6 +152,8 @@ Status Serve(const ServeOptions& options) {
         std::cout << "ironfit serve: stopping (signal " << signal_number
                   << "; a second one stops at once)" << std::endl;
         stopping = true;
+        // Safe before Run has begun too: the loop looks at the flag first.
+        front.Stop();
         continue;
       }
       // Asked twice: do not wait for slow clients. Every calibration already answered is
@@ -177,10 +163,10 @@ Status Serve(const ServeOptions& options) {
       std::_Exit(128 + signal_number);
     }
   });
-  const bool clean = server.listen_after_bind();
-  listening_done = true;
+  front.Run();
+  serving_done = true;
   signal_waiter.join();
-  // listen_after_bind returns once the worker threads have joined: nothing is in flight now.
+  // Run returns once the handler threads have joined: nothing is in flight now.
   int64_t count = 0;
   store->Count(&count).ok();
   retention.reset();
@@ -193,7 +179,6 @@ Status Serve(const ServeOptions& options) {
   pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
   std::cout << "ironfit serve: stopped; " << count << " calibrations in " << options.db
             << std::endl;
-  if (!clean) return Status::Unavailable("the server stopped listening unexpectedly");
   return Status::Ok();
 }
 

@@ -1,6 +1,7 @@
 // Runs the calibration service until SIGTERM or SIGINT: opens the database, binds, serves, and
-// on the signal stops accepting, lets every request in flight finish (each stored calibration
-// is committed before its 201), and closes the database.
+// on the signal stops accepting, closes every connection that is idle or still sending its
+// request head, lets every request in flight finish (each stored calibration is committed
+// before its 201), and closes the database.
 #ifndef IRONFIT_SERVICE_SERVE_H_
 #define IRONFIT_SERVICE_SERVE_H_
 
@@ -9,6 +10,7 @@
 
 #include "common/status.h"
 #include "service/calibration_service.h"
+#include "service/http_front.h"
 
 namespace ironfit {
 
@@ -22,6 +24,7 @@ struct ServeOptions {
   // hour; 0 keeps everything.
   int retention_days = 0;
   ServiceOptions service;
+  FrontOptions front;  // Connections, request heads, keep-alive (service/http_front.h).
 
   Status Check() const;
 };

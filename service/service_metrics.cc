@@ -90,8 +90,8 @@ std::string ServiceMetrics::Format(int64_t stored_calibrations) const {
            std::to_string(key.second) + "\"} " + std::to_string(count) + "\n";
   }
   out +=
-      "# HELP ironfit_http_request_duration_seconds Time from the request line to the "
-      "response, by route.\n";
+      "# HELP ironfit_http_request_duration_seconds Time from accept (for a kept-alive "
+      "connection's later requests, from their first byte) to the response, by route.\n";
   out += "# TYPE ironfit_http_request_duration_seconds histogram\n";
   for (const auto& [route, histogram] : request_seconds_) {
     FormatHistogram("ironfit_http_request_duration_seconds", "route=\"" + LabelValue(route) + "\"",
@@ -100,6 +100,13 @@ std::string ServiceMetrics::Format(int64_t stored_calibrations) const {
   out += "# HELP ironfit_http_requests_in_flight Requests being handled now.\n";
   out += "# TYPE ironfit_http_requests_in_flight gauge\n";
   out += "ironfit_http_requests_in_flight " + std::to_string(in_flight_) + "\n";
+  if (open_connections_) {
+    out +=
+        "# HELP ironfit_http_connections_open Connections open now: idle, sending a request "
+        "head, or being answered.\n";
+    out += "# TYPE ironfit_http_connections_open gauge\n";
+    out += "ironfit_http_connections_open " + std::to_string(open_connections_()) + "\n";
+  }
   out +=
       "# HELP ironfit_fits_total Calibrations computed, by verdict: pass and fail count the "
       "stored ones, unstored those the store refused (answered 503), undetermined those the "

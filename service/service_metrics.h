@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -24,6 +25,11 @@ class ServiceMetrics {
   void RecordFit(const std::string& verdict, double seconds);
   void RequestStarted();
   void RequestFinished();
+  // Where the connections-open gauge is read (the front's count); none: no gauge.
+  void set_open_connections(std::function<int()> source) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    open_connections_ = std::move(source);
+  }
 
   // The exposition text; stored_calibrations is the store's count, read by the caller.
   std::string Format(int64_t stored_calibrations) const;
@@ -47,6 +53,7 @@ class ServiceMetrics {
   std::map<std::string, uint64_t> fits_;                      // verdict -> count
   Histogram fit_seconds_;
   int64_t in_flight_ = 0;
+  std::function<int()> open_connections_;
 };
 
 }  // namespace ironfit

@@ -12,6 +12,7 @@
 
 #include "pipeline/calibration_run.h"
 #include "service/calibration_service.h"
+#include "service/http_front.h"
 #include "service/service_responses.h"
 
 // Last: see calibration_service.h.
@@ -117,30 +118,22 @@ bool CalibrationService::RefuseEarly(const httplib::Request& request, httplib::R
   return false;
 }
 
+void CalibrationService::LogFrontAnswer(int status, double seconds, const std::string& remote) {
+  metrics_.RecordRequest("OTHER other", status, seconds);
+  char milliseconds[32];
+  std::snprintf(milliseconds, sizeof(milliseconds), "%.1f", 1000.0 * seconds);
+  LOG(INFO) << "access method=- path=- status=" << status << " ms=" << milliseconds
+            << " remote=" << Printable(remote) << " by=front";
+}
+
 void CalibrationService::Install(httplib::Server* server) {
-  server->new_task_queue = [connections = options_.max_connections] {
-    return new httplib::ThreadPool(static_cast<std::size_t>(connections));
-  };
+  // The connections, their heads and their threads are the front's (service/http_front.h):
+  // httplib answers one request at a time on a stream the front gives it.
   server->set_payload_max_length(options_.max_body_bytes);
-  // httplib writes the headers and the body of an answer separately; with Nagle's algorithm
-  // the body then waits for the client's delayed ACK (40 ms on Linux) on every request.
-  server->set_tcp_nodelay(true);
-  // One request per connection. httplib 0.11 keeps a connection open after a body it did not
-  // read to the end (refused early, or a bad encoding) and parses the rest as the next request;
-  // closing is the only way to drop those bytes. It also frees the thread at once instead of
-  // holding it for an idle keep-alive; a reconnect on a LAN costs well under a millisecond,
-  // next to a fit's milliseconds. And a connection that sends nothing is dropped after 2 s.
-  server->set_keep_alive_max_count(1);
-  server->set_keep_alive_timeout(2);
-  const auto timeout = std::chrono::duration<double>(options_.request_timeout_s);
-  const time_t seconds = static_cast<time_t>(options_.request_timeout_s);
-  const time_t microseconds =
-      static_cast<time_t>(1e6 * (timeout.count() - static_cast<double>(seconds)));
-  server->set_read_timeout(seconds, microseconds);
-  server->set_write_timeout(seconds, microseconds);
 
   server->set_pre_routing_handler([this](const httplib::Request& q, httplib::Response& r) {
-    request_start = Clock::now();
+    // From accept (or a keep-alive request's first byte), not from the end of the head.
+    request_start = FrontRequestStart();
     request_started = true;
     request_body_bytes = 0;
     metrics_.RequestStarted();
@@ -202,6 +195,11 @@ void CalibrationService::Install(httplib::Server* server) {
   // httplib's own refusals (404 no route, 413 body too large, 400 unreadable request) come
   // without a body; give them the same JSON shape as every other error.
   server->set_error_handler([](const httplib::Request& request, httplib::Response& response) {
+    // Every refusal closes its connection: its body may be unread (refused early, too large, a
+    // bad encoding), and what follows it must never be read as a next request. Stations that
+    // are refused are rare; those that are answered keep their connection.
+    FrontCloseAfterAnswer();
+    response.set_header("Connection", "close");
     if (!response.body.empty()) return;
     std::string message;
     switch (response.status) {

@@ -55,6 +55,7 @@ add_executable(ironfit_tests
   file_bytes_test.cc
   samples_reader_test.cc
   server_process.cc
+  service_front_test.cc
   service_load.cc
   service_store_test.cc
   service_test.cc

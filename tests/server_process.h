@@ -22,6 +22,7 @@ class ServerProcess {
   bool Start(const std::string& db, const std::vector<std::string>& flags, const std::string& log,
              std::string* error);
   int port() const { return port_; }
+  int pid() const { return pid_; }  // -1 once it has stopped.
   bool running() const { return pid_ > 0; }
 
   // SIGTERM, then wait (at most timeout_s); the exit status, or -1 when it did not exit by

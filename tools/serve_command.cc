@@ -19,7 +19,15 @@ DEFINE_string(port, "",
               "serve: TCP port (default 8080; 0: any free port, printed on stdout); live: the "
               "serial device the board is on, e.g. /dev/ttyACM0");
 DEFINE_string(db, "ironfit.db", "serve: the SQLite database of calibrations (made if missing)");
-DEFINE_int32(max_connections, 64, "serve: connections served at once");
+DEFINE_int32(max_connections, 1024,
+             "serve: connections open at once, idle ones included (503 with Retry-After beyond)");
+DEFINE_double(head_timeout_s, 10,
+              "serve: time from connecting (or a kept-alive request's first byte) to the end of "
+              "the request line and headers (408 beyond)");
+DEFINE_int32(max_header_count, 100, "serve: most header lines in a request (431 beyond)");
+DEFINE_uint64(max_header_bytes, 32u << 10,
+              "serve: largest request line and headers together (431 beyond)");
+DEFINE_double(keep_alive_s, 5, "serve: an idle kept-alive connection is closed after this long");
 DEFINE_uint64(max_body_bytes, 16u << 20, "serve: largest request body (413 beyond)");
 DEFINE_uint64(max_samples, 500000, "serve: most samples in one request (413 beyond)");
 DEFINE_int64(min_free_mb, 64, "serve: /healthz is 503 with less free space beside --db");
@@ -28,7 +36,8 @@ DEFINE_int32(retention_days, 0,
              "hourly (0: keep everything)");
 DEFINE_bool(store_failed_samples, false,
             "serve: also store the samples of a refused POST (400, 422) with its attempt");
-DEFINE_double(request_timeout_s, 30, "serve: socket read/write and fit-queue time limit");
+DEFINE_double(request_timeout_s, 30,
+              "serve: time limit for a request body, each socket write, and the fit queue");
 
 namespace ironfit {
 
@@ -71,7 +80,11 @@ int RunServeCommand(const std::vector<std::string>& arguments) {
   // keeps a slow request from slowing the others.
   options.service.fit_threads = ParallelThreads();
   SetParallelThreads(1);
-  options.service.max_connections = FLAGS_max_connections;
+  options.front.max_connections = FLAGS_max_connections;
+  options.front.head_timeout_s = FLAGS_head_timeout_s;
+  options.front.max_header_count = FLAGS_max_header_count;
+  options.front.max_header_bytes = FLAGS_max_header_bytes;
+  options.front.keep_alive_s = FLAGS_keep_alive_s;
   options.service.max_body_bytes = FLAGS_max_body_bytes;
   options.service.max_samples = FLAGS_max_samples;
   options.service.request_timeout_s = FLAGS_request_timeout_s;

@@ -1,0 +1,65 @@
+// The pieces of the front (service/http_front.h) that work on one connection: the Stream that
+// replays the bytes the loop already read and then reads the socket, what the front needs to
+// know of a request head, and the socket calls with their timeouts.
+#ifndef IRONFIT_SERVICE_FRONT_STREAM_H_
+#define IRONFIT_SERVICE_FRONT_STREAM_H_
+
+#include <sys/types.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+// Last: see calibration_service.h.
+#include <httplib.h>
+
+namespace ironfit {
+
+// A request head as the front sees it: where it ends and what says how long its body is.
+struct HeadInfo {
+  std::size_t bytes = 0;        // The request line and headers, the blank line included.
+  int header_lines = 0;         // Lines after the request line.
+  int64_t content_length = -1;  // -1: none, or not a number (httplib refuses it).
+  bool transfer_encoding = false;
+};
+// `text` holds a whole head (it ends at the first "\r\n\r\n", which the caller found).
+HeadInfo ParseHead(const std::string& text, std::size_t head_end);
+
+// Waits until `fd` is ready for `events` (POLLIN, POLLOUT), at most timeout_s.
+bool WaitReady(int fd, short events, double timeout_s);
+// "ip:port" of the peer, for logs.
+std::string PeerAddress(int fd, std::string* ip, int* port);
+// Sends what fits without waiting, then closes: the answers the loop gives by itself.
+void SendAndClose(int fd, const std::string& bytes);
+// Shuts the connection down and closes it (what is unread is dropped).
+void CloseSocket(int fd);
+
+class FrontStream : public httplib::Stream {
+ public:
+  FrontStream(int fd, std::string buffered, double timeout_s)
+      : fd_(fd), buffer_(std::move(buffered)), timeout_s_(timeout_s) {}
+
+  bool is_readable() const override;
+  bool is_writable() const override;
+  ssize_t read(char* ptr, size_t size) override;
+  ssize_t write(const char* ptr, size_t size) override;
+  void get_remote_ip_and_port(std::string& ip, int& port) const override;
+  void get_local_ip_and_port(std::string& ip, int& port) const override;
+  int socket() const override { return fd_; }
+
+  // Bytes handed to httplib so far, the head included.
+  std::size_t consumed() const { return consumed_; }
+  // What was read from the socket and not handed on: the start of a next (pipelined) request.
+  std::string TakeUnread() { return buffer_.substr(position_); }
+
+ private:
+  const int fd_;
+  std::string buffer_;
+  std::size_t position_ = 0;
+  std::size_t consumed_ = 0;
+  const double timeout_s_;
+};
+
+}  // namespace ironfit
+
+#endif  // IRONFIT_SERVICE_FRONT_STREAM_H_
