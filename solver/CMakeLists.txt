@@ -31,5 +31,6 @@ set_source_files_properties(ellipsoid_cost.cc residual_stats.cc PROPERTIES COMPI
                             "-fopenmp-simd;-fno-math-errno")
 # -fno-trapping-math lets GCC if-convert the coverage cell's comparisons (no FP exception is
 # ever tested here), without which that loop does not vectorise.
-set_source_files_properties(method_summaries.cc firmware_judgement.cc PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(method_summaries.cc firmware_judgement.cc sphere_directions.cc
+                            PROPERTIES COMPILE_OPTIONS
                             "-fopenmp-simd;-fno-math-errno;-fno-trapping-math")

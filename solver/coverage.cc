@@ -140,13 +140,28 @@ std::vector<std::string> PartialHoles(const std::array<int, kCoverageCells>& cou
 
 }  // namespace
 
-Eigen::Vector3d CoverageCellCentre(int cell) {
+namespace {
+
+Eigen::Vector3d ComputeCellCentre(int cell) {
   const int zone = cell / kCoverageSectors;
   const int sector = cell % kCoverageSectors;
   const double z = -1.0 + (zone + 0.5) * 2.0 / kCoverageZones;
   const double phi = (sector + 0.5) * 2.0 * M_PI / kCoverageSectors;
   const double r = std::sqrt(1.0 - z * z);
   return Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
+}
+
+}  // namespace
+
+Eigen::Vector3d CoverageCellCentre(int cell) {
+  // Made once: every coverage asks for each centre six times, and the sine and cosine were a
+  // twentieth of a small fit's time.
+  static const std::array<Eigen::Vector3d, kCoverageCells> centres = [] {
+    std::array<Eigen::Vector3d, kCoverageCells> made;
+    for (int c = 0; c < kCoverageCells; ++c) made[c] = ComputeCellCentre(c);
+    return made;
+  }();
+  return centres[cell];
 }
 
 Coverage100 ComputeCoverage(const std::vector<Eigen::Vector3d>& calibrated_ut) {

@@ -25,6 +25,8 @@ namespace {
 
 // The largest ratio of all samples to warm-start samples (see LeastSquaresStage).
 constexpr std::size_t kOneStepRatio = 64;
+// The robust stage's first pass (RobustFits).
+constexpr std::size_t kFirstPassSamples = 250;
 // The Newton decrement, in σ̂², below which the one step has reached the optimum (OneStep).
 constexpr double kMaxNewtonDecrement = 1e-4;
 
@@ -59,14 +61,37 @@ struct FitInProgress {
   // The parameters are fitted at the min/max radius; RadiusConvention rescales at the end.
   const double radius;
   const MinMaxCalibration start_minmax;
-  // An even subsample of at most warm_start_samples (PlaneCheck, RobustStage).
+  // An even subsample of at most warm_start_samples (PlaneCheck), and a scattered one of at
+  // most robust_samples (RobustStage).
   std::vector<Eigen::Vector3d> subsample;
+  std::vector<Eigen::Vector3d> robust_subsample;
   Vector theta;
   int iterations = 0;
   SolveResult solved;  // The last least-squares solve, with covariance.
   EllipsoidFit result;
   StageTimer timer{"FitEllipsoid"};
 };
+
+// At most target of the samples, spread over the file by the golden-ratio (Weyl) sequence, in
+// file order. Not every k-th row: rows of two sensors interleaved, as some loggers write them,
+// would give every k-th row of one sensor alone whenever k is even, and the robust fit would
+// take the other for outliers.
+std::vector<Eigen::Vector3d> ScatteredSubsample(const std::vector<Eigen::Vector3d>& samples,
+                                                std::size_t target) {
+  if (samples.size() <= target) return samples;
+  constexpr double kGoldenFraction = 0.61803398874989484820;  // (√5 − 1)/2
+  std::vector<std::size_t> rows(target);
+  for (std::size_t i = 0; i < target; ++i) {
+    const double position = std::fmod(0.5 + kGoldenFraction * static_cast<double>(i), 1.0);
+    rows[i] = std::min(samples.size() - 1, static_cast<std::size_t>(position * samples.size()));
+  }
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  std::vector<Eigen::Vector3d> subsample;
+  subsample.reserve(rows.size());
+  for (const std::size_t row : rows) subsample.push_back(samples[row]);
+  return subsample;
+}
 
 // Residuals of the samples at theta; +∞ where undefined (a sample at the centre), which makes
 // it an outlier rather than a reason to stop.
@@ -120,24 +145,36 @@ double Conditioning(const Eigen::MatrixXd& information) {
 }
 
 // 1σ direction uncertainty over the sphere: for each calibrated direction u, the covariance
-// of c = S·(m − b) projected perpendicular to u, as an angle.
+// of c = S·(m − b) projected perpendicular to u, as an angle. With A = J·C·Jᵀ (3 × 3) and
+// P = I − uuᵀ, tr(P·A·P) = tr(A) − uᵀAu, since P is a symmetric projection.
 DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& theta, double radius,
                                          const Eigen::MatrixXd& covariance) {
   const EllipsoidParameters p = ToParameters(model, theta);
   const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
   const Eigen::Matrix3d S_inverse = S.inverse();
   const int n = ParameterCount(model);
+  const int k = n - 3;
+  // Fixed-size blocks on the stack: the products over 500 directions were most of a small
+  // fit's time with dynamic matrices. ∂c/∂s_j = E_j·d, so J·C·Jᵀ splits by the blocks of C.
+  const Eigen::Matrix3d C_bb = covariance.topLeftCorner<3, 3>();
+  Eigen::Matrix<double, 3, 6> C_bs = Eigen::Matrix<double, 3, 6>::Zero();
+  Eigen::Matrix<double, 6, 6> C_ss = Eigen::Matrix<double, 6, 6>::Zero();
+  C_bs.leftCols(k) = covariance.block(0, 3, 3, k);
+  C_ss.topLeftCorner(k, k) = covariance.block(3, 3, k, k);
+  Eigen::Matrix3d basis[6];
+  for (int j = 0; j < k; ++j) basis[j] = SoftIronBasis(model, j);
+  // The offset's part, −S·C_bb·(−S)ᵀ, is the same for every direction.
+  const Eigen::Matrix3d A_bb = S * C_bb * S.transpose();
   DirectionDifference result;
   double sum = 0.0;
   const std::vector<Eigen::Vector3d>& directions = FibonacciSphere(500);
   for (const Eigen::Vector3d& u : directions) {
     const Eigen::Vector3d d = S_inverse * (radius * u);  // m − b
-    // At most 9 columns: on the stack, not 500 allocations a fit.
-    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 9> J(3, n);
-    J.leftCols(3) = -S;
-    for (int j = 0; j < n - 3; ++j) J.col(3 + j) = SoftIronBasis(model, j) * d;
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - u * u.transpose();
-    const double variance = (P * J * covariance * J.transpose() * P).trace();
+    Eigen::Matrix<double, 3, 6> J_s = Eigen::Matrix<double, 3, 6>::Zero();
+    for (int j = 0; j < k; ++j) J_s.col(j) = basis[j] * d;
+    const Eigen::Matrix3d cross = -S * C_bs * J_s.transpose();
+    const Eigen::Matrix3d A = A_bb + cross + cross.transpose() + J_s * C_ss * J_s.transpose();
+    const double variance = A.trace() - u.dot(A * u);
     const double angle = std::sqrt(std::max(0.0, variance)) / radius * 180.0 / M_PI;
     result.max_deg = std::max(result.max_deg, angle);
     sum += angle * angle;
@@ -230,7 +267,7 @@ Status PlaneCheck(FitInProgress* fit) {
 // thousands of identical samples, whose zero residuals would make the median absolute
 // deviation 0 and every moving sample an outlier.
 Status DistinctReadings(const FitInProgress& fit, std::vector<Eigen::Vector3d>* distinct) {
-  *distinct = fit.subsample;
+  *distinct = fit.robust_subsample;
   std::sort(distinct->begin(), distinct->end(),
             [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
               return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
@@ -249,13 +286,19 @@ Status RobustFits(const std::vector<Eigen::Vector3d>& distinct, FitInProgress* f
   const EllipsoidFitOptions& options = fit->options;
   const double sigma_floor = 1e-9 * fit->radius;
   std::vector<double> residuals;
+  // The first pass only brings theta near the robust optimum, where the second reads its loss
+  // scale: kFirstPassSamples of the subsample do (their fit's error is a small fraction of σ,
+  // which moves a median of residuals by less still), at a quarter of the cost.
+  const std::vector<Eigen::Vector3d> first_pass =
+      EvenSubsample(fit->robust_subsample, kFirstPassSamples);
   for (int pass = 0; pass < 2; ++pass) {
     Residuals(distinct, fit->radius, fit->model, options.residual_space, fit->theta,
               options.num_threads, &residuals);
     const double sigma = std::max(RobustSigma(residuals, fit->n_parameters), sigma_floor);
     const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options.loss, sigma);
-    const SolveResult solved = Solve(fit->subsample, fit->radius, options, loss.get(), false,
-                                     options.max_iterations, &fit->theta);
+    const SolveResult solved =
+        Solve(pass == 0 ? first_pass : fit->robust_subsample, fit->radius, options, loss.get(),
+              false, options.max_iterations, &fit->theta, nullptr, SolveTolerance::kScreening);
     fit->iterations += solved.iterations;
     if (!solved.usable) {
       return Status::Undetermined("the robust " + fit->model_name + " fit failed (" +
@@ -301,6 +344,7 @@ Status RejectOutliers(double sigma_ut, FitInProgress* fit) {
 // nothing is an outlier.
 Status RobustStage(FitInProgress* fit) {
   if (fit->options.loss == RobustLoss::kNone) return Status::Ok();
+  fit->robust_subsample = ScatteredSubsample(fit->samples, fit->options.robust_samples);
   std::vector<Eigen::Vector3d> distinct;
   Status status = DistinctReadings(*fit, &distinct);
   double sigma_ut = 0.0;
@@ -535,6 +579,7 @@ Status EllipsoidFitOptions::Check() const {
   }
   if (!(outlier_sigmas > 0.0)) return Status::BadInput("the outlier threshold must be positive");
   CHECK_GT(warm_start_samples, 0u);
+  CHECK_GT(robust_samples, 0u);
   CHECK_GT(block_samples, 0u);
   CHECK_GT(num_threads, 0);
   CHECK_GT(max_iterations, 0);

@@ -6,7 +6,8 @@
 //  1. PlaneCheck: samples near one plane or one line leave every model free across it; said
 //     before a fit wanders along that freedom. On the samples of an even subsample of
 //     warm_start_samples that lie near the start (NearStart, robust_start.h).
-//  2. RobustStage: on that subsample, so that the iterations over a million samples are only
+//  2. RobustStage: on a scattered subsample of robust_samples, so that the iterations over a
+//  million samples are only
 //     the last one or two: a robust loss (Cauchy or Huber), its scale from the median absolute
 //     residual of the distinct readings, refitted once with the scale of the robust fit's own
 //     residuals (RobustFits); then samples beyond outlier_sigmas robust standard deviations
@@ -53,6 +54,10 @@ struct EllipsoidFitOptions {
   double field_ut = 0.0;        // 0: estimate the radius (det S = 1).
   double outlier_sigmas = 5.0;  // Rejection threshold in robust standard deviations.
   std::size_t warm_start_samples = 10000;
+  // The robust stage's solves: a subsample of at most this many, scattered over the file
+  // (RobustStage). They only find the noise scale and the outliers, which a thousand samples
+  // do as well as ten thousand; the least squares after them use every sample.
+  std::size_t robust_samples = 1000;
   std::size_t block_samples = 2048;     // Samples per Ceres residual block.
   int num_threads = ParallelThreads();  // The process-wide setting (--threads).
   int max_iterations = 200;

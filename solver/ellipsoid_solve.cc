@@ -100,13 +100,17 @@ Eigen::VectorXd FromParameters(EllipsoidModel model, const EllipsoidParameters& 
 SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
                   const EllipsoidFitOptions& options, const ceres::LossFunction* loss,
                   bool with_covariance, int max_iterations, Eigen::VectorXd* theta,
-                  const std::vector<uint8_t>* excluded) {
+                  const std::vector<uint8_t>* excluded, SolveTolerance tolerance) {
   EllipsoidParameters p = ToParameters(options.model, *theta);
   ceres::Problem problem(ProblemOptions());
   AddSampleBlocks(samples, radius, options, loss, excluded, &p, &problem);
   // Dense QR: a few rows per block, ≤ 9 columns.
-  const ceres::Solver::Options solver_options =
+  ceres::Solver::Options solver_options =
       TightSilentSolverOptions(max_iterations, ThreadsFor(samples.size(), options));
+  if (tolerance == SolveTolerance::kScreening) {
+    solver_options.function_tolerance = kScreeningTolerance;
+    solver_options.parameter_tolerance = kScreeningTolerance;
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
 

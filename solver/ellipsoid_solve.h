@@ -35,13 +35,23 @@ struct SolveResult {
   std::string message;
 };
 
+// How far a solve iterates. kOptimum: to tolerances far below any sensor's noise
+// (TightSilentSolverOptions), for every result a user reads. kScreening: until the cost and the
+// parameters change by less than kScreeningTolerance (relative), for the robust stage, whose
+// result only sorts samples into outliers and not at five noise σ and sets a loss scale: a
+// millionth of the parameters moves no sample across that threshold, and the last iterations
+// to 1e-12 were most of a 2,000-sample fit's time.
+enum class SolveTolerance { kOptimum, kScreening };
+constexpr double kScreeningTolerance = 1e-6;
+
 // Levenberg–Marquardt over the samples from theta (updated in place), for at most
 // max_iterations iterations; with_covariance adds JᵀJ, Jᵀf and (JᵀJ)⁻¹ at the solution.
 // Samples flagged in excluded (when given) take no part.
 SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
                   const EllipsoidFitOptions& options, const ceres::LossFunction* loss,
                   bool with_covariance, int max_iterations, Eigen::VectorXd* theta,
-                  const std::vector<uint8_t>* excluded = nullptr);
+                  const std::vector<uint8_t>* excluded = nullptr,
+                  SolveTolerance tolerance = SolveTolerance::kOptimum);
 
 // Plain least squares linearised at theta, in one pass over the samples: cost ½|f|², g = Jᵀf,
 // H = JᵀJ, and with with_covariance H⁻¹ from Ceres. A Gauss–Newton step is then −H⁻¹g

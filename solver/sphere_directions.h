@@ -18,6 +18,11 @@ const std::vector<Eigen::Vector3d>& FibonacciSphere(int n);
 
 // Angle in degrees between two vectors.
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+// The same from the norm of their cross product and their dot product: atan2(sine, cosine).
+double AngleDegOfParts(double sine, double cosine);
+// atan(x) for x ≥ 0 (+∞ included), branch-free so that loops of it vectorise; within a few
+// units in the last place of std::atan (tests/sphere_directions_test.cc).
+double AtanOfNonNegative(double x);
 
 struct DirectionDifference {
   double max_deg = 0.0;

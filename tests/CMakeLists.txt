@@ -6,6 +6,8 @@ add_executable(ironfit_tests
   apply_cli_test.cc
   atomic_output_test.cc
   output_set_test.cc
+  postgres_replicas_test.cc
+  postgres_store_test.cc
   autopilot_params_test.cc
   bad_input_cases.cc
   bad_input_test.cc
@@ -61,13 +63,14 @@ add_executable(ironfit_tests
   service_test.cc
   sensor_chain_test.cc
   sensor_registry_test.cc
+  sphere_directions_test.cc
   test_main.cc
   svg_plots_test.cc
   text_table_test.cc
   ulog_test.cc
 )
 target_link_libraries(ironfit_tests PRIVATE ironfit_pipeline ironfit_service ironfit_store SQLite::SQLite3 ZLIB::ZLIB
-  GTest::gtest)
+  PkgConfig::LIBPQ GTest::gtest)
 target_compile_definitions(ironfit_tests PRIVATE
   IRONFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   IRONFIT_BINARY="$<TARGET_FILE:ironfit>")
@@ -98,6 +101,13 @@ add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJ
 # The prefix's model must be found without IRONFIT_MAGNETIC_DIR (io/field_model.h).
 set_tests_properties(install PROPERTIES LABELS package TIMEOUT 300 RESOURCE_LOCK system_packages
   ENVIRONMENT_MODIFICATION IRONFIT_MAGNETIC_DIR=unset:)
+
+# The PostgreSQL store against a server the script starts, two replicas under load with one
+# killed, and nginx in front of two (tests/postgres_test.sh); 77 = skipped (no PostgreSQL or nginx,
+# CI not set). One PostgreSQL test at a time.
+add_test(NAME postgres COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/postgres_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(postgres PROPERTIES LABELS package TIMEOUT 120 SKIP_RETURN_CODE 77
+  RESOURCE_LOCK postgres)
 
 # Benchmarks and report tools are not run by ctest (speed is measured, not asserted) and not
 # built by default (they were a minute of CI's 30): `cmake --build build --target benchmarks`.
