@@ -163,8 +163,9 @@ DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& the
   C_ss.topLeftCorner(k, k) = covariance.block(3, 3, k, k);
   Eigen::Matrix3d basis[6];
   for (int j = 0; j < k; ++j) basis[j] = SoftIronBasis(model, j);
-  // The offset's part, −S·C_bb·(−S)ᵀ, is the same for every direction.
+  // The offset's part, −S·C_bb·(−S)ᵀ, is the same for every direction, and so is −S·C_bs.
   const Eigen::Matrix3d A_bb = S * C_bb * S.transpose();
+  const Eigen::Matrix<double, 3, 6> G = -S * C_bs;
   DirectionDifference result;
   double sum = 0.0;
   const std::vector<Eigen::Vector3d>& directions = FibonacciSphere(500);
@@ -172,7 +173,7 @@ DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& the
     const Eigen::Vector3d d = S_inverse * (radius * u);  // m − b
     Eigen::Matrix<double, 3, 6> J_s = Eigen::Matrix<double, 3, 6>::Zero();
     for (int j = 0; j < k; ++j) J_s.col(j) = basis[j] * d;
-    const Eigen::Matrix3d cross = -S * C_bs * J_s.transpose();
+    const Eigen::Matrix3d cross = G * J_s.transpose();
     const Eigen::Matrix3d A = A_bb + cross + cross.transpose() + J_s * C_ss * J_s.transpose();
     const double variance = A.trace() - u.dot(A * u);
     const double angle = std::sqrt(std::max(0.0, variance)) / radius * 180.0 / M_PI;
