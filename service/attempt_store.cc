@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <limits>
 
-#include "service/calibration_store.h"
 #include "service/store_sql.h"
+#include "service/store_sqlite.h"
 
 namespace ironfit {
 
@@ -14,7 +14,7 @@ using namespace store_sql;  // NOLINT: the store's own plumbing (store_sql.h).
 std::string CalibrationStore::FormatTime(int64_t unix_ms) { return FormatUtcMs(unix_ms); }
 int64_t CalibrationStore::NowMs() { return NowUnixMs(); }
 
-Status CalibrationStore::InsertAttempt(bool keep_samples, StoredAttempt* attempt) {
+Status SqliteStore::InsertAttempt(bool keep_samples, StoredAttempt* attempt) {
   CHECK(attempt != nullptr);
   std::string compressed;
   if (keep_samples) {
@@ -54,8 +54,8 @@ Status CalibrationStore::InsertAttempt(bool keep_samples, StoredAttempt* attempt
   return CheckFilesLocked();
 }
 
-Status CalibrationStore::Attempts(const std::string& device, std::size_t limit,
-                                  std::vector<StoredAttempt>* out) {
+Status SqliteStore::Attempts(const std::string& device, std::size_t limit,
+                             std::vector<StoredAttempt>* out) {
   CHECK(out != nullptr);
   out->clear();
   const int64_t sql_limit = SqlLimit(limit);
@@ -94,8 +94,8 @@ Status CalibrationStore::Attempts(const std::string& device, std::size_t limit,
   return Status::Ok();
 }
 
-Status CalibrationStore::Prune(const std::string& before, int64_t* calibrations_deleted,
-                               int64_t* attempts_deleted) {
+Status SqliteStore::Prune(const std::string& before, int64_t* calibrations_deleted,
+                          int64_t* attempts_deleted) {
   CHECK(calibrations_deleted != nullptr && attempts_deleted != nullptr);
   *calibrations_deleted = *attempts_deleted = 0;
   std::lock_guard<std::mutex> lock(mutex_);

@@ -1,5 +1,3 @@
-#include "service/calibration_store.h"
-
 #include <glog/logging.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
@@ -13,7 +11,9 @@
 #include <exception>
 #include <limits>
 
+#include "service/postgres_store.h"
 #include "service/store_sql.h"
+#include "service/store_sqlite.h"
 #include "service/store_vfs.h"
 
 #ifndef IRONFIT_VERSION
@@ -29,10 +29,6 @@ using namespace store_sql;  // NOLINT: the store's own plumbing (store_sql.h).
 // a station gets an answer (Unavailable) rather than a hung request when the file stays locked.
 constexpr int kBusyTimeoutMs = 5000;
 
-// Deflate cannot expand more than this (zlib's FAQ: 1032:1); a stored size beyond it means a
-// corrupt row, which must not make us allocate gigabytes before uncompress finds out.
-constexpr int64_t kMaxDeflateRatio = 1032;
-
 // --- Rows.
 
 // The columns ReadRow expects, in its order; the blob only when it is wanted, since it is by far
@@ -42,35 +38,6 @@ std::string SelectSql(bool with_samples, const char* rest) {
              "SELECT id, device, created_at, verdict, parameters, calibration, header, "
              "samples_bytes, length(samples), samples_encoding") +
          (with_samples ? ", samples" : "") + " FROM calibrations " + rest;
-}
-
-Status Inflate(const std::string& path, int64_t id, const void* data, int64_t size,
-               int64_t expected, std::string* out) {
-  const auto corrupt = [&](const std::string& why) {
-    return Status::Unavailable(path + ": calibration " + std::to_string(id) +
-                               ": the stored samples are corrupt (" + why + ")");
-  };
-  if (expected < 0 || expected / kMaxDeflateRatio > size) {
-    return corrupt(std::to_string(size) + " compressed bytes cannot make " +
-                   std::to_string(expected));
-  }
-  out->assign(static_cast<std::size_t>(expected), '\0');
-  uLongf length = static_cast<uLongf>(expected);
-  // A zero-length destination still needs a valid pointer for zlib.
-  Bytef dummy = 0;
-  Bytef* destination = expected > 0 ? reinterpret_cast<Bytef*>(&(*out)[0]) : &dummy;
-  const int rc =
-      uncompress(destination, &length, static_cast<const Bytef*>(data), static_cast<uLong>(size));
-  if (rc != Z_OK) {
-    out->clear();
-    return corrupt(std::string("zlib: ") +
-                   (rc == Z_BUF_ERROR ? "longer than recorded" : zError(rc)));
-  }
-  if (static_cast<int64_t>(length) != expected) {
-    out->clear();
-    return corrupt(std::to_string(length) + " bytes instead of " + std::to_string(expected));
-  }
-  return Status::Ok();
 }
 
 Status ReadRow(sqlite3_stmt* stmt, const std::string& path, bool with_samples,
@@ -126,7 +93,17 @@ Status ReadOne(sqlite3* db, const std::string& path, sqlite3_stmt* stmt, bool wi
 
 int CalibrationStore::CurrentSchemaVersion() { return kCurrentSchemaVersion; }
 
+bool CalibrationStore::IsPostgresUri(const std::string& path) {
+  return path.rfind("postgresql://", 0) == 0 || path.rfind("postgres://", 0) == 0;
+}
+
 Status CalibrationStore::Open(const std::string& path, std::unique_ptr<CalibrationStore>* store) {
+  CHECK(store != nullptr);
+  if (IsPostgresUri(path)) return PostgresStore::Open(path, store);
+  return SqliteStore::Open(path, store);
+}
+
+Status SqliteStore::Open(const std::string& path, std::unique_ptr<CalibrationStore>* store) {
   CHECK(store != nullptr);
   store->reset();
   if (path.empty()) return Status::BadInput("no path given for the calibration database");
@@ -146,7 +123,7 @@ Status CalibrationStore::Open(const std::string& path, std::unique_ptr<Calibrati
       path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
       GuardedVfsName());
   // The store owns the handle from here, even a failed one, which must be closed too.
-  std::unique_ptr<CalibrationStore> opened(new CalibrationStore(path, db));
+  std::unique_ptr<SqliteStore> opened(new SqliteStore(path, db));
   if (db == nullptr) {
     return Status::BadInput(path +
                             ": cannot open or create the database: " + sqlite3_errstr(open_rc));
@@ -213,7 +190,7 @@ Status CalibrationStore::Open(const std::string& path, std::unique_ptr<Calibrati
   return Status::Ok();
 }
 
-CalibrationStore::~CalibrationStore() {
+SqliteStore::~SqliteStore() {
   // Every statement is finalized by its owner, so close cannot be refused for open ones.
   const int rc = sqlite3_close(db_);
   if (rc != SQLITE_OK) LOG(WARNING) << path_ << ": closing the database: " << sqlite3_errstr(rc);
@@ -267,7 +244,7 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
   return Status::Ok();
 }
 
-void CalibrationStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
+void SqliteStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto fail_all = [&](const Status& status) {
     for (PendingInsert* pending : batch) pending->status = status;
@@ -340,8 +317,8 @@ void CalibrationStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
   VLOG(1) << "committed " << batch.size() << " calibration(s) in one transaction";
 }
 
-Status CalibrationStore::Latest(const std::string& device, bool with_samples,
-                                StoredCalibration* out, bool* found) {
+Status SqliteStore::Latest(const std::string& device, bool with_samples, StoredCalibration* out,
+                           bool* found) {
   CHECK(out != nullptr && found != nullptr);
   *found = false;
   std::lock_guard<std::mutex> lock(mutex_);
@@ -358,8 +335,8 @@ Status CalibrationStore::Latest(const std::string& device, bool with_samples,
   return ReadOne(db_, path_, stmt.get(), with_samples, out, found);
 }
 
-Status CalibrationStore::History(const std::string& device, std::size_t limit,
-                                 std::vector<StoredCalibration>* out) {
+Status SqliteStore::History(const std::string& device, std::size_t limit,
+                            std::vector<StoredCalibration>* out) {
   CHECK(out != nullptr);
   out->clear();
   const int64_t sql_limit = SqlLimit(limit);
@@ -385,7 +362,7 @@ Status CalibrationStore::History(const std::string& device, std::size_t limit,
   return Status::Ok();
 }
 
-Status CalibrationStore::Get(int64_t id, bool with_samples, StoredCalibration* out, bool* found) {
+Status SqliteStore::Get(int64_t id, bool with_samples, StoredCalibration* out, bool* found) {
   CHECK(out != nullptr && found != nullptr);
   *found = false;
   std::lock_guard<std::mutex> lock(mutex_);
@@ -401,7 +378,7 @@ Status CalibrationStore::Get(int64_t id, bool with_samples, StoredCalibration* o
   return ReadOne(db_, path_, stmt.get(), with_samples, out, found);
 }
 
-Status CalibrationStore::Count(int64_t* count) {
+Status SqliteStore::Count(int64_t* count) {
   CHECK(count != nullptr);
   std::lock_guard<std::mutex> lock(mutex_);
   {
@@ -416,7 +393,7 @@ Status CalibrationStore::Count(int64_t* count) {
   return Status::Ok();
 }
 
-Status CalibrationStore::IntegrityCheck(std::string* result) {
+Status SqliteStore::IntegrityCheck(std::string* result) {
   CHECK(result != nullptr);
   result->clear();
   std::lock_guard<std::mutex> lock(mutex_);

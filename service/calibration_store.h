@@ -1,8 +1,9 @@
 // The storage of `ironfit serve`: every calibration answered to a station, and every POST
-// refused with 400 or 422 (an attempt, attempt_store.cc), in one SQLite file; Prune deletes
-// both by age (--retention_days). The interface names no SQL, so that another store (PostgreSQL)
-// can keep the same contract: ids that grow, created_at that never goes back as they do, a
-// commit before Ok, and Unavailable, never a wrong answer, when the storage under it changed.
+// refused with 400 or 422 (an attempt, attempt_store.cc), in one SQLite file or in PostgreSQL
+// (postgres_store.h); Prune deletes both by age (--retention_days). The interface names no SQL,
+// so that both stores keep the same contract: ids that grow, created_at that never goes back as
+// they do, a commit before Ok, and Unavailable, never a wrong answer, when the storage under it
+// changed.
 //
 // A row keeps what is needed to answer again and to recompute: the request's parameters and
 // samples (zlib-compressed), the calibration JSON and the firmware header that were answered.
@@ -12,9 +13,9 @@
 // mid-migration leaves the previous version intact; a file written by a newer ironfit is
 // refused rather than misread.
 //
-// Thread safety: one store may be used from many threads. It has one SQLite connection and a
-// mutex around every use of it, which costs nothing that matters: SQLite serializes writes
-// anyway, and reads are short.
+// Thread safety: one store may be used from many threads. SQLite: one connection and a mutex
+// around every use of it, which costs nothing that matters: SQLite serializes writes anyway,
+// and reads are short. PostgreSQL: a small pool of connections (postgres_store.h).
 //
 // Errors: Open returns BadInput (the database named on the command line cannot be used); once
 // open, a failure of the storage (disk full, I/O error, a lock held too long, a corrupt row) is
@@ -39,8 +40,6 @@
 #include <vector>
 
 #include "common/status.h"
-
-struct sqlite3;
 
 namespace ironfit {
 
@@ -83,17 +82,25 @@ struct StoredAttempt {
   int64_t samples_bytes = 0;  // The body's size, kept or not.
 };
 
+// The interface of both stores; Open picks one by the name it is given. SqliteStore
+// (store_sqlite.h) is the default, for a file path; PostgresStore (postgres_store.h) serves a
+// postgresql:// or postgres:// URI, for many `ironfit serve` replicas on one database. Insert's
+// group commit is shared (below); each backend commits a batch its own way.
 class CalibrationStore {
  public:
-  // Opens (creating if missing) the SQLite database at `path`: WAL journal, synchronous=FULL,
+  // A path opens (creating if missing) the SQLite database there: WAL journal, synchronous=FULL,
   // busy timeout, foreign keys; creates or migrates the schema to the current version.
   // A missing file is created (and logged) only when no -wal or -shm of that name is left: those
   // alone mean the database was deleted, and an empty one in its place would hide it.
   // BadInput when the file cannot be opened or created, is read-only, is not an SQLite database
   // (left untouched), is another program's database, cannot use WAL (e.g. on a network
   // filesystem), or has a schema version newer than this program knows (left untouched).
+  // A postgresql:// or postgres:// URI (any libpq URI) opens a PostgreSQL store instead, with
+  // the same schema versions and the same refusals (postgres_store.h).
   static Status Open(const std::string& path, std::unique_ptr<CalibrationStore>* store);
-  ~CalibrationStore();
+  // Whether Open takes `path` as a PostgreSQL URI.
+  static bool IsPostgresUri(const std::string& path);
+  virtual ~CalibrationStore() = default;
 
   CalibrationStore(const CalibrationStore&) = delete;
   CalibrationStore& operator=(const CalibrationStore&) = delete;
@@ -104,38 +111,44 @@ class CalibrationStore {
   Status Insert(StoredCalibration* calibration);
   // The latest (highest id) calibration of a device; *found = false when it has none.
   // with_samples: also decompress samples_csv (otherwise it is left empty; sizes are filled).
-  Status Latest(const std::string& device, bool with_samples, StoredCalibration* out, bool* found);
+  virtual Status Latest(const std::string& device, bool with_samples, StoredCalibration* out,
+                        bool* found) = 0;
   // The `limit` newest calibrations of a device (limit 0 = all), oldest first, without
   // samples_csv (sizes filled).
-  Status History(const std::string& device, std::size_t limit, std::vector<StoredCalibration>* out);
-  Status Get(int64_t id, bool with_samples, StoredCalibration* out, bool* found);
+  virtual Status History(const std::string& device, std::size_t limit,
+                         std::vector<StoredCalibration>* out) = 0;
+  virtual Status Get(int64_t id, bool with_samples, StoredCalibration* out, bool* found) = 0;
   // Stores a refused request (one transaction; no group commit: refusals are rare). With
   // keep_samples, samples_csv is stored (compressed); otherwise only its size.
-  Status InsertAttempt(bool keep_samples, StoredAttempt* attempt);
+  virtual Status InsertAttempt(bool keep_samples, StoredAttempt* attempt) = 0;
   // The `limit` newest attempts of a device (0 = all), oldest first, without samples.
-  Status Attempts(const std::string& device, std::size_t limit, std::vector<StoredAttempt>* out);
+  virtual Status Attempts(const std::string& device, std::size_t limit,
+                          std::vector<StoredAttempt>* out) = 0;
   // Deletes the calibrations and attempts created before `before` (a created_at), in one
-  // transaction; the ids of what is left are not reused (AUTOINCREMENT).
-  Status Prune(const std::string& before, int64_t* calibrations_deleted, int64_t* attempts_deleted);
+  // transaction; the ids of what is left are not reused (AUTOINCREMENT, a sequence).
+  virtual Status Prune(const std::string& before, int64_t* calibrations_deleted,
+                       int64_t* attempts_deleted) = 0;
   // The created_at of `unix_ms` (milliseconds since 1970, UTC), for Prune's cutoff.
   static std::string FormatTime(int64_t unix_ms);
   static int64_t NowMs();
   // How many calibrations are stored (for /metrics and tests).
-  Status Count(int64_t* count);
-  // PRAGMA integrity_check (the full one, which reads every page): *result is "ok" when the
-  // database is sound, otherwise SQLite's findings, one a line.
-  Status IntegrityCheck(std::string* result);
+  virtual Status Count(int64_t* count) = 0;
+  // A full check that reads every row: *result is "ok" when the store is sound, otherwise its
+  // findings, one a line (SQLite: PRAGMA integrity_check; PostgreSQL: postgres_store.h).
+  virtual Status IntegrityCheck(std::string* result) = 0;
 
   // The store's real state: the files are still those opened, writable, with at least
-  // min_free_bytes free, and the last commit did not fail. Never blocks on the group commit.
-  StoreHealth Health();
+  // min_free_bytes free, and the last commit did not fail (PostgreSQL: postgres_store.h).
+  // Never blocks on the group commit.
+  virtual StoreHealth Health() = 0;
   void set_min_free_bytes(int64_t bytes) { min_free_bytes_ = bytes; }
 
   int schema_version() const { return schema_version_; }  // After Open: the current version.
+  // The file's path, or the URI without its password: what the log and messages name.
   const std::string& path() const { return path_; }
   static int CurrentSchemaVersion();
 
- private:
+ protected:
   // An Insert waiting for its group commit (see Insert).
   struct PendingInsert {
     StoredCalibration* calibration = nullptr;
@@ -145,31 +158,16 @@ class CalibrationStore {
     bool done = false;
   };
 
-  // A file the store has open, as the path named it at Open.
-  struct FileIdentity {
-    std::string path;
-    uint64_t device = 0;
-    uint64_t inode = 0;
-  };
-
-  CalibrationStore(std::string path, sqlite3* db) : path_(std::move(path)), db_(db) {}
-  void CommitBatch(const std::vector<PendingInsert*>& batch);
-  // store_health.cc. RecordFiles: after Open, the identities to compare with. CheckFilesLocked
-  // (mutex_ held): Unavailable when a file was deleted or replaced, or the store failed before.
-  void RecordFiles();
-  Status CheckFilesLocked();
+  explicit CalibrationStore(std::string path) : path_(std::move(path)) {}
+  // Commits the batch in one transaction and sets each one's status (and on Ok the
+  // calibration's id and the created_at it was given). Called by one thread at a time.
+  virtual void CommitBatch(const std::vector<PendingInsert*>& batch) = 0;
 
   const std::string path_;
-  std::mutex mutex_;   // Guards db_: the connection is opened without SQLite's own mutex.
-  sqlite3* const db_;  // Owned; closed by the destructor.
   int schema_version_ = 0;
-  std::vector<FileIdentity> files_;  // The database, its -wal and -shm; set by Open.
-  std::string broken_;               // Guarded by mutex_: why every call now fails, for good.
-  std::string broken_state_;         // Guarded by mutex_: Health's state for broken_.
-  std::string last_write_error_;     // Guarded by mutex_: the last commit's failure, if any.
   int64_t min_free_bytes_ = 64ll << 20;
-  int shm_faults_at_open_ = 0;
 
+ private:
   std::mutex queue_mutex_;  // Guards queue_, committing_ and each PendingInsert::done.
   std::condition_variable queue_done_;
   std::vector<PendingInsert*> queue_;

@@ -5,7 +5,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
-#include "service/calibration_store.h"
+#include "service/store_sqlite.h"
 #include "service/store_vfs.h"
 
 namespace ironfit {
@@ -19,7 +19,7 @@ std::string DirectoryOf(const std::string& path) {
 
 }  // namespace
 
-void CalibrationStore::RecordFiles() {
+void SqliteStore::RecordFiles() {
   files_.clear();
   for (const char* suffix : {"", "-wal", "-shm"}) {
     FileIdentity file;
@@ -34,7 +34,7 @@ void CalibrationStore::RecordFiles() {
   shm_faults_at_open_ = GuardedShmFaults();
 }
 
-Status CalibrationStore::CheckFilesLocked() {
+Status SqliteStore::CheckFilesLocked() {
   if (!broken_.empty()) {
     return Status::Unavailable(broken_ + "; restart the server once the database is restored");
   }
@@ -62,7 +62,7 @@ Status CalibrationStore::CheckFilesLocked() {
   return Status::Unavailable(broken_ + "; restart the server once the database is restored");
 }
 
-StoreHealth CalibrationStore::Health() {
+StoreHealth SqliteStore::Health() {
   StoreHealth health;
   struct statvfs disk;
   if (::statvfs(DirectoryOf(path_).c_str(), &disk) == 0) {

@@ -131,6 +131,41 @@ inline Status Deflate(const std::string& path, const std::string& text, std::str
   return Status::Ok();
 }
 
+// Deflate cannot expand more than this (zlib's FAQ: 1032:1); a stored size beyond it means a
+// corrupt row, which must not make us allocate gigabytes before uncompress finds out.
+constexpr int64_t kMaxDeflateRatio = 1032;
+
+// The samples of calibration `id` as stored (`size` bytes of zlib) back to the `expected` bytes
+// recorded beside them; Unavailable, naming the row, when they do not inflate to exactly that.
+inline Status Inflate(const std::string& path, int64_t id, const void* data, int64_t size,
+                      int64_t expected, std::string* out) {
+  const auto corrupt = [&](const std::string& why) {
+    return Status::Unavailable(path + ": calibration " + std::to_string(id) +
+                               ": the stored samples are corrupt (" + why + ")");
+  };
+  if (expected < 0 || expected / kMaxDeflateRatio > size) {
+    return corrupt(std::to_string(size) + " compressed bytes cannot make " +
+                   std::to_string(expected));
+  }
+  out->assign(static_cast<std::size_t>(expected), '\0');
+  uLongf length = static_cast<uLongf>(expected);
+  // A zero-length destination still needs a valid pointer for zlib.
+  Bytef dummy = 0;
+  Bytef* destination = expected > 0 ? reinterpret_cast<Bytef*>(&(*out)[0]) : &dummy;
+  const int rc =
+      uncompress(destination, &length, static_cast<const Bytef*>(data), static_cast<uLong>(size));
+  if (rc != Z_OK) {
+    out->clear();
+    return corrupt(std::string("zlib: ") +
+                   (rc == Z_BUF_ERROR ? "longer than recorded" : zError(rc)));
+  }
+  if (static_cast<int64_t>(length) != expected) {
+    out->clear();
+    return corrupt(std::to_string(length) + " bytes instead of " + std::to_string(expected));
+  }
+  return Status::Ok();
+}
+
 inline int64_t NowUnixMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
              std::chrono::system_clock::now().time_since_epoch())

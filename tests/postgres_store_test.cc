@@ -1,0 +1,431 @@
+// The store's contract on PostgreSQL (service/postgres_store.h): every field kept, ids that grow
+// and are never reused, created_at that never goes back, the same schema versions and
+// migrations as SQLite's, refusals that change nothing, and two stores on one database (two
+// replicas) that keep one history. Run by tests/postgres_test.sh, skipped without its server.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "service/calibration_store.h"
+#include "tests/postgres_testing.h"
+
+namespace ironfit {
+namespace {
+
+StoredCalibration Calibration(const std::string& device, const std::string& verdict = "pass") {
+  StoredCalibration c;
+  c.device = device;
+  c.verdict = verdict;
+  c.parameters_json = R"({"sensor":"ak8963","method":"ellipsoid"})";
+  c.calibration_json = R"({"offset_uT":[12.5,-7.25,3.0],"device":")" + device + "\"}";
+  c.header = "#define MAG_OFFSET_X 12.5f\n";
+  c.samples_csv = "x,y,z\n1.00,2.00,3.00\n";
+  return c;
+}
+
+std::string Csv(int lines) {
+  std::string csv = "x,y,z\n";
+  for (int i = 0; i < lines; ++i) {
+    csv += std::to_string(i % 97) + "." + std::to_string(i % 10) + ",-" + std::to_string(i % 53) +
+           ".25," + std::to_string(i % 31) + ".5\n";
+  }
+  return csv;
+}
+
+void ExpectSameFields(const StoredCalibration& actual, const StoredCalibration& expected,
+                      bool with_samples) {
+  EXPECT_EQ(actual.id, expected.id);
+  EXPECT_EQ(actual.device, expected.device);
+  EXPECT_EQ(actual.created_at, expected.created_at);
+  EXPECT_EQ(actual.verdict, expected.verdict);
+  EXPECT_EQ(actual.parameters_json, expected.parameters_json);
+  EXPECT_EQ(actual.calibration_json, expected.calibration_json);
+  EXPECT_EQ(actual.header, expected.header);
+  EXPECT_EQ(actual.samples_bytes, expected.samples_bytes);
+  EXPECT_EQ(actual.samples_stored_bytes, expected.samples_stored_bytes);
+  EXPECT_TRUE(actual.samples_csv == (with_samples ? expected.samples_csv : "")) << "samples";
+}
+
+class PostgresStoreTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    IRONFIT_SKIP_WITHOUT_POSTGRES();
+    database_ = std::make_unique<TestDatabase>();
+  }
+  std::unique_ptr<CalibrationStore> OpenOrDie() {
+    std::unique_ptr<CalibrationStore> store;
+    const Status status = CalibrationStore::Open(database_->uri(), &store);
+    EXPECT_TRUE(status.ok()) << status.message();
+    return store;
+  }
+  // Open refuses the database with BadInput and leaves no store; the message.
+  std::string ExpectOpenRefused() {
+    std::unique_ptr<CalibrationStore> store;
+    const Status status = CalibrationStore::Open(database_->uri(), &store);
+    EXPECT_EQ(status.code(), Status::Code::kBadInput) << status.message();
+    EXPECT_EQ(store, nullptr);
+    std::printf("%s\n", status.message().c_str());
+    return status.message();
+  }
+  std::unique_ptr<TestDatabase> database_;
+};
+
+TEST_F(PostgresStoreTest, CreatesSchemaAtCurrentVersion) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->schema_version(), CalibrationStore::CurrentSchemaVersion());
+  EXPECT_EQ(store->path(), database_->uri());
+  PgAdmin raw(database_->uri());
+  EXPECT_EQ(raw.Query("SELECT version FROM ironfit_schema"),
+            std::to_string(CalibrationStore::CurrentSchemaVersion()));
+  EXPECT_EQ(raw.Query("SELECT value FROM meta WHERE key = 'created_by'"),
+            "ironfit " IRONFIT_VERSION);
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM pg_indexes WHERE indexname = 'calibrations_by_device'"),
+            "1");
+  const StoreHealth health = store->Health();
+  EXPECT_TRUE(health.ok) << health.message;
+  EXPECT_EQ(health.state, "ok");
+  EXPECT_EQ(health.calibrations, 0);
+}
+
+TEST_F(PostgresStoreTest, RoundTripsEveryField) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  StoredCalibration big = Calibration("SN-0001 'quoted'; DROP TABLE calibrations; --");
+  big.created_at = "2026-12-14T23:17:00.123Z";
+  big.verdict = "fail";
+  big.header = "// µT\n#define MAG_SOFT_IRON {{1.0f, 0.0f}}\n";
+  static const char kBinary[] = "x,y,z\n\0\0binary\xff\x01\n";
+  big.samples_csv = std::string(kBinary, sizeof(kBinary) - 1) + Csv(12000);
+  ASSERT_TRUE(store->Insert(&big).ok());
+  EXPECT_GT(big.id, 0);
+  EXPECT_EQ(big.created_at, "2026-12-14T23:17:00.123Z");
+  StoredCalibration empty = Calibration("SN-0002");
+  empty.header.clear();
+  empty.samples_csv.clear();
+  ASSERT_TRUE(store->Insert(&empty).ok());
+  EXPECT_GT(empty.id, big.id);
+  for (const StoredCalibration* expected : {&big, &empty}) {
+    for (bool with_samples : {true, false}) {
+      StoredCalibration out;
+      bool found = false;
+      ASSERT_TRUE(store->Get(expected->id, with_samples, &out, &found).ok());
+      ASSERT_TRUE(found);
+      ExpectSameFields(out, *expected, with_samples);
+      found = false;
+      ASSERT_TRUE(store->Latest(expected->device, with_samples, &out, &found).ok());
+      ASSERT_TRUE(found);
+      ExpectSameFields(out, *expected, with_samples);
+    }
+  }
+  StoredCalibration out;
+  bool found = true;
+  ASSERT_TRUE(store->Get(big.id + 1000, true, &out, &found).ok());
+  EXPECT_FALSE(found);
+  ASSERT_TRUE(store->Latest("NOPE", true, &out, &found).ok());
+  EXPECT_FALSE(found);
+}
+
+TEST_F(PostgresStoreTest, HistoryIsOldestFirstAndKeepsTheNewest) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  const std::regex iso8601(R"(^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z$)");
+  std::vector<int64_t> a_ids;
+  for (int i = 0; i < 5; ++i) {
+    StoredCalibration a = Calibration("A");
+    ASSERT_TRUE(store->Insert(&a).ok());
+    EXPECT_TRUE(std::regex_match(a.created_at, iso8601)) << a.created_at;
+    if (!a_ids.empty()) EXPECT_GT(a.id, a_ids.back());
+    a_ids.push_back(a.id);
+    StoredCalibration b = Calibration("B");
+    ASSERT_TRUE(store->Insert(&b).ok());
+  }
+  const auto ids = [&](std::size_t limit) {
+    std::vector<StoredCalibration> history;
+    EXPECT_TRUE(store->History("A", limit, &history).ok());
+    std::vector<int64_t> out;
+    for (const StoredCalibration& c : history) {
+      EXPECT_TRUE(c.samples_csv.empty());
+      EXPECT_GT(c.samples_stored_bytes, 0);
+      out.push_back(c.id);
+    }
+    return out;
+  };
+  EXPECT_EQ(ids(0), a_ids);
+  EXPECT_EQ(ids(2), std::vector<int64_t>(a_ids.end() - 2, a_ids.end()));
+  EXPECT_EQ(ids(100), a_ids);
+  int64_t count = 0;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, 10);
+}
+
+TEST_F(PostgresStoreTest, RejectsUnknownVerdict) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  StoredCalibration c = Calibration("SN-1", "maybe");
+  EXPECT_EQ(store->Insert(&c).code(), Status::Code::kBadInput);
+  int64_t count = -1;
+  ASSERT_TRUE(store->Count(&count).ok());
+  EXPECT_EQ(count, 0);
+}
+
+TEST_F(PostgresStoreTest, AttemptsKeepTheirSamplesOnlyWhenAsked) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  for (bool keep : {false, true}) {
+    StoredAttempt attempt;
+    attempt.device = "SN-A";
+    attempt.http_status = keep ? 422 : 400;
+    attempt.reason = keep ? "undetermined" : "bad flag";
+    attempt.query_json = R"({"device":"SN-A","sensor":"nope"})";
+    attempt.samples_csv = Csv(100);
+    ASSERT_TRUE(store->InsertAttempt(keep, &attempt).ok());
+    EXPECT_GT(attempt.id, 0);
+  }
+  std::vector<StoredAttempt> attempts;
+  ASSERT_TRUE(store->Attempts("SN-A", 0, &attempts).ok());
+  ASSERT_EQ(attempts.size(), 2u);
+  EXPECT_EQ(attempts[0].http_status, 400);  // Oldest first.
+  EXPECT_EQ(attempts[0].reason, "bad flag");
+  EXPECT_FALSE(attempts[0].samples_kept);
+  EXPECT_TRUE(attempts[1].samples_kept);
+  EXPECT_EQ(attempts[0].samples_bytes, static_cast<int64_t>(Csv(100).size()));
+  ASSERT_TRUE(store->Attempts("SN-A", 1, &attempts).ok());
+  ASSERT_EQ(attempts.size(), 1u);
+  EXPECT_EQ(attempts[0].http_status, 422);
+  PgAdmin raw(database_->uri());
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM attempts WHERE samples IS NULL"), "1");
+}
+
+TEST_F(PostgresStoreTest, PruneDeletesOnlyWhatIsOlderAndIdsAreNotReused) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  for (const char* when : {"2026-05-31T23:59:59.999Z", "2026-06-01T00:00:00.000Z", ""}) {
+    StoredCalibration c = Calibration("SN-P");
+    c.created_at = when;
+    ASSERT_TRUE(store->Insert(&c).ok());
+    StoredAttempt attempt;
+    attempt.device = "SN-P";
+    attempt.created_at = when;
+    attempt.http_status = 400;
+    attempt.reason = "r";
+    attempt.query_json = "{}";
+    ASSERT_TRUE(store->InsertAttempt(false, &attempt).ok());
+  }
+  int64_t calibrations = -1, attempts = -1;
+  ASSERT_TRUE(store->Prune("2026-06-01T00:00:00.000Z", &calibrations, &attempts).ok());
+  EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(attempts, 1);
+  ASSERT_TRUE(store->Prune("9999-01-01T00:00:00.000Z", &calibrations, &attempts).ok());
+  EXPECT_EQ(calibrations, 2);
+  EXPECT_EQ(attempts, 2);
+  StoredCalibration next = Calibration("SN-P");
+  ASSERT_TRUE(store->Insert(&next).ok());
+  EXPECT_EQ(next.id, 4);
+}
+
+TEST_F(PostgresStoreTest, CreatedAtNeverGoesBackwardsAsIdsGoForwards) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  StoredCalibration ahead = Calibration("SN-T");
+  ahead.created_at = "2999-01-01T00:00:00.000Z";
+  ASSERT_TRUE(store->Insert(&ahead).ok());
+  StoredCalibration next = Calibration("SN-U");
+  ASSERT_TRUE(store->Insert(&next).ok());
+  EXPECT_EQ(next.created_at, ahead.created_at);
+  std::string integrity;
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+  // The check can fail: a row stamped earlier than the one before it, written behind our back.
+  PgAdmin raw(database_->uri());
+  raw.Exec("UPDATE calibrations SET created_at = '2000-01-01T00:00:00.000Z' WHERE id = " +
+           std::to_string(next.id));
+  ASSERT_TRUE(store->IntegrityCheck(&integrity).ok());
+  EXPECT_NE(integrity.find("earlier than the id before"), std::string::npos) << integrity;
+}
+
+// Two stores on one database are two replicas: posts for the same devices through both, at
+// once, are all kept, with unique ids, in one order that readers never see going back.
+TEST_F(PostgresStoreTest, TwoStoresOnOneDatabaseKeepOneHistory) {
+  auto first = OpenOrDie();
+  auto second = OpenOrDie();
+  ASSERT_NE(first, nullptr);
+  ASSERT_NE(second, nullptr);
+  constexpr int kWritersEach = 4;
+  constexpr int kPerWriter = 40;
+  constexpr int kDevices = 3;
+  std::mutex mutex;
+  std::map<std::string, std::set<int64_t>> ids_by_device;
+  std::vector<std::string> failures;
+  std::atomic<bool> writing{true};
+  // A reader polls each device's latest through the other store: it never goes back.
+  std::thread reader([&] {
+    std::map<std::string, int64_t> seen;
+    while (writing) {
+      for (int d = 0; d < kDevices; ++d) {
+        const std::string device = "SN-R" + std::to_string(d);
+        StoredCalibration latest;
+        bool found = false;
+        const Status status = second->Latest(device, false, &latest, &found);
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!status.ok()) failures.push_back(status.message());
+        if (found && latest.id < seen[device]) failures.push_back("latest went back");
+        if (found) seen[device] = latest.id;
+      }
+    }
+  });
+  std::vector<std::thread> writers;
+  for (int w = 0; w < 2 * kWritersEach; ++w) {
+    CalibrationStore* store = (w % 2 == 0 ? first : second).get();
+    writers.emplace_back([&, store, w] {
+      for (int i = 0; i < kPerWriter; ++i) {
+        StoredCalibration c = Calibration("SN-R" + std::to_string((w + i) % kDevices));
+        c.samples_csv = Csv(50 + i);
+        const Status status = store->Insert(&c);
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!status.ok()) failures.push_back(status.message());
+        if (status.ok() && !ids_by_device[c.device].insert(c.id).second) {
+          failures.push_back("id " + std::to_string(c.id) + " given twice");
+        }
+      }
+    });
+  }
+  for (std::thread& writer : writers) writer.join();
+  writing = false;
+  reader.join();
+  ASSERT_TRUE(failures.empty()) << failures.size() << " failures, first: " << failures[0];
+  std::set<int64_t> all;
+  for (const auto& [device, ids] : ids_by_device) {
+    std::vector<StoredCalibration> history;
+    ASSERT_TRUE(first->History(device, 0, &history).ok());
+    std::set<int64_t> stored;
+    for (std::size_t i = 0; i < history.size(); ++i) {
+      stored.insert(history[i].id);
+      if (i > 0) {
+        EXPECT_LT(history[i - 1].id, history[i].id);
+        EXPECT_LE(history[i - 1].created_at, history[i].created_at) << "id " << history[i].id;
+      }
+    }
+    EXPECT_EQ(stored, ids) << device;
+    StoredCalibration latest;
+    bool found = false;
+    ASSERT_TRUE(second->Latest(device, false, &latest, &found).ok());
+    EXPECT_EQ(latest.id, *ids.rbegin());
+    all.insert(ids.begin(), ids.end());
+  }
+  EXPECT_EQ(all.size(), static_cast<std::size_t>(2 * kWritersEach * kPerWriter));
+  std::string integrity;
+  ASSERT_TRUE(first->IntegrityCheck(&integrity).ok());
+  EXPECT_EQ(integrity, "ok");
+}
+
+// Replicas starting together on a new database: one migrates, the others find it done.
+TEST_F(PostgresStoreTest, ReplicasOpeningTogetherMigrateOnce) {
+  std::vector<std::unique_ptr<CalibrationStore>> stores(4);
+  std::vector<Status> statuses(stores.size());
+  std::vector<std::thread> openers;
+  for (std::size_t i = 0; i < stores.size(); ++i) {
+    openers.emplace_back(
+        [&, i] { statuses[i] = CalibrationStore::Open(database_->uri(), &stores[i]); });
+  }
+  for (std::thread& opener : openers) opener.join();
+  for (std::size_t i = 0; i < stores.size(); ++i) {
+    ASSERT_TRUE(statuses[i].ok()) << statuses[i].message();
+    EXPECT_EQ(stores[i]->schema_version(), CalibrationStore::CurrentSchemaVersion());
+  }
+  PgAdmin raw(database_->uri());
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM ironfit_schema"), "1");
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM meta"), "1");
+}
+
+// Version 1 as SQLite's first release wrote it, in PostgreSQL's types: migrated in place.
+TEST_F(PostgresStoreTest, MigratesVersion1Database) {
+  {
+    PgAdmin raw(database_->uri());
+    raw.Exec(
+        "CREATE TABLE ironfit_schema(version INTEGER NOT NULL); "
+        "INSERT INTO ironfit_schema VALUES(1); "
+        "CREATE TABLE calibrations(id BIGINT GENERATED BY DEFAULT AS IDENTITY PRIMARY KEY, "
+        "device TEXT NOT NULL, created_at TEXT NOT NULL, verdict TEXT NOT NULL, "
+        "parameters TEXT NOT NULL, calibration TEXT NOT NULL, header TEXT NOT NULL DEFAULT '', "
+        "samples BYTEA NOT NULL, samples_bytes BIGINT NOT NULL); "
+        "INSERT INTO calibrations(device, created_at, verdict, parameters, calibration, samples, "
+        "samples_bytes) VALUES('SN-OLD', '2026-01-01T00:00:00.000Z', 'pass', '{}', '{}', "
+        "'\\x789c030000000001', 0)");
+  }
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->schema_version(), CalibrationStore::CurrentSchemaVersion());
+  StoredCalibration old;
+  bool found = false;
+  ASSERT_TRUE(store->Latest("SN-OLD", true, &old, &found).ok());
+  ASSERT_TRUE(found);
+  EXPECT_EQ(old.id, 1);
+  StoredAttempt attempt;
+  attempt.device = "SN-OLD";
+  attempt.http_status = 400;
+  attempt.reason = "r";
+  attempt.query_json = "{}";
+  EXPECT_TRUE(store->InsertAttempt(false, &attempt).ok());
+}
+
+TEST_F(PostgresStoreTest, RefusesNewerSchemaUnchanged) {
+  { OpenOrDie(); }
+  PgAdmin raw(database_->uri());
+  raw.Exec("UPDATE ironfit_schema SET version = 99");
+  const std::string message = ExpectOpenRefused();
+  EXPECT_NE(message.find("schema version 99 is newer"), std::string::npos) << message;
+  EXPECT_EQ(raw.Query("SELECT version FROM ironfit_schema"), "99");
+}
+
+TEST_F(PostgresStoreTest, RefusesAnotherProgramsTableUnchanged) {
+  PgAdmin raw(database_->uri());
+  raw.Exec("CREATE TABLE calibrations(something_else INTEGER)");
+  const std::string message = ExpectOpenRefused();
+  EXPECT_NE(message.find("another program"), std::string::npos) << message;
+  EXPECT_EQ(raw.Query("SELECT to_regclass('ironfit_schema') IS NULL"), "t");
+}
+
+TEST_F(PostgresStoreTest, UnreachableServerIsBadInputWithoutThePassword) {
+  std::unique_ptr<CalibrationStore> store;
+  const Status status =
+      CalibrationStore::Open("postgresql://someone:secret@127.0.0.1:1/nothing", &store);
+  EXPECT_EQ(status.code(), Status::Code::kBadInput);
+  EXPECT_EQ(store, nullptr);
+  EXPECT_NE(status.message().find("postgresql://someone@127.0.0.1:1/nothing"), std::string::npos)
+      << status.message();
+  EXPECT_EQ(status.message().find("secret"), std::string::npos) << status.message();
+}
+
+// Sessions ended by the server (a restart, an administrator's pg_terminate_backend): the next
+// calls open new connections instead of failing.
+TEST_F(PostgresStoreTest, ReconnectsWhenItsSessionsAreEnded) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  StoredCalibration before = Calibration("SN-C");
+  ASSERT_TRUE(store->Insert(&before).ok());
+  PgAdmin raw(database_->uri());
+  EXPECT_NE(raw.Query("SELECT count(pg_terminate_backend(pid)) FROM pg_stat_activity WHERE "
+                      "datname = current_database() AND pid <> pg_backend_pid()"),
+            "0");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  StoredCalibration after = Calibration("SN-C");
+  const Status inserted = store->Insert(&after);
+  EXPECT_TRUE(inserted.ok()) << inserted.message();
+  EXPECT_GT(after.id, before.id);
+  const StoreHealth health = store->Health();
+  EXPECT_TRUE(health.ok) << health.message;
+  EXPECT_EQ(health.calibrations, 2);
+}
+
+}  // namespace
+}  // namespace ironfit
