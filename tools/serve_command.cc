@@ -18,7 +18,9 @@ DEFINE_string(bind, "127.0.0.1", "serve: address to listen on (loopback unless t
 DEFINE_string(port, "",
               "serve: TCP port (default 8080; 0: any free port, printed on stdout); live: the "
               "serial device the board is on, e.g. /dev/ttyACM0");
-DEFINE_string(db, "ironfit.db", "serve: the SQLite database of calibrations (made if missing)");
+DEFINE_string(db, "ironfit.db",
+              "serve: the SQLite database of calibrations (made if missing), or a PostgreSQL "
+              "URI, postgresql://user@host:port/db, for many replicas on one database");
 DEFINE_int32(max_connections, 1024,
              "serve: connections open at once, idle ones included (503 with Retry-After beyond)");
 DEFINE_double(head_timeout_s, 10,
