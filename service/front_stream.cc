@@ -66,6 +66,8 @@ HeadInfo ParseHead(const std::string& text, std::size_t head_end) {
       head.content_length = digits > 0 ? value : -1;
     } else if (StartsWithNoCase(text, start, "transfer-encoding:")) {
       head.transfer_encoding = true;
+    } else if (StartsWithNoCase(text, start, "expect:")) {
+      head.expect = true;
     }
     line = text.find("\r\n", start);
   }

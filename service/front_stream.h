@@ -21,6 +21,7 @@ struct HeadInfo {
   int header_lines = 0;         // Lines after the request line.
   int64_t content_length = -1;  // -1: none, or not a number (httplib refuses it).
   bool transfer_encoding = false;
+  bool expect = false;  // Expect: 100-continue (the client waits before it sends the body).
 };
 // `text` holds a whole head (it ends at the first "\r\n\r\n", which the caller found).
 HeadInfo ParseHead(const std::string& text, std::size_t head_end);

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cerrno>
 #include <condition_variable>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <mutex>
@@ -58,6 +59,7 @@ struct Connection {
   Clock::time_point start;
   Clock::time_point deadline;
   bool idle = false;         // Keep-alive, no byte of a next request yet.
+  std::size_t whole = 0;     // Bytes of head and body to wait for; 0 while the head is read.
   std::size_t scanned = 0;   // Bytes already searched for the end of the head.
   std::size_t newlines = 0;  // '\n' in those bytes.
   int requests = 0;          // Answered on this connection.
@@ -126,6 +128,7 @@ class HttpFront::Loop {
   void Read(int fd);
   // Looks for the end of the head; hands a whole one on, refuses one over the caps.
   void Scan(std::unique_ptr<Connection>& connection);
+  void Dispatch(int fd);  // To a handler thread.
   void Watch(std::unique_ptr<Connection> connection);
   std::unique_ptr<Connection> Unwatch(int fd);
   void SetDeadline(Connection* connection, Clock::time_point deadline);
@@ -331,8 +334,9 @@ void HttpFront::Loop::Read(int fd) {
   auto it = waiting_.find(fd);
   if (it == waiting_.end()) return;
   Connection* connection = it->second.get();
-  // Never more than one byte past the cap: a head that long is refused anyway.
-  const std::size_t cap = options_.max_header_bytes + 1;
+  // Never more than one byte past the cap (a head that long is refused anyway), nor past the
+  // end of a small body the loop waits for.
+  const std::size_t cap = connection->whole > 0 ? connection->whole : options_.max_header_bytes + 1;
   char buffer[16384];
   const std::size_t room =
       std::min(sizeof(buffer), cap - std::min(cap - 1, connection->bytes.size()));
@@ -352,7 +356,9 @@ void HttpFront::Loop::Read(int fd) {
   }
   std::string& bytes = connection->bytes;
   const std::size_t needed = bytes.size() + static_cast<std::size_t>(got);
-  if (needed > bytes.capacity()) bytes.reserve(std::min(cap, std::max(needed, 2 * needed)));
+  if (needed > bytes.capacity()) {
+    bytes.reserve(std::min(cap, std::max(needed, 2 * bytes.capacity())));
+  }
   bytes.append(buffer, static_cast<std::size_t>(got));
   Scan(it->second);
 }
@@ -360,6 +366,10 @@ void HttpFront::Loop::Read(int fd) {
 void HttpFront::Loop::Scan(std::unique_ptr<Connection>& slot) {
   Connection* connection = slot.get();
   const std::string& bytes = connection->bytes;
+  if (connection->whole > 0) {
+    if (bytes.size() >= connection->whole) Dispatch(connection->fd);
+    return;
+  }
   const std::size_t from = connection->scanned >= 3 ? connection->scanned - 3 : 0;
   const std::size_t end = bytes.find("\r\n\r\n", from);
   const std::size_t limit = end == std::string::npos ? bytes.size() : end + 2;
@@ -381,6 +391,22 @@ void HttpFront::Loop::Scan(std::unique_ptr<Connection>& slot) {
                       std::to_string(options_.max_header_bytes) + " bytes (--max_header_bytes)");
   }
   if (end == std::string::npos) return;
+  // A small body is waited for here too, so that a client sending it slowly holds no handler
+  // thread either (a 2,000-sample CSV is 28 KB). A larger one, or one that waits for
+  // "100 Continue", is read on the handler thread within --request_timeout_s.
+  const HeadInfo head = ParseHead(bytes, end);
+  const std::size_t body_bytes =
+      static_cast<std::size_t>(std::max<int64_t>(0, head.content_length));
+  if (!head.transfer_encoding && !head.expect && body_bytes <= options_.loop_body_bytes &&
+      bytes.size() < head.bytes + body_bytes) {
+    connection->whole = head.bytes + body_bytes;
+    SetDeadline(connection, connection->start + Seconds(options_.io_timeout_s));
+    return;
+  }
+  Dispatch(fd);
+}
+
+void HttpFront::Loop::Dispatch(int fd) {
   std::unique_ptr<Connection> whole = Unwatch(fd);
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -409,11 +435,15 @@ void HttpFront::Loop::Expire() {
       Closed();
       continue;
     }
-    const std::string seconds = std::to_string(static_cast<int>(options_.head_timeout_s));
+    char seconds[32];
+    const bool body = connection->whole > 0;
+    std::snprintf(seconds, sizeof(seconds), "%g",
+                  body ? options_.io_timeout_s : options_.head_timeout_s);
     Refuse(std::move(connection), 408, "Request Timeout",
-           "the request line and headers took longer than " +
-               (seconds == "0" ? std::to_string(options_.head_timeout_s) : seconds) +
-               " s (--head_timeout_s)");
+           std::string(body ? "the request took longer than "
+                            : "the request line and headers "
+                              "took longer than ") +
+               seconds + (body ? " s (--request_timeout_s)" : " s (--head_timeout_s)"));
   }
 }
 
@@ -480,7 +510,7 @@ void HttpFront::Loop::Handle(std::unique_ptr<Connection> connection) {
     connection->bytes = stream.TakeUnread();
     connection->idle = connection->bytes.empty();
     connection->start = Clock::now();
-    connection->scanned = connection->newlines = 0;
+    connection->scanned = connection->newlines = connection->whole = 0;
     connection->deadline = connection->start + Seconds(connection->idle ? options_.keep_alive_s
                                                                         : options_.head_timeout_s);
   } else {

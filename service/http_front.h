@@ -2,10 +2,11 @@
 // One thread with epoll accepts, counts the connections open (beyond --max_connections: a canned
 // 503 with Retry-After, then closed), and reads every request head into a bounded buffer within
 // a deadline (408 after --head_timeout_s, 431 beyond --max_header_count lines or
-// --max_header_bytes bytes, both answered by the loop itself). A complete head goes to a handler
-// thread with the bytes already read; there a Stream replays them and then reads the socket, and
-// httplib's process_request answers with the routes unchanged. A keep-alive connection then
-// comes back to the loop to wait for its next head, costing no thread while idle.
+// --max_header_bytes bytes, both answered by the loop itself), then a small body too. A whole
+// head (with its small body) goes to a handler thread with the bytes already read; there a
+// Stream replays them and then reads the socket, and httplib's process_request answers with the
+// routes unchanged. A keep-alive connection then comes back to the loop to wait for its next
+// head, costing no thread while idle.
 //
 // Why our own loop: cpp-httplib 0.11 (Debian 12) reads request heads on its pool threads with a
 // per-read timeout only (a client sending a byte every few seconds holds a thread for ever),
@@ -14,8 +15,9 @@
 // stop waits for all of them. Boost.Beast would mean rewriting every route and the tests' client;
 // libmicrohttpd the same. process_request is a protected member, so a subclass calls it.
 //
-// Memory: the heads being read take at most max_connections x (max_header_bytes + 16 KiB); a
-// request being handled holds its body (--max_body_bytes) on one of handler_threads threads.
+// Memory: a connection in the loop holds at most max_header_bytes + loop_body_bytes (64 KiB
+// with the defaults, 64 MiB for 1,024 connections); a request being handled holds its body
+// (--max_body_bytes) on one of handler_threads threads.
 #ifndef IRONFIT_SERVICE_HTTP_FRONT_H_
 #define IRONFIT_SERVICE_HTTP_FRONT_H_
 
@@ -46,6 +48,9 @@ struct FrontOptions {
   double io_timeout_s = 30.0;
   int max_header_count = 100;
   std::size_t max_header_bytes = 32u << 10;  // The request line and the headers.
+  // A body of at most this many bytes is read by the loop before a handler sees the request,
+  // within io_timeout_s of accept: a client that sends it slowly holds no thread.
+  std::size_t loop_body_bytes = 32u << 10;
   int max_requests_per_connection = 1000;
   int retry_after_s = 1;
 

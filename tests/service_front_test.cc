@@ -164,12 +164,16 @@ class FrontTest : public testing::Test {
   std::vector<int> fds_;
 };
 
-// 300 clients send their heads a byte every 0.1 s: a normal request is answered at once, and
-// each slow one gets 408 at the head deadline (1 s here) and is closed.
-TEST_F(FrontTest, SlowHeadsHoldNothingAndEndIn408AtTheDeadline) {
-  StartServer({"--head_timeout_s=1"});
+// 300 clients send a byte every 0.1 s, 200 of their heads and 100 of their small bodies: a
+// normal request is answered at once, and each slow one gets 408 at its deadline (1 s here) and
+// is closed.
+TEST_F(FrontTest, SlowHeadsAndBodiesHoldNothingAndEndIn408AtTheDeadline) {
+  StartServer({"--head_timeout_s=1", "--request_timeout_s=1"});
   const auto opened = Clock::now();
   const std::vector<int> slow = Open(300);
+  for (std::size_t i = 200; i < slow.size(); ++i) {
+    SendAll(slow[i], "POST " + PostPath("SN-SLOW") + " HTTP/1.1\r\nContent-Length: 1000\r\n\r\n");
+  }
   std::atomic<bool> done{false};
   std::thread trickle([&] {
     const std::string head = "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(99, 'a');
@@ -181,7 +185,7 @@ TEST_F(FrontTest, SlowHeadsHoldNothingAndEndIn408AtTheDeadline) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   double seconds = 0;
   EXPECT_EQ(TimedPost("SN-F1", &seconds), 201);
-  EXPECT_LT(seconds, 1.0) << "a POST waited behind slow heads";
+  EXPECT_LT(seconds, 1.0) << "a POST waited behind slow heads or bodies";
   EXPECT_EQ(TimedGet("/healthz", &seconds), 200);
   EXPECT_LT(seconds, 1.0) << "/healthz waited behind slow heads";
   EXPECT_EQ(TimedGet("/metrics", &seconds), 200);
@@ -274,13 +278,15 @@ TEST_F(FrontTest, HeadsBeyondTheCapsAre431AndCostNoMemory) {
   EXPECT_EQ(TimedGet("/healthz", &seconds), 200);
 }
 
-// SIGTERM closes idle and slow connections at once; a request whose head came is still answered.
+// SIGTERM closes idle and slow connections at once; a request whose head came and whose body is
+// larger than the front reads itself (32 KiB) is still answered.
 TEST_F(FrontTest, SigtermClosesIdleAndSlowConnectionsAndFinishesRequestsInFlight) {
   StartServer({"--head_timeout_s=30"});
   const std::vector<int> idle = Open(50);
   const std::vector<int> slow = Open(50);
   for (int fd : slow) SendAll(fd, "GET /healthz HTTP/1.1\r\nHost:");
-  const std::string body = GoodBody();
+  const std::string body = LoadBodies(5000, 1)[0];
+  ASSERT_GT(body.size(), 40000u);
   const int in_flight = Connect(server_.port());
   SendAll(in_flight, "POST " + PostPath("SN-F2") + " HTTP/1.1\r\nHost: x\r\nContent-Length: " +
                          std::to_string(body.size()) + "\r\n\r\n" + body.substr(0, 100));

@@ -898,7 +898,8 @@ TEST_F(ServiceTest, ASigtermRightAfterTheStartStopsTheServer) {
 }
 
 TEST_F(ServiceTest, ASecondSigtermStopsAtOnce) {
-  // A client that sends half a request keeps the first stop waiting for it.
+  // A client that sends half a request keeps the first stop waiting for it: its head whole, and
+  // part of a body larger than the front reads before a handler takes the request (32 KiB).
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in address = {};
   address.sin_family = AF_INET;
@@ -906,7 +907,7 @@ TEST_F(ServiceTest, ASecondSigtermStopsAtOnce) {
   address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
   const std::string head =
-      "POST /v1/calibrations?device=SN-S HTTP/1.1\r\nContent-Length: 1000\r\n\r\nx";
+      "POST /v1/calibrations?device=SN-S HTTP/1.1\r\nContent-Length: 100000\r\n\r\nx";
   send(fd, head.data(), head.size(), MSG_NOSIGNAL);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   server_.Signal(SIGTERM);
