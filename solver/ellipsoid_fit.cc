@@ -82,7 +82,8 @@ std::vector<Eigen::Vector3d> ScatteredSubsample(const std::vector<Eigen::Vector3
   constexpr double kGoldenFraction = 0.61803398874989484820;  // (√5 − 1)/2
   std::vector<std::size_t> rows(target);
   for (std::size_t i = 0; i < target; ++i) {
-    const double position = std::fmod(0.5 + kGoldenFraction * static_cast<double>(i), 1.0);
+    const double x = 0.5 + kGoldenFraction * static_cast<double>(i);
+    const double position = x - std::floor(x);  // The fraction (fmod was a tenth of the stage).
     rows[i] = std::min(samples.size() - 1, static_cast<std::size_t>(position * samples.size()));
   }
   std::sort(rows.begin(), rows.end());
