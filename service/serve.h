@@ -1,7 +1,7 @@
 // Runs the calibration service until SIGTERM or SIGINT: opens the database, binds, serves, and
 // on the signal stops accepting, closes every connection that is idle or still sending its
-// request head, lets every request in flight finish (each stored calibration is committed
-// before its 201), and closes the database.
+// request head (or a small body the front reads itself), lets every request in flight finish (each
+// stored calibration is committed before its 201), and closes the database.
 #ifndef IRONFIT_SERVICE_SERVE_H_
 #define IRONFIT_SERVICE_SERVE_H_
 
