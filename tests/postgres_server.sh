@@ -9,6 +9,7 @@
 #   replica_start DB_URI NAME   starts `ironfit serve` (IRONFIT_BINARY); appends its port to
 #                               REPLICA_PORTS and its pid to REPLICA_PIDS
 #   balancer_start PORT...      nginx in front of those ports; sets BALANCER_PORT
+#   cpu_ms replicas|postgres|nginx   CPU time (user + system, ms) used so far by those processes
 POSTGRES_BIN=${POSTGRES_BIN:-/usr/lib/postgresql/15/bin}
 REPLICA_PORTS=()
 REPLICA_PIDS=()
@@ -86,6 +87,27 @@ PY
     sleep 0.05
   done
   echo "nginx did not answer on $BALANCER_PORT:"; cat "$conf_dir/error.log"; return 1
+}
+
+# The processes of one part: the replicas started, or PostgreSQL's (nginx's) main process and
+# its children. Their CPU time, from /proc (children that ended included: cutime, cstime).
+cpu_ms() {
+  local pids=() main=""
+  case $1 in
+    replicas) pids=("${REPLICA_PIDS[@]}") ;;
+    postgres) main=$(head -1 "$_pg_dir/data/postmaster.pid") ;;
+    nginx) main=$(cat "$_pg_dir/nginx/nginx.pid") ;;
+  esac
+  if [ -n "$main" ]; then
+    pids=("$main")
+    mapfile -t -O 1 pids < <(ps -o pid= --ppid "$main")
+  fi
+  local ticks=0 pid fields
+  for pid in "${pids[@]}"; do
+    fields=$(sed 's/.*) //' "/proc/${pid// /}/stat" 2>/dev/null) || continue
+    ticks=$((ticks + $(echo "$fields" | awk '{print $12 + $13 + $14 + $15}')))
+  done
+  echo $((ticks * 1000 / $(getconf CLK_TCK)))
 }
 
 balancer_stop() {
