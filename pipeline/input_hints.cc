@@ -157,6 +157,9 @@ std::optional<TwoSpheres> InterleavedSpheres(const ImuSamples& imu) {
   constexpr std::size_t kMaxSamples = 20000;
   const std::size_t pair_step = std::max<std::size_t>(1, imu.field_ut.size() / kMaxSamples);
   std::vector<Eigen::Vector3d> halves[2], all;
+  const std::size_t kept = imu.field_ut.size() / pair_step + 2;
+  all.reserve(kept);
+  for (std::vector<Eigen::Vector3d>& half : halves) half.reserve(kept / 2 + 1);
   for (std::size_t i = 0; i < imu.field_ut.size(); ++i) {
     if ((i / 2) % pair_step != 0) continue;
     halves[imu.RowOf(i) % 2].push_back(imu.field_ut[i]);

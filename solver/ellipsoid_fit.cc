@@ -72,28 +72,6 @@ struct FitInProgress {
   StageTimer timer{"FitEllipsoid"};
 };
 
-// At most target of the samples, spread over the file by the golden-ratio (Weyl) sequence, in
-// file order. Not every k-th row: rows of two sensors interleaved, as some loggers write them,
-// would give every k-th row of one sensor alone whenever k is even, and the robust fit would
-// take the other for outliers.
-std::vector<Eigen::Vector3d> ScatteredSubsample(const std::vector<Eigen::Vector3d>& samples,
-                                                std::size_t target) {
-  if (samples.size() <= target) return samples;
-  constexpr double kGoldenFraction = 0.61803398874989484820;  // (√5 − 1)/2
-  std::vector<std::size_t> rows(target);
-  for (std::size_t i = 0; i < target; ++i) {
-    const double x = 0.5 + kGoldenFraction * static_cast<double>(i);
-    const double position = x - std::floor(x);  // The fraction (fmod was a tenth of the stage).
-    rows[i] = std::min(samples.size() - 1, static_cast<std::size_t>(position * samples.size()));
-  }
-  std::sort(rows.begin(), rows.end());
-  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
-  std::vector<Eigen::Vector3d> subsample;
-  subsample.reserve(rows.size());
-  for (const std::size_t row : rows) subsample.push_back(samples[row]);
-  return subsample;
-}
-
 // Residuals of the samples at theta; +∞ where undefined (a sample at the centre), which makes
 // it an outlier rather than a reason to stop.
 void Residuals(const std::vector<Eigen::Vector3d>& samples, double radius, EllipsoidModel model,

@@ -126,6 +126,24 @@ std::vector<Eigen::Vector3d> EvenSubsample(const std::vector<Eigen::Vector3d>& s
   return subsample;
 }
 
+std::vector<Eigen::Vector3d> ScatteredSubsample(const std::vector<Eigen::Vector3d>& samples,
+                                                std::size_t target) {
+  if (samples.size() <= target) return samples;
+  constexpr double kGoldenFraction = 0.61803398874989484820;  // (√5 − 1)/2
+  std::vector<std::size_t> rows(target);
+  for (std::size_t i = 0; i < target; ++i) {
+    const double x = 0.5 + kGoldenFraction * static_cast<double>(i);
+    const double position = x - std::floor(x);  // The fraction (fmod was a tenth of the stage).
+    rows[i] = std::min(samples.size() - 1, static_cast<std::size_t>(position * samples.size()));
+  }
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  std::vector<Eigen::Vector3d> subsample;
+  subsample.reserve(rows.size());
+  for (const std::size_t row : rows) subsample.push_back(samples[row]);
+  return subsample;
+}
+
 Status FindRobustStart(const std::vector<Eigen::Vector3d>& samples_ut, std::size_t subsample_size,
                        RobustStart* start) {
   const std::vector<Eigen::Vector3d> subsample = EvenSubsample(samples_ut, subsample_size);

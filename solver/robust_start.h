@@ -48,6 +48,13 @@ struct RobustStart {
 std::vector<Eigen::Vector3d> EvenSubsample(const std::vector<Eigen::Vector3d>& samples_ut,
                                            std::size_t target);
 
+// At most target of the samples, spread over the file by the golden-ratio (Weyl) sequence, in
+// file order. Not every k-th row: rows of two sensors interleaved, as some loggers write them,
+// would give every k-th row of one sensor alone whenever k is even, and the robust fit would
+// take the other for outliers.
+std::vector<Eigen::Vector3d> ScatteredSubsample(const std::vector<Eigen::Vector3d>& samples,
+                                                std::size_t target);
+
 // The start from an even subsample of at most subsample_size of the samples. kUndetermined
 // when no consistent kept set exists (fewer than half of the samples kept, or an axis without
 // spread among them); the caller then starts from the classic min/max.
