@@ -27,7 +27,9 @@
 //   together migrate once; a newer version is refused (postgres_schema.cc).
 //
 // Connections: a pool of at most kPoolConnections per process, opened as needed; the group
-// commit uses one at a time, the reads and Health the others.
+// commit uses one at a time, the reads and Health the others. One would carry the POSTs as
+// well (measured: the same requests/s), but reads would wait behind each commit's WAL flush (a
+// history GET under load: 6.6-12 ms at the median with one connection, 2.8-3.4 ms with four).
 #ifndef IRONFIT_SERVICE_POSTGRES_STORE_H_
 #define IRONFIT_SERVICE_POSTGRES_STORE_H_
 
