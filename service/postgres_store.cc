@@ -132,10 +132,14 @@ Status PostgresStore::Connect(PGconn** out) {
   }
   // synchronous_commit on whatever the server's default: a commit that returned is on disk
   // (and on the synchronous standbys, if there are any). A statement that hangs (a lock held
-  // by a stuck session) ends as a 503 rather than a request that never returns.
+  // by a stuck session) ends as a 503 rather than a request that never returns. A replica that
+  // stops mid-transaction (frozen, its host gone) would hold the insert lock from every other
+  // replica: the server ends such a session after 5 s idle in a transaction, sooner than the
+  // others' statements time out; ours are never idle there for more than a round trip.
   const Status set = Run(conn, path_, "set up the session",
                          "SELECT set_config('synchronous_commit', 'on', false), "
                          "set_config('statement_timeout', '15s', false), "
+                         "set_config('idle_in_transaction_session_timeout', '5s', false), "
                          "set_config('client_min_messages', 'warning', false)");
   if (!set.ok()) {
     PQfinish(conn);

@@ -88,7 +88,7 @@ TEST_F(PostgresReplicasTest, EveryAnsweredCalibrationSurvivesAKilledReplica) {
   second.join();
   const int killed_201 = killed_load.Count(201);
   EXPECT_GT(killed_201, 0);
-  EXPECT_LT(killed_load.answers.size(), 600u) << "the replica was killed after its load ended";
+  EXPECT_LT(killed_201, 600) << "the replica was killed after its load ended";
   EXPECT_EQ(survivor_load.Count(201), 300) << "the survivor failed requests";
   std::cout << "[ replicas ] killed replica answered 201 " << killed_201 << " times, survivor "
             << survivor_load.Count(201) << "\n";

@@ -44,7 +44,7 @@ IRONFIT_TEST_POSTGRES_URI="$POSTGRES_URI" IRONFIT_TEST_POSTGRES_CTL="$POSTGRES_C
   2>&1 | tee "$output" || status=$?
 if [ "$status" -ne 0 ]; then
   echo "postgres_test: failed; the ends of PostgreSQL's and nginx's logs:"
-  tail -20 "$dir/postgres.log" "$dir/nginx/error.log" || true
+  tail -n 20 "$dir/postgres.log" "$dir/nginx/error.log" || true
   exit 1
 fi
 # Every case must have run here: a skip would mean the server was not reached.
