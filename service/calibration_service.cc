@@ -223,8 +223,7 @@ void CalibrationService::AnswerPost(const httplib::Request& request, std::string
                      "the calibration could not be stored: " + status.message());
   }
   Json answer;
-  status = StoredToJson(stored, &answer);
-  if (!status.ok()) return SendError(response, 500, status.message());
+  StoredToJson(stored, std::move(outputs.calibration), &answer);
   answer["exit_status"] = ExitStatus(run.outcome);
   response.set_header("Location", LocationOf(stored.id));
   SendJson(response, HttpStatus(run.outcome), answer);

@@ -87,6 +87,11 @@ Status StoredToJson(const StoredCalibration& stored, Json* out) {
     return Status::Unavailable("calibration " + std::to_string(stored.id) +
                                ": the stored calibration is not JSON");
   }
+  StoredToJson(stored, std::move(calibration), out);
+  return Status::Ok();
+}
+
+void StoredToJson(const StoredCalibration& stored, Json calibration, Json* out) {
   *out = Json::object();
   (*out)["id"] = stored.id;
   (*out)["device"] = stored.device;
@@ -97,7 +102,6 @@ Status StoredToJson(const StoredCalibration& stored, Json* out) {
   Json request = Json::parse(stored.parameters_json, nullptr, /*allow_exceptions=*/false);
   if (!request.is_discarded()) (*out)["request"] = std::move(request);
   for (auto& [key, value] : calibration.items()) (*out)[key] = std::move(value);
-  return Status::Ok();
 }
 
 std::string LocationOf(int64_t id) { return "/v1/calibrations/" + std::to_string(id); }

@@ -46,6 +46,9 @@ std::string RouteOf(const httplib::Request& request);
 // A stored calibration as the API answers it: who and when first, then the calibration file
 // itself (docs/calibration-format.md), which `ironfit apply` reads as it is.
 Status StoredToJson(const StoredCalibration& stored, Json* out);
+// The same from the calibration file as a document, for the answer to the POST that stored it:
+// its text in stored.calibration_json need not be parsed back.
+void StoredToJson(const StoredCalibration& stored, Json calibration, Json* out);
 std::string LocationOf(int64_t id);
 
 }  // namespace ironfit

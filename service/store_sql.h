@@ -118,14 +118,16 @@ inline void RollbackIfOpen(sqlite3* db) {
   if (sqlite3_get_autocommit(db) == 0) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
 }
 
-// Samples as stored: zlib. Level 6 is zlib's default: nearly the ratio of 9 for CSV text, at a
-// fraction of the time.
+// Samples as stored: zlib.
 inline Status Deflate(const std::string& path, const std::string& text, std::string* out) {
+  // Z_BEST_SPEED: on a 2,000-sample CSV (25 KB) level 1 stores 8 % more than level 6 but costs
+  // 2.4 M instructions instead of 6.5 M, which were more than half of the fit's own. Rows of
+  // either level inflate alike.
   out->resize(compressBound(static_cast<uLong>(text.size())));
   uLongf size = static_cast<uLongf>(out->size());
-  const int rc =
-      compress2(reinterpret_cast<Bytef*>(&(*out)[0]), &size,
-                reinterpret_cast<const Bytef*>(text.data()), static_cast<uLong>(text.size()), 6);
+  const int rc = compress2(reinterpret_cast<Bytef*>(&(*out)[0]), &size,
+                           reinterpret_cast<const Bytef*>(text.data()),
+                           static_cast<uLong>(text.size()), Z_BEST_SPEED);
   if (rc != Z_OK) return Status::Unavailable(path + ": cannot compress the samples: " + zError(rc));
   out->resize(size);
   return Status::Ok();

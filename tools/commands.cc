@@ -115,14 +115,19 @@ const std::vector<Command>& CommandTable() {
        RunSensorsCommand},
 
       {"serve", "serve [--bind=127.0.0.1] [--port=8080] [--db=ironfit.db]",
-       "the calibration service (HTTP, SQLite)",
+       "the calibration service (HTTP, SQLite or PostgreSQL)",
        "  --bind=127.0.0.1     address to listen on (loopback by default)\n"
        "  --port=8080          TCP port (0: any free port, printed on stdout)\n"
-       "  --db=ironfit.db      SQLite database of calibrations (WAL; made if missing)\n"
+       "  --db=ironfit.db      SQLite database of calibrations (WAL; made if missing), or\n"
+       "                       postgresql://user@host:port/db (replicas share one history)\n"
        "  --threads=N          calibrations computed at once, each on one thread (default 0:\n"
        "                       one per core)\n"
-       "  --max_connections=64 --max_body_bytes=16777216 --max_samples=500000\n"
-       "  --request_timeout_s=30  limits (413 beyond the body and sample limits)\n"
+       "  --max_connections=1024  connections open at once, idle ones too (503 beyond)\n"
+       "  --head_timeout_s=10  the request line and headers must arrive in time (408)\n"
+       "  --max_header_count=100 --max_header_bytes=32768  header limits (431 beyond)\n"
+       "  --keep_alive_s=5     an idle kept-alive connection is closed after this long\n"
+       "  --max_body_bytes=16777216 --max_samples=500000 --request_timeout_s=30\n"
+       "                       limits (413 beyond the body and sample limits)\n"
        "  --min_free_mb=64     /healthz is 503 with less free space beside --db\n"
        "  --retention_days=0   delete calibrations and attempts older than this, at start and\n"
        "                       hourly (0: keep everything)\n"
