@@ -67,36 +67,51 @@ struct AxisValues {
   double run_length = 1.0;
 };
 
+// The distinct values of `finite` with their counts, sorted by value; of values that compare
+// equal (0.0 and -0.0) the first in file order names them. Up to kSortAtMost values by sorting a
+// copy: a hash map's node per distinct value cost a fifth of a 2,000-sample calibration in
+// allocations. Beyond, by the map: sorting a million values cost three times its O(n) pass,
+// and a quantised axis has a few thousand distinct values however many samples there are.
+constexpr std::size_t kSortAtMost = 16384;
+
+std::vector<std::pair<double, std::size_t>> SortedCounts(std::vector<double> finite) {
+  std::vector<std::pair<double, std::size_t>> sorted;
+  if (finite.size() > kSortAtMost) {
+    std::unordered_map<double, std::size_t, ValueHash> counts;
+    counts.reserve(4096);
+    for (const double value : finite) ++counts[value];
+    sorted.assign(counts.begin(), counts.end());
+    std::sort(sorted.begin(), sorted.end());
+    return sorted;
+  }
+  double first_zero = 0.0;
+  const auto zero = std::find(finite.begin(), finite.end(), 0.0);
+  if (zero != finite.end()) first_zero = *zero;
+  std::sort(finite.begin(), finite.end());
+  sorted.reserve(finite.size());
+  for (std::size_t begin = 0; begin < finite.size();) {
+    std::size_t end = begin + 1;
+    while (end < finite.size() && finite[end] == finite[begin]) ++end;
+    sorted.emplace_back(finite[begin] == 0.0 ? first_zero : finite[begin], end - begin);
+    begin = end;
+  }
+  return sorted;
+}
+
 AxisValues CountValues(const std::vector<Eigen::Vector3d>& samples_ut, int axis) {
-  // Counted by sorting rather than in a hash map: a map's node per value cost a fifth of a
-  // 2,000-sample calibration in allocations.
   std::vector<double> finite;
   finite.reserve(samples_ut.size());
   std::size_t runs = 0;  // Maximal runs of one value in file order.
-  double first_zero = 0.0;
-  bool zero_seen = false;
   for (std::size_t i = 0; i < samples_ut.size(); ++i) {
     const double value = samples_ut[i][axis];
     if (std::isfinite(value)) finite.push_back(value);
-    if (value == 0.0 && !zero_seen) {
-      first_zero = value;
-      zero_seen = true;
-    }
     runs += i == 0 || value != samples_ut[i - 1][axis];
   }
-  std::sort(finite.begin(), finite.end());
   AxisValues values;
   // Samples come in runs (a logger faster than the sensor, a filter): the test counts runs, not
   // samples, so that a value held by slow data is not taken for a stuck one.
   values.run_length = static_cast<double>(samples_ut.size()) / std::max<std::size_t>(1, runs);
-  values.sorted.reserve(finite.size());
-  for (std::size_t begin = 0; begin < finite.size();) {
-    std::size_t end = begin + 1;
-    while (end < finite.size() && finite[end] == finite[begin]) ++end;
-    // 0.0 and -0.0 compare equal and sort in any order: the first in file order names them.
-    values.sorted.emplace_back(finite[begin] == 0.0 ? first_zero : finite[begin], end - begin);
-    begin = end;
-  }
+  values.sorted = SortedCounts(std::move(finite));
   for (const auto& value_count : values.sorted) {
     if (value_count.second > 1) values.repeated.push_back(value_count);
   }
