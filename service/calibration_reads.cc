@@ -173,7 +173,8 @@ void CalibrationService::GetCalibration(const httplib::Request& request,
     status = StoredFitSettings(stored, &settings);
     if (!status.ok()) return SendError(response, 500, status.message());
     // The stored samples calibrated again, in a fit slot as a POST is (stored_outputs.h).
-    if (!Calibrate(stored.samples_csv, settings, &run, response)) return;
+    double fit_seconds = 0.0;  // A read: not a fit of the metric's.
+    if (!Calibrate(stored.samples_csv, settings, &run, response, &fit_seconds)) return;
     return SendMadeAgain(stored, *format, run, compass_index, response);
   }
   if (format_name == "header" && stored.header.empty()) {

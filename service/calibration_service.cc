@@ -117,7 +117,8 @@ void CalibrationService::ReleaseFitSlot() {
 }
 
 bool CalibrationService::Calibrate(const std::string& body_text, const FitSettings& settings,
-                                   CalibrationRun* run, httplib::Response& response) {
+                                   CalibrationRun* run, httplib::Response& response,
+                                   double* fit_seconds) {
   if (!AcquireFitSlot()) {
     response.set_header("Retry-After", "1");
     SendError(response, HttpStatus(Outcome::kUnavailable),
@@ -129,6 +130,7 @@ bool CalibrationService::Calibrate(const std::string& body_text, const FitSettin
   // slot for good.
   const std::unique_ptr<CalibrationService, void (*)(CalibrationService*)> slot(
       this, [](CalibrationService* service) { service->ReleaseFitSlot(); });
+  const auto fit_start = std::chrono::steady_clock::now();
   SampleTable table;
   // The body read in place, in any format `fit` reads.
   const Status status = ReadSamplesBytes(body_text, kBodyName, settings.csv, &table);
@@ -144,6 +146,7 @@ bool CalibrationService::Calibrate(const std::string& body_text, const FitSettin
     return false;
   }
   const Status calibrated = CalibrateTable(std::move(table), settings, run);
+  *fit_seconds = SecondsSince(fit_start);
   if (!calibrated.ok()) SendRefusal(response, calibrated);
   return calibrated.ok();
 }
@@ -190,10 +193,9 @@ void CalibrationService::AnswerPost(const httplib::Request& request, std::string
   if (status.ok()) status = MakeFitSettings(parameters, options_.gates, &settings);
   if (!status.ok()) return SendRefusal(response, status);
 
-  const auto fit_start = std::chrono::steady_clock::now();
   CalibrationRun run;
-  if (!Calibrate(body_text, settings, &run, response)) return;
-  const double fit_seconds = SecondsSince(fit_start);
+  double fit_seconds = 0.0;
+  if (!Calibrate(body_text, settings, &run, response, &fit_seconds)) return;
   // The outputs of `ironfit fit`, made by the same function: the calibration file, and the
   // firmware header of a counts sensor.
   OutputRequest outputs_request;

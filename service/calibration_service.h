@@ -77,8 +77,10 @@ class CalibrationService {
                      const httplib::Response& response);
   void GetAttempts(const httplib::Request& request, httplib::Response& response);
   // Reads the body and calibrates it in a fit slot; false when it answered a refusal.
+  // *fit_seconds: from the slot's start to the end, without the wait for it (the metric's
+  // ironfit_fit_duration_seconds; the wait shows in the request's duration).
   bool Calibrate(const std::string& body_text, const FitSettings& settings, CalibrationRun* run,
-                 httplib::Response& response);
+                 httplib::Response& response, double* fit_seconds);
   void GetLatest(const httplib::Request& request, httplib::Response& response);
   void GetHistory(const httplib::Request& request, httplib::Response& response);
   void GetCalibration(const httplib::Request& request, httplib::Response& response);
