@@ -64,13 +64,7 @@ Status PostgresStore::Attempts(const std::string& device, std::size_t limit,
   Lease lease(this);
   if (!lease.status().ok()) return lease.status();
   Params params;
-  params.Text(device);
-  const int64_t sql_limit = store_sql::SqlLimit(limit);
-  if (sql_limit < 0) {
-    params.Null(kInt8Oid);  // LIMIT NULL: no limit.
-  } else {
-    params.Int8(sql_limit);
-  }
+  params.Text(device).Limit(limit);
   Result result;
   // Newest first so that LIMIT keeps the newest; reversed below.
   const Status status = lease.First([&](PGconn* conn) {

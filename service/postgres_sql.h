@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "service/store_sql.h"
 
 namespace ironfit {
 namespace postgres_sql {
@@ -50,6 +51,11 @@ class Params {
     return Add(owned_.back().data(), sizeof(big), kInt4Oid);
   }
   Params& Null(Oid type) { return Add(nullptr, 0, type); }
+  // A LIMIT of `limit` rows, 0 meaning all: LIMIT NULL is PostgreSQL's "no limit".
+  Params& Limit(std::size_t limit) {
+    const int64_t sql_limit = store_sql::SqlLimit(limit);
+    return sql_limit < 0 ? Null(kInt8Oid) : Int8(sql_limit);
+  }
 
   int size() const { return static_cast<int>(values_.size()); }
   const char* const* values() const { return values_.data(); }

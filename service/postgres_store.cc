@@ -298,14 +298,7 @@ Status PostgresStore::History(const std::string& device, std::size_t limit,
   Lease lease(this);
   if (!lease.status().ok()) return lease.status();
   Params params;
-  params.Text(device);
-  // LIMIT NULL is PostgreSQL's "no limit".
-  const int64_t sql_limit = store_sql::SqlLimit(limit);
-  if (sql_limit < 0) {
-    params.Null(kInt8Oid);
-  } else {
-    params.Int8(sql_limit);
-  }
+  params.Text(device).Limit(limit);
   // Newest first so that LIMIT keeps the newest; reversed below.
   const Status status = lease.First([&](PGconn* conn) {
     return ReadRows(conn, path_, SelectSql(false, "WHERE device = $1 ORDER BY id DESC LIMIT $2"),
