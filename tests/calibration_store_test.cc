@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "tests/store_testing.h"
 #include "tests/testing.h"
 
 namespace ironfit {
@@ -96,35 +97,6 @@ std::string RealisticCsv(int lines) {
     csv << line;
   }
   return csv.str();
-}
-
-StoredCalibration Calibration(const std::string& device, const std::string& verdict = "pass") {
-  StoredCalibration c;
-  c.device = device;
-  c.verdict = verdict;
-  c.parameters_json = R"({"sensor":"ak8963","method":"ellipsoid"})";
-  c.calibration_json = R"({"offset_uT":[12.5,-7.25,3.0],"device":")" + device + "\"}";
-  c.header = "#define MAG_OFFSET_X 12.5f\n";
-  c.samples_csv = "x,y,z\n1.00,2.00,3.00\n";
-  return c;
-}
-
-void ExpectSameFields(const StoredCalibration& actual, const StoredCalibration& expected,
-                      bool with_samples) {
-  EXPECT_EQ(actual.id, expected.id);
-  EXPECT_EQ(actual.device, expected.device);
-  EXPECT_EQ(actual.created_at, expected.created_at);
-  EXPECT_EQ(actual.verdict, expected.verdict);
-  EXPECT_EQ(actual.parameters_json, expected.parameters_json);
-  EXPECT_EQ(actual.calibration_json, expected.calibration_json);
-  EXPECT_EQ(actual.header, expected.header);
-  EXPECT_EQ(actual.samples_bytes, expected.samples_bytes);
-  EXPECT_EQ(actual.samples_stored_bytes, expected.samples_stored_bytes);
-  if (with_samples) {
-    EXPECT_TRUE(actual.samples_csv == expected.samples_csv) << "samples differ";
-  } else {
-    EXPECT_TRUE(actual.samples_csv.empty());
-  }
 }
 
 // Open refuses `path` with BadInput naming the file, and leaves no store; the message, which is

@@ -17,20 +17,10 @@
 
 #include "service/calibration_store.h"
 #include "tests/postgres_testing.h"
+#include "tests/store_testing.h"
 
 namespace ironfit {
 namespace {
-
-StoredCalibration Calibration(const std::string& device, const std::string& verdict = "pass") {
-  StoredCalibration c;
-  c.device = device;
-  c.verdict = verdict;
-  c.parameters_json = R"({"sensor":"ak8963","method":"ellipsoid"})";
-  c.calibration_json = R"({"offset_uT":[12.5,-7.25,3.0],"device":")" + device + "\"}";
-  c.header = "#define MAG_OFFSET_X 12.5f\n";
-  c.samples_csv = "x,y,z\n1.00,2.00,3.00\n";
-  return c;
-}
 
 std::string Csv(int lines) {
   std::string csv = "x,y,z\n";
@@ -39,20 +29,6 @@ std::string Csv(int lines) {
            ".25," + std::to_string(i % 31) + ".5\n";
   }
   return csv;
-}
-
-void ExpectSameFields(const StoredCalibration& actual, const StoredCalibration& expected,
-                      bool with_samples) {
-  EXPECT_EQ(actual.id, expected.id);
-  EXPECT_EQ(actual.device, expected.device);
-  EXPECT_EQ(actual.created_at, expected.created_at);
-  EXPECT_EQ(actual.verdict, expected.verdict);
-  EXPECT_EQ(actual.parameters_json, expected.parameters_json);
-  EXPECT_EQ(actual.calibration_json, expected.calibration_json);
-  EXPECT_EQ(actual.header, expected.header);
-  EXPECT_EQ(actual.samples_bytes, expected.samples_bytes);
-  EXPECT_EQ(actual.samples_stored_bytes, expected.samples_stored_bytes);
-  EXPECT_TRUE(actual.samples_csv == (with_samples ? expected.samples_csv : "")) << "samples";
 }
 
 class PostgresStoreTest : public testing::Test {
@@ -144,7 +120,9 @@ TEST_F(PostgresStoreTest, HistoryIsOldestFirstAndKeepsTheNewest) {
     StoredCalibration a = Calibration("A");
     ASSERT_TRUE(store->Insert(&a).ok());
     EXPECT_TRUE(std::regex_match(a.created_at, iso8601)) << a.created_at;
-    if (!a_ids.empty()) EXPECT_GT(a.id, a_ids.back());
+    if (!a_ids.empty()) {
+      EXPECT_GT(a.id, a_ids.back());
+    }
     a_ids.push_back(a.id);
     StoredCalibration b = Calibration("B");
     ASSERT_TRUE(store->Insert(&b).ok());
