@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "tests/raw_http.h"
 #include "tests/server_process.h"
 #include "tests/service_load.h"
 #include "tests/testing.h"
@@ -38,55 +39,6 @@ using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-int Connect(int port) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address = {};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0) {
-    close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-void SendAll(int fd, const std::string& bytes) {
-  for (std::size_t sent = 0; sent < bytes.size();) {
-    const ssize_t n = send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
-    if (n <= 0) return;
-    sent += static_cast<std::size_t>(n);
-  }
-}
-
-// What the server sends on `fd` until it closes or `timeout_s` passes; *closed says which.
-std::string ReadUntilClosed(int fd, double timeout_s, bool* closed = nullptr) {
-  std::string answer;
-  const auto start = Clock::now();
-  char buffer[4096];
-  if (closed != nullptr) *closed = false;
-  while (SecondsSince(start) < timeout_s) {
-    pollfd wait = {fd, POLLIN, 0};
-    if (poll(&wait, 1, 20) <= 0) continue;
-    const ssize_t n = recv(fd, buffer, sizeof(buffer), 0);
-    if (n <= 0) {
-      if (closed != nullptr) *closed = true;
-      break;
-    }
-    answer.append(buffer, static_cast<std::size_t>(n));
-  }
-  return answer;
-}
-
-std::vector<int> StatusCodes(const std::string& answer) {
-  std::vector<int> codes;
-  for (std::size_t at = answer.find("HTTP/1.1 "); at != std::string::npos;
-       at = answer.find("HTTP/1.1 ", at + 1)) {
-    codes.push_back(std::atoi(answer.c_str() + at + 9));
-  }
-  return codes;
 }
 
 // The server's resident memory in KiB (VmRSS), or -1.

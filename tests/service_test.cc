@@ -31,6 +31,7 @@
 #include "solver/synthetic.h"
 #include "tests/bad_input_cases.h"
 #include "tests/cli_run.h"
+#include "tests/raw_http.h"
 #include "tests/server_process.h"
 #include "tests/service_load.h"
 
@@ -87,48 +88,6 @@ void ExpectJsonNear(const Json& a, const Json& b, const std::string& where,
   } else {
     EXPECT_EQ(a, b) << where;
   }
-}
-
-// Sends `bytes` as they are on a new connection and returns everything the server answers until
-// it closes (or `timeout_s` passes): for requests no well-behaved client library would send.
-std::string RawExchange(int port, const std::string& bytes, double timeout_s = 10.0) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address = {};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0) {
-    close(fd);
-    return "";
-  }
-  // Write what the server takes; it may answer and close before reading everything.
-  for (std::size_t sent = 0; sent < bytes.size();) {
-    const ssize_t n = send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
-    if (n <= 0) break;
-    sent += static_cast<std::size_t>(n);
-  }
-  std::string answer;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  char buffer[4096];
-  while (std::chrono::steady_clock::now() < deadline) {
-    pollfd wait = {fd, POLLIN, 0};
-    if (poll(&wait, 1, 100) <= 0) continue;
-    const ssize_t n = recv(fd, buffer, sizeof(buffer), 0);
-    if (n <= 0) break;
-    answer.append(buffer, static_cast<std::size_t>(n));
-  }
-  close(fd);
-  return answer;
-}
-
-// The status codes of every response in `answer`, in order.
-std::vector<int> StatusCodes(const std::string& answer) {
-  std::vector<int> codes;
-  for (std::size_t at = answer.find("HTTP/1.1 "); at != std::string::npos;
-       at = answer.find("HTTP/1.1 ", at + 1)) {
-    codes.push_back(std::atoi(answer.c_str() + at + 9));
-  }
-  return codes;
 }
 
 std::string Gzip(const std::string& text) {
@@ -834,12 +793,8 @@ TEST_F(ServiceTest, HostileRequestsAreRefusedAndNothingIsStored) {
   // A body that trickles in is cut at the request time (3 s here), not served for ever.
   {
     const auto start = std::chrono::steady_clock::now();
-    const int fd = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in address = {};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(static_cast<uint16_t>(port));
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
+    const int fd = Connect(port);
+    ASSERT_GE(fd, 0);
     const std::string head = post + "Content-Length: 90000\r\n\r\nx,y,z\n";
     send(fd, head.data(), head.size(), MSG_NOSIGNAL);
     std::string answer;
@@ -900,12 +855,8 @@ TEST_F(ServiceTest, ASigtermRightAfterTheStartStopsTheServer) {
 TEST_F(ServiceTest, ASecondSigtermStopsAtOnce) {
   // A client that sends half a request keeps the first stop waiting for it: its head whole, and
   // part of a body larger than the front reads before a handler takes the request (32 KiB).
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address = {};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<uint16_t>(server_.port()));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
+  const int fd = Connect(server_.port());
+  ASSERT_GE(fd, 0);
   const std::string head =
       "POST /v1/calibrations?device=SN-S HTTP/1.1\r\nContent-Length: 100000\r\n\r\nx";
   send(fd, head.data(), head.size(), MSG_NOSIGNAL);
