@@ -80,25 +80,6 @@ class RawDb {
   sqlite3* db_ = nullptr;
 };
 
-// Samples as a station sends them: a slow rotation through the field, two decimals.
-std::string RealisticCsv(int lines) {
-  std::ostringstream csv;
-  csv << "x,y,z\n";
-  for (int i = 0; i < lines; ++i) {
-    const double azimuth = 0.013 * i;
-    const double elevation = 1.4 * std::sin(0.0021 * i);
-    // A deterministic wobble stands in for the sensor's noise.
-    const double noise = 0.37 * std::sin(12.9898 * i) * std::cos(78.233 * i);
-    char line[80];
-    std::snprintf(line, sizeof(line), "%.2f,%.2f,%.2f\n",
-                  12.5 + 48.0 * std::cos(elevation) * std::cos(azimuth) + noise,
-                  -7.25 + 45.5 * std::cos(elevation) * std::sin(azimuth) - noise,
-                  3.0 + 41.0 * std::sin(elevation) + 0.5 * noise);
-    csv << line;
-  }
-  return csv.str();
-}
-
 // Open refuses `path` with BadInput naming the file, and leaves no store; the message, which is
 // printed so that the log shows what a user would read.
 std::string ExpectOpenRefused(const std::string& path) {
@@ -184,44 +165,7 @@ TEST_F(CalibrationStoreTest, UnknownDeviceHasNothing) {
 TEST_F(CalibrationStoreTest, RoundTripsEveryField) {
   auto store = OpenOrDie(PathOf("roundtrip.db"));
   ASSERT_NE(store, nullptr);
-  StoredCalibration big = Calibration("SN-0001 'quoted'; DROP TABLE calibrations; --");
-  big.created_at = "2026-12-14T23:17:00.123Z";
-  big.verdict = "fail";
-  big.header = "// µT\n#define MAG_SOFT_IRON {{1.0f, 0.0f}}\n";
-  static const char kBinary[] = "x,y,z\n\0\0binary\xff\x01\n";
-  big.samples_csv = std::string(kBinary, sizeof(kBinary) - 1) + RealisticCsv(12000);
-  ASSERT_EQ(big.samples_csv.find('\0'), 6u);
-  ASSERT_GT(big.samples_csv.size(), 200u * 1000u);
-  ASSERT_TRUE(store->Insert(&big).ok());
-  EXPECT_GT(big.id, 0);
-  EXPECT_EQ(big.created_at, "2026-12-14T23:17:00.123Z");
-  EXPECT_EQ(big.samples_bytes, static_cast<int64_t>(big.samples_csv.size()));
-  EXPECT_GT(big.samples_stored_bytes, 0);
-
-  StoredCalibration empty = Calibration("SN-0002");
-  empty.header.clear();
-  empty.samples_csv.clear();
-  ASSERT_TRUE(store->Insert(&empty).ok());
-  EXPECT_GT(empty.id, big.id);
-  EXPECT_EQ(empty.samples_bytes, 0);
-
-  for (const StoredCalibration* expected : {&big, &empty}) {
-    for (bool with_samples : {true, false}) {
-      StoredCalibration out;
-      bool found = false;
-      ASSERT_TRUE(store->Get(expected->id, with_samples, &out, &found).ok());
-      ASSERT_TRUE(found);
-      ExpectSameFields(out, *expected, with_samples);
-      found = false;
-      ASSERT_TRUE(store->Latest(expected->device, with_samples, &out, &found).ok());
-      ASSERT_TRUE(found);
-      ExpectSameFields(out, *expected, with_samples);
-    }
-    std::vector<StoredCalibration> history;
-    ASSERT_TRUE(store->History(expected->device, 0, &history).ok());
-    ASSERT_EQ(history.size(), 1u);
-    ExpectSameFields(history[0], *expected, false);
-  }
+  ExpectRoundTripsEveryField(store.get());
 }
 
 TEST_F(CalibrationStoreTest, FillsCreatedAtAndIdsIncrease) {
@@ -241,49 +185,13 @@ TEST_F(CalibrationStoreTest, FillsCreatedAtAndIdsIncrease) {
 TEST_F(CalibrationStoreTest, RejectsUnknownVerdict) {
   auto store = OpenOrDie(PathOf("verdict.db"));
   ASSERT_NE(store, nullptr);
-  StoredCalibration c = Calibration("SN-1", "maybe");
-  const Status status = store->Insert(&c);
-  EXPECT_EQ(status.code(), Status::Code::kBadInput);
-  EXPECT_NE(status.message().find("maybe"), std::string::npos) << status.message();
-  int64_t count = -1;
-  ASSERT_TRUE(store->Count(&count).ok());
-  EXPECT_EQ(count, 0);
+  ExpectUnknownVerdictRefused(store.get());
 }
 
 TEST_F(CalibrationStoreTest, HistoryIsOldestFirstAndKeepsTheNewest) {
   auto store = OpenOrDie(PathOf("history.db"));
   ASSERT_NE(store, nullptr);
-  std::vector<int64_t> a_ids;
-  for (int i = 0; i < 5; ++i) {
-    StoredCalibration a = Calibration("A");
-    ASSERT_TRUE(store->Insert(&a).ok());
-    a_ids.push_back(a.id);
-    StoredCalibration b = Calibration("B");
-    ASSERT_TRUE(store->Insert(&b).ok());
-  }
-  const auto ids = [&](std::size_t limit) {
-    std::vector<StoredCalibration> history;
-    EXPECT_TRUE(store->History("A", limit, &history).ok());
-    std::vector<int64_t> out;
-    for (const StoredCalibration& c : history) {
-      EXPECT_EQ(c.device, "A");
-      EXPECT_TRUE(c.samples_csv.empty());
-      EXPECT_GT(c.samples_bytes, 0);
-      EXPECT_GT(c.samples_stored_bytes, 0);
-      out.push_back(c.id);
-    }
-    return out;
-  };
-  EXPECT_EQ(ids(0), a_ids);
-  EXPECT_EQ(ids(2), std::vector<int64_t>(a_ids.end() - 2, a_ids.end()));
-  EXPECT_EQ(ids(1), std::vector<int64_t>{a_ids.back()});
-  EXPECT_EQ(ids(100), a_ids);
-
-  StoredCalibration latest;
-  bool found = false;
-  ASSERT_TRUE(store->Latest("A", false, &latest, &found).ok());
-  ASSERT_TRUE(found);
-  EXPECT_EQ(latest.id, a_ids.back());
+  ExpectHistoryIsOldestFirstAndKeepsTheNewest(store.get());
 }
 
 TEST_F(CalibrationStoreTest, CompressionShrinksRealisticCsv) {
@@ -494,27 +402,7 @@ TEST_F(CalibrationStoreTest, AttemptsKeepTheirSamplesOnlyWhenAsked) {
   const std::string path = PathOf("attempts.db");
   auto store = OpenOrDie(path);
   ASSERT_NE(store, nullptr);
-  for (bool keep : {false, true}) {
-    StoredAttempt attempt;
-    attempt.device = "SN-A";
-    attempt.http_status = keep ? 422 : 400;
-    attempt.reason = keep ? "undetermined" : "bad flag";
-    attempt.query_json = R"({"device":"SN-A","sensor":"nope"})";
-    attempt.samples_csv = RealisticCsv(100);
-    ASSERT_TRUE(store->InsertAttempt(keep, &attempt).ok());
-    EXPECT_GT(attempt.id, 0);
-    EXPECT_FALSE(attempt.created_at.empty());
-  }
-  std::vector<StoredAttempt> attempts;
-  ASSERT_TRUE(store->Attempts("SN-A", 0, &attempts).ok());
-  ASSERT_EQ(attempts.size(), 2u);
-  EXPECT_EQ(attempts[0].http_status, 400);  // Oldest first.
-  EXPECT_FALSE(attempts[0].samples_kept);
-  EXPECT_TRUE(attempts[1].samples_kept);
-  EXPECT_EQ(attempts[0].samples_bytes, static_cast<int64_t>(RealisticCsv(100).size()));
-  ASSERT_TRUE(store->Attempts("SN-A", 1, &attempts).ok());
-  ASSERT_EQ(attempts.size(), 1u);
-  EXPECT_EQ(attempts[0].http_status, 422);  // The newest kept by the limit.
+  ASSERT_NO_FATAL_FAILURE(ExpectAttemptsKeepTheirSamplesOnlyWhenAsked(store.get()));
   RawDb raw(path);
   EXPECT_EQ(raw.Query("SELECT count(*) FROM attempts WHERE samples IS NULL"), "1");
   EXPECT_EQ(raw.Query("SELECT count(*) FROM calibrations"), "0");
@@ -523,37 +411,7 @@ TEST_F(CalibrationStoreTest, AttemptsKeepTheirSamplesOnlyWhenAsked) {
 TEST_F(CalibrationStoreTest, PruneDeletesOnlyWhatIsOlderAndIdsAreNotReused) {
   auto store = OpenOrDie(PathOf("prune.db"));
   ASSERT_NE(store, nullptr);
-  const std::string cutoff = "2026-06-01T00:00:00.000Z";
-  for (const char* when : {"2026-05-31T23:59:59.999Z", "2026-06-01T00:00:00.000Z", ""}) {
-    StoredCalibration c = Calibration("SN-P");
-    c.created_at = when;
-    ASSERT_TRUE(store->Insert(&c).ok());
-    StoredAttempt attempt;
-    attempt.device = "SN-P";
-    attempt.created_at = when;
-    attempt.http_status = 400;
-    attempt.reason = "r";
-    attempt.query_json = "{}";
-    ASSERT_TRUE(store->InsertAttempt(false, &attempt).ok());
-  }
-  int64_t calibrations = -1, attempts = -1;
-  ASSERT_TRUE(store->Prune(cutoff, &calibrations, &attempts).ok());
-  EXPECT_EQ(calibrations, 1);
-  EXPECT_EQ(attempts, 1);
-  std::vector<StoredCalibration> history;
-  ASSERT_TRUE(store->History("SN-P", 0, &history).ok());
-  ASSERT_EQ(history.size(), 2u);
-  EXPECT_EQ(history[0].id, 2);
-  std::vector<StoredAttempt> left;
-  ASSERT_TRUE(store->Attempts("SN-P", 0, &left).ok());
-  EXPECT_EQ(left.size(), 2u);
-  // AUTOINCREMENT: a deleted id is never given again, even after deleting the newest.
-  ASSERT_TRUE(store->Prune("9999-01-01T00:00:00.000Z", &calibrations, &attempts).ok());
-  EXPECT_EQ(calibrations, 2);
-  StoredCalibration next = Calibration("SN-P");
-  ASSERT_TRUE(store->Insert(&next).ok());
-  EXPECT_EQ(next.id, 4);
-  EXPECT_EQ(CalibrationStore::FormatTime(0), "1970-01-01T00:00:00.000Z");
+  ExpectPruneDeletesOnlyWhatIsOlderAndIdsAreNotReused(store.get());
 }
 
 // A step that fails halfway (here: a table in the way of step 2's meta table, created after the

@@ -22,15 +22,6 @@
 namespace ironfit {
 namespace {
 
-std::string Csv(int lines) {
-  std::string csv = "x,y,z\n";
-  for (int i = 0; i < lines; ++i) {
-    csv += std::to_string(i % 97) + "." + std::to_string(i % 10) + ",-" + std::to_string(i % 53) +
-           ".25," + std::to_string(i % 31) + ".5\n";
-  }
-  return csv;
-}
-
 class PostgresStoreTest : public testing::Test {
  protected:
   void SetUp() override {
@@ -76,139 +67,34 @@ TEST_F(PostgresStoreTest, CreatesSchemaAtCurrentVersion) {
 TEST_F(PostgresStoreTest, RoundTripsEveryField) {
   auto store = OpenOrDie();
   ASSERT_NE(store, nullptr);
-  StoredCalibration big = Calibration("SN-0001 'quoted'; DROP TABLE calibrations; --");
-  big.created_at = "2026-12-14T23:17:00.123Z";
-  big.verdict = "fail";
-  big.header = "// µT\n#define MAG_SOFT_IRON {{1.0f, 0.0f}}\n";
-  static const char kBinary[] = "x,y,z\n\0\0binary\xff\x01\n";
-  big.samples_csv = std::string(kBinary, sizeof(kBinary) - 1) + Csv(12000);
-  ASSERT_TRUE(store->Insert(&big).ok());
-  EXPECT_GT(big.id, 0);
-  EXPECT_EQ(big.created_at, "2026-12-14T23:17:00.123Z");
-  StoredCalibration empty = Calibration("SN-0002");
-  empty.header.clear();
-  empty.samples_csv.clear();
-  ASSERT_TRUE(store->Insert(&empty).ok());
-  EXPECT_GT(empty.id, big.id);
-  for (const StoredCalibration* expected : {&big, &empty}) {
-    for (bool with_samples : {true, false}) {
-      StoredCalibration out;
-      bool found = false;
-      ASSERT_TRUE(store->Get(expected->id, with_samples, &out, &found).ok());
-      ASSERT_TRUE(found);
-      ExpectSameFields(out, *expected, with_samples);
-      found = false;
-      ASSERT_TRUE(store->Latest(expected->device, with_samples, &out, &found).ok());
-      ASSERT_TRUE(found);
-      ExpectSameFields(out, *expected, with_samples);
-    }
-  }
-  StoredCalibration out;
-  bool found = true;
-  ASSERT_TRUE(store->Get(big.id + 1000, true, &out, &found).ok());
-  EXPECT_FALSE(found);
-  ASSERT_TRUE(store->Latest("NOPE", true, &out, &found).ok());
-  EXPECT_FALSE(found);
+  ExpectRoundTripsEveryField(store.get());
 }
 
 TEST_F(PostgresStoreTest, HistoryIsOldestFirstAndKeepsTheNewest) {
   auto store = OpenOrDie();
   ASSERT_NE(store, nullptr);
-  const std::regex iso8601(R"(^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z$)");
-  std::vector<int64_t> a_ids;
-  for (int i = 0; i < 5; ++i) {
-    StoredCalibration a = Calibration("A");
-    ASSERT_TRUE(store->Insert(&a).ok());
-    EXPECT_TRUE(std::regex_match(a.created_at, iso8601)) << a.created_at;
-    if (!a_ids.empty()) {
-      EXPECT_GT(a.id, a_ids.back());
-    }
-    a_ids.push_back(a.id);
-    StoredCalibration b = Calibration("B");
-    ASSERT_TRUE(store->Insert(&b).ok());
-  }
-  const auto ids = [&](std::size_t limit) {
-    std::vector<StoredCalibration> history;
-    EXPECT_TRUE(store->History("A", limit, &history).ok());
-    std::vector<int64_t> out;
-    for (const StoredCalibration& c : history) {
-      EXPECT_TRUE(c.samples_csv.empty());
-      EXPECT_GT(c.samples_stored_bytes, 0);
-      out.push_back(c.id);
-    }
-    return out;
-  };
-  EXPECT_EQ(ids(0), a_ids);
-  EXPECT_EQ(ids(2), std::vector<int64_t>(a_ids.end() - 2, a_ids.end()));
-  EXPECT_EQ(ids(100), a_ids);
-  int64_t count = 0;
-  ASSERT_TRUE(store->Count(&count).ok());
-  EXPECT_EQ(count, 10);
+  ExpectHistoryIsOldestFirstAndKeepsTheNewest(store.get());
 }
 
 TEST_F(PostgresStoreTest, RejectsUnknownVerdict) {
   auto store = OpenOrDie();
   ASSERT_NE(store, nullptr);
-  StoredCalibration c = Calibration("SN-1", "maybe");
-  EXPECT_EQ(store->Insert(&c).code(), Status::Code::kBadInput);
-  int64_t count = -1;
-  ASSERT_TRUE(store->Count(&count).ok());
-  EXPECT_EQ(count, 0);
+  ExpectUnknownVerdictRefused(store.get());
 }
 
 TEST_F(PostgresStoreTest, AttemptsKeepTheirSamplesOnlyWhenAsked) {
   auto store = OpenOrDie();
   ASSERT_NE(store, nullptr);
-  for (bool keep : {false, true}) {
-    StoredAttempt attempt;
-    attempt.device = "SN-A";
-    attempt.http_status = keep ? 422 : 400;
-    attempt.reason = keep ? "undetermined" : "bad flag";
-    attempt.query_json = R"({"device":"SN-A","sensor":"nope"})";
-    attempt.samples_csv = Csv(100);
-    ASSERT_TRUE(store->InsertAttempt(keep, &attempt).ok());
-    EXPECT_GT(attempt.id, 0);
-  }
-  std::vector<StoredAttempt> attempts;
-  ASSERT_TRUE(store->Attempts("SN-A", 0, &attempts).ok());
-  ASSERT_EQ(attempts.size(), 2u);
-  EXPECT_EQ(attempts[0].http_status, 400);  // Oldest first.
-  EXPECT_EQ(attempts[0].reason, "bad flag");
-  EXPECT_FALSE(attempts[0].samples_kept);
-  EXPECT_TRUE(attempts[1].samples_kept);
-  EXPECT_EQ(attempts[0].samples_bytes, static_cast<int64_t>(Csv(100).size()));
-  ASSERT_TRUE(store->Attempts("SN-A", 1, &attempts).ok());
-  ASSERT_EQ(attempts.size(), 1u);
-  EXPECT_EQ(attempts[0].http_status, 422);
+  ASSERT_NO_FATAL_FAILURE(ExpectAttemptsKeepTheirSamplesOnlyWhenAsked(store.get()));
   PgAdmin raw(database_->uri());
   EXPECT_EQ(raw.Query("SELECT count(*) FROM attempts WHERE samples IS NULL"), "1");
+  EXPECT_EQ(raw.Query("SELECT count(*) FROM calibrations"), "0");
 }
 
 TEST_F(PostgresStoreTest, PruneDeletesOnlyWhatIsOlderAndIdsAreNotReused) {
   auto store = OpenOrDie();
   ASSERT_NE(store, nullptr);
-  for (const char* when : {"2026-05-31T23:59:59.999Z", "2026-06-01T00:00:00.000Z", ""}) {
-    StoredCalibration c = Calibration("SN-P");
-    c.created_at = when;
-    ASSERT_TRUE(store->Insert(&c).ok());
-    StoredAttempt attempt;
-    attempt.device = "SN-P";
-    attempt.created_at = when;
-    attempt.http_status = 400;
-    attempt.reason = "r";
-    attempt.query_json = "{}";
-    ASSERT_TRUE(store->InsertAttempt(false, &attempt).ok());
-  }
-  int64_t calibrations = -1, attempts = -1;
-  ASSERT_TRUE(store->Prune("2026-06-01T00:00:00.000Z", &calibrations, &attempts).ok());
-  EXPECT_EQ(calibrations, 1);
-  EXPECT_EQ(attempts, 1);
-  ASSERT_TRUE(store->Prune("9999-01-01T00:00:00.000Z", &calibrations, &attempts).ok());
-  EXPECT_EQ(calibrations, 2);
-  EXPECT_EQ(attempts, 2);
-  StoredCalibration next = Calibration("SN-P");
-  ASSERT_TRUE(store->Insert(&next).ok());
-  EXPECT_EQ(next.id, 4);
+  ExpectPruneDeletesOnlyWhatIsOlderAndIdsAreNotReused(store.get());
 }
 
 TEST_F(PostgresStoreTest, CreatedAtNeverGoesBackwardsAsIdsGoForwards) {
@@ -267,7 +153,7 @@ TEST_F(PostgresStoreTest, TwoStoresOnOneDatabaseKeepOneHistory) {
     writers.emplace_back([&, store, w] {
       for (int i = 0; i < kPerWriter; ++i) {
         StoredCalibration c = Calibration("SN-R" + std::to_string((w + i) % kDevices));
-        c.samples_csv = Csv(50 + i);
+        c.samples_csv = RealisticCsv(50 + i);
         const Status status = store->Insert(&c);
         std::lock_guard<std::mutex> lock(mutex);
         if (!status.ok()) failures.push_back(status.message());
