@@ -62,6 +62,7 @@ struct Connection {
   std::size_t whole = 0;     // Bytes of head and body to wait for; 0 while the head is read.
   std::size_t scanned = 0;   // Bytes already searched for the end of the head.
   std::size_t newlines = 0;  // '\n' in those bytes.
+  HeadInfo head;             // Parsed by Scan once the head is whole; the handler reads it.
   int requests = 0;          // Answered on this connection.
   std::string remote;
 };
@@ -394,7 +395,8 @@ void HttpFront::Loop::Scan(std::unique_ptr<Connection>& slot) {
   // A small body is waited for here too, so that a client sending it slowly holds no handler
   // thread either (a 2,000-sample CSV is 28 KB). A larger one, or one that waits for
   // "100 Continue", is read on the handler thread within --request_timeout_s.
-  const HeadInfo head = ParseHead(bytes, end);
+  connection->head = ParseHead(bytes, end);
+  const HeadInfo& head = connection->head;
   const std::size_t body_bytes =
       static_cast<std::size_t>(std::max<int64_t>(0, head.content_length));
   if (!head.transfer_encoding && !head.expect && body_bytes <= options_.loop_body_bytes &&
@@ -489,7 +491,7 @@ void HttpFront::Loop::Handlers() {
 }
 
 void HttpFront::Loop::Handle(std::unique_ptr<Connection> connection) {
-  const HeadInfo head = ParseHead(connection->bytes, connection->bytes.find("\r\n\r\n"));
+  const HeadInfo head = connection->head;  // Scan's: every connection handled passed it.
   FrontStream stream(connection->fd, std::move(connection->bytes), options_.io_timeout_s);
   in_front = true;
   request_start = connection->start;
