@@ -16,6 +16,7 @@
 #include <memory>
 
 #include "common/stage_timer.h"
+#include "solver/direction_uncertainty.h"
 #include "solver/ellipsoid_solve.h"
 #include "solver/positive_definite.h"
 #include "solver/robust_start.h"
@@ -121,46 +122,6 @@ double Conditioning(const Eigen::MatrixXd& information) {
   const Eigen::MatrixXd normalized = d.asDiagonal() * information * d.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normalized, Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(0.0, eigen.eigenvalues().minCoeff()));
-}
-
-// 1σ direction uncertainty over the sphere: for each calibrated direction u, the covariance
-// of c = S·(m − b) projected perpendicular to u, as an angle. With A = J·C·Jᵀ (3 × 3) and
-// P = I − uuᵀ, tr(P·A·P) = tr(A) − uᵀAu, since P is a symmetric projection.
-DirectionDifference DirectionUncertainty(EllipsoidModel model, const Vector& theta, double radius,
-                                         const Eigen::MatrixXd& covariance) {
-  const EllipsoidParameters p = ToParameters(model, theta);
-  const Eigen::Matrix3d S = SoftIronFromParameters(model, p.soft_iron);
-  const Eigen::Matrix3d S_inverse = S.inverse();
-  const int n = ParameterCount(model);
-  const int k = n - 3;
-  // Fixed-size blocks on the stack: the products over 500 directions were most of a small
-  // fit's time with dynamic matrices. ∂c/∂s_j = E_j·d, so J·C·Jᵀ splits by the blocks of C.
-  const Eigen::Matrix3d C_bb = covariance.topLeftCorner<3, 3>();
-  Eigen::Matrix<double, 3, 6> C_bs = Eigen::Matrix<double, 3, 6>::Zero();
-  Eigen::Matrix<double, 6, 6> C_ss = Eigen::Matrix<double, 6, 6>::Zero();
-  C_bs.leftCols(k) = covariance.block(0, 3, 3, k);
-  C_ss.topLeftCorner(k, k) = covariance.block(3, 3, k, k);
-  Eigen::Matrix3d basis[6];
-  for (int j = 0; j < k; ++j) basis[j] = SoftIronBasis(model, j);
-  // The offset's part, −S·C_bb·(−S)ᵀ, is the same for every direction, and so is −S·C_bs.
-  const Eigen::Matrix3d A_bb = S * C_bb * S.transpose();
-  const Eigen::Matrix<double, 3, 6> G = -S * C_bs;
-  DirectionDifference result;
-  double sum = 0.0;
-  const std::vector<Eigen::Vector3d>& directions = FibonacciSphere(500);
-  for (const Eigen::Vector3d& u : directions) {
-    const Eigen::Vector3d d = S_inverse * (radius * u);  // m − b
-    Eigen::Matrix<double, 3, 6> J_s = Eigen::Matrix<double, 3, 6>::Zero();
-    for (int j = 0; j < k; ++j) J_s.col(j) = basis[j] * d;
-    const Eigen::Matrix3d cross = G * J_s.transpose();
-    const Eigen::Matrix3d A = A_bb + cross + cross.transpose() + J_s * C_ss * J_s.transpose();
-    const double variance = A.trace() - u.dot(A * u);
-    const double angle = std::sqrt(std::max(0.0, variance)) / radius * 180.0 / M_PI;
-    result.max_deg = std::max(result.max_deg, angle);
-    sum += angle * angle;
-  }
-  result.rms_deg = std::sqrt(sum / directions.size());
-  return result;
 }
 
 // Replaces S by its positive-definite form (positive_definite.h), which gives the same
@@ -275,7 +236,7 @@ Status RobustFits(const std::vector<Eigen::Vector3d>& distinct, FitInProgress* f
     Residuals(distinct, fit->radius, fit->model, options.residual_space, fit->theta,
               options.num_threads, &residuals);
     const double sigma = std::max(RobustSigma(residuals, fit->n_parameters), sigma_floor);
-    const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options.loss, sigma);
+    const std::unique_ptr<ChunkLoss> loss = MakeLoss(options.loss, sigma);
     const SolveResult solved =
         Solve(pass == 0 ? first_pass : fit->robust_subsample, fit->radius, options, loss.get(),
               false, options.max_iterations, &fit->theta, nullptr, SolveTolerance::kScreening);
