@@ -27,15 +27,25 @@ std::vector<Eigen::Vector3d> MakeFibonacciSphere(int n) {
 
 }  // namespace
 
-const std::vector<Eigen::Vector3d>& FibonacciSphere(int n) {
+const SphereLattice& FibonacciLattice(int n) {
   static std::mutex mutex;
-  static std::map<int, std::unique_ptr<const std::vector<Eigen::Vector3d>>> lattices;
+  static std::map<int, std::unique_ptr<const SphereLattice>> lattices;
   const std::lock_guard<std::mutex> lock(mutex);
-  std::unique_ptr<const std::vector<Eigen::Vector3d>>& lattice = lattices[n];
-  if (!lattice)
-    lattice = std::make_unique<const std::vector<Eigen::Vector3d>>(MakeFibonacciSphere(n));
+  std::unique_ptr<const SphereLattice>& lattice = lattices[n];
+  if (!lattice) {
+    auto made = std::make_unique<SphereLattice>();
+    made->points = MakeFibonacciSphere(n);
+    for (const Eigen::Vector3d& u : made->points) {
+      made->x.push_back(u.x());
+      made->y.push_back(u.y());
+      made->z.push_back(u.z());
+    }
+    lattice = std::move(made);
+  }
   return *lattice;
 }
+
+const std::vector<Eigen::Vector3d>& FibonacciSphere(int n) { return FibonacciLattice(n).points; }
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   // atan2 of cross and dot keeps precision for tiny angles, where acos of the dot loses it.
@@ -88,6 +98,27 @@ IRONFIT_VECTOR_CLONES void AnglesDeg(const double* sine, const double* cosine, i
   }
 }
 
+// For the directions u = (x[i], y[i], z[i]) and w = RM·u + t: |u × w| and u·w. Over the
+// lattice's separate coordinate arrays, so that the loop vectorises (over 3-vectors one at a
+// time it was two thirds of a comparison's time).
+IRONFIT_VECTOR_CLONES void SinesAndCosines(const double* x, const double* y, const double* z, int n,
+                                           const Eigen::Matrix3d& RM, const Eigen::Vector3d& t,
+                                           double* sine, double* cosine) {
+  const double m00 = RM(0, 0), m01 = RM(0, 1), m02 = RM(0, 2), t0 = t[0];
+  const double m10 = RM(1, 0), m11 = RM(1, 1), m12 = RM(1, 2), t1 = t[1];
+  const double m20 = RM(2, 0), m21 = RM(2, 1), m22 = RM(2, 2), t2 = t[2];
+#pragma omp simd
+  for (int i = 0; i < n; ++i) {
+    const double u0 = x[i], u1 = y[i], u2 = z[i];
+    const double w0 = m00 * u0 + m01 * u1 + m02 * u2 + t0;
+    const double w1 = m10 * u0 + m11 * u1 + m12 * u2 + t1;
+    const double w2 = m20 * u0 + m21 * u1 + m22 * u2 + t2;
+    const double c0 = u1 * w2 - u2 * w1, c1 = u2 * w0 - u0 * w2, c2 = u0 * w1 - u1 * w0;
+    sine[i] = std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+    cosine[i] = u0 * w0 + u1 * w1 + u2 * w2;
+  }
+}
+
 }  // namespace
 
 double AtanOfNonNegative(double x) { return AtanNonNegative(x); }
@@ -103,18 +134,14 @@ DirectionDifference CompareDirections(const Calibration& reference, const Calibr
   const Eigen::Matrix3d M = other.soft_iron * reference.soft_iron.inverse();
   const Eigen::Vector3d t = other.soft_iron * (reference.offset_ut - other.offset_ut);
   const Eigen::Matrix3d RM = reference.radius_ut * M;
-  const std::vector<Eigen::Vector3d>& lattice = FibonacciSphere(directions);
+  const SphereLattice& lattice = FibonacciLattice(directions);
   DirectionDifference difference;
   double sum_squares = 0.0;
   std::array<double, kAngleChunk> sine, cosine, angle_deg;
-  for (std::size_t start = 0; start < lattice.size(); start += kAngleChunk) {
-    const int n = static_cast<int>(std::min<std::size_t>(kAngleChunk, lattice.size() - start));
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d& u = lattice[start + i];
-      const Eigen::Vector3d w = RM * u + t;
-      sine[i] = u.cross(w).norm();
-      cosine[i] = u.dot(w);
-    }
+  for (int start = 0; start < directions; start += kAngleChunk) {
+    const int n = std::min(kAngleChunk, directions - start);
+    SinesAndCosines(lattice.x.data() + start, lattice.y.data() + start, lattice.z.data() + start, n,
+                    RM, t, sine.data(), cosine.data());
     AnglesDeg(sine.data(), cosine.data(), n, angle_deg.data());
     for (int i = 0; i < n; ++i) {
       difference.max_deg = std::max(difference.max_deg, angle_deg[i]);

@@ -15,6 +15,12 @@ namespace ironfit {
 // and kept for the process (every fit asks for the same few lattices, and making one of 2,000
 // points cost as much as the comparison over it); safe from any thread.
 const std::vector<Eigen::Vector3d>& FibonacciSphere(int n);
+// The same lattice, also as separate coordinate arrays for loops that vectorise.
+struct SphereLattice {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> x, y, z;
+};
+const SphereLattice& FibonacciLattice(int n);
 
 // Angle in degrees between two vectors.
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
