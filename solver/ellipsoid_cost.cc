@@ -5,6 +5,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "solver/chunk_loss.h"
 #include "solver/vector_clones.h"
 
 namespace ironfit {
@@ -247,14 +248,13 @@ template <EllipsoidModel kModel, ResidualSpace kSpace, bool kJacobian>
 IRONFIT_VECTOR_CLONES bool AccumulateChunks(const Eigen::Vector3d* samples, std::size_t count,
                                             const uint8_t* excluded, double radius,
                                             const double* offset, const double* soft_iron,
-                                            const ceres::LossFunction* loss, double* cost,
-                                            double* H, double* gradient) {
+                                            const ChunkLoss* loss, double* cost, double* H,
+                                            double* gradient) {
   constexpr int P = Chunk<kModel>::P;
   const Eigen::Matrix3d S = SoftIronFromParameters(kModel, soft_iron);
   Chunk<kModel> chunk;
   alignas(64) double weight[kChunk];
   double sum = 0.0;
-  double rho[3];
   for (std::size_t start = 0; start < count; start += kChunk) {
     const int n = static_cast<int>(std::min<std::size_t>(kChunk, count - start));
     ResidualChunk<kModel, kSpace, kJacobian>(samples + start, n, radius, offset, S, &chunk);
@@ -271,11 +271,7 @@ IRONFIT_VECTOR_CLONES bool AccumulateChunks(const Eigen::Vector3d* samples, std:
     }
     double* r = chunk.residual;
     if (loss != nullptr) {
-      for (int i = 0; i < n; ++i) {
-        loss->Evaluate(r[i] * r[i], rho);
-        sum += rho[0];
-        weight[i] = rho[1];
-      }
+      sum += loss->EvaluateChunk(r, n, weight);
     } else {
 #pragma omp simd reduction(+ : sum)
       for (int i = 0; i < n; ++i) sum += r[i] * r[i];
@@ -324,8 +320,8 @@ IRONFIT_VECTOR_CLONES bool AccumulateChunks(const Eigen::Vector3d* samples, std:
 
 template <EllipsoidModel kModel, ResidualSpace kSpace>
 bool Accumulate(const Eigen::Vector3d* samples, std::size_t count, const uint8_t* excluded,
-                double radius, const double* offset, const double* soft_iron,
-                const ceres::LossFunction* loss, double* cost, double* H, double* gradient) {
+                double radius, const double* offset, const double* soft_iron, const ChunkLoss* loss,
+                double* cost, double* H, double* gradient) {
   return H != nullptr
              ? AccumulateChunks<kModel, kSpace, true>(samples, count, excluded, radius, offset,
                                                       soft_iron, loss, cost, H, gradient)
@@ -402,8 +398,13 @@ EllipsoidBlockCost::EllipsoidBlockCost(const Eigen::Vector3d* samples_ut, std::s
       radius_ut_(radius_ut),
       model_(model),
       space_(space),
-      loss_(loss),
       excluded_(excluded) {
+  // Ceres' own losses, and any other, one residual at a time; ours a chunk at a time.
+  loss_ = dynamic_cast<const ChunkLoss*>(loss);
+  if (loss_ == nullptr && loss != nullptr) {
+    adapter_ = std::make_unique<PerResidualLoss>(loss);
+    loss_ = adapter_.get();
+  }
   set_num_residuals(ParameterCount(model) + 1);
   mutable_parameter_block_sizes()->push_back(3);
   mutable_parameter_block_sizes()->push_back(SoftIronParameterCount(model));

@@ -17,8 +17,10 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 
+#include "solver/chunk_loss.h"
 #include "solver/ellipsoid_model.h"
 
 namespace ironfit {
@@ -97,7 +99,8 @@ class EllipsoidBlockCost : public ceres::CostFunction {
   double radius_ut_;
   EllipsoidModel model_;
   ResidualSpace space_;
-  const ceres::LossFunction* loss_;
+  const ChunkLoss* loss_;               // Null without a loss.
+  std::unique_ptr<ChunkLoss> adapter_;  // For a loss that is not a ChunkLoss.
   const uint8_t* excluded_;
 
   // The last evaluation with Jacobians. Ceres evaluates the Jacobian at the solution once when

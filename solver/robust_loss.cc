@@ -1,7 +1,5 @@
 #include "solver/robust_loss.h"
 
-#include <ceres/loss_function.h>
-
 #include <algorithm>
 #include <cmath>
 
@@ -28,12 +26,12 @@ bool ParseRobustLoss(const std::string& name, RobustLoss* loss) {
   return ValueOf(kRobustLossNames, name, loss);
 }
 
-std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double sigma) {
+std::unique_ptr<ChunkLoss> MakeLoss(RobustLoss loss, double sigma) {
   switch (loss) {
     case RobustLoss::kCauchy:
-      return std::make_unique<ceres::CauchyLoss>(kCauchyScale * sigma);
+      return std::make_unique<CauchyChunkLoss>(kCauchyScale * sigma);
     case RobustLoss::kHuber:
-      return std::make_unique<ceres::HuberLoss>(kHuberScale * sigma);
+      return std::make_unique<HuberChunkLoss>(kHuberScale * sigma);
     case RobustLoss::kNone:
       break;
   }

@@ -11,9 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace ceres {
-class LossFunction;
-}  // namespace ceres
+#include "solver/chunk_loss.h"
 
 namespace ironfit {
 
@@ -23,8 +21,9 @@ enum class RobustLoss { kNone, kCauchy, kHuber };
 std::string RobustLossName(RobustLoss loss);
 bool ParseRobustLoss(const std::string& name, RobustLoss* loss);
 
-// Ceres' loss for a robust standard deviation sigma; null for kNone (plain least squares).
-std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double sigma);
+// The loss (chunk_loss.h) for a robust standard deviation sigma; null for kNone (plain least
+// squares).
+std::unique_ptr<ChunkLoss> MakeLoss(RobustLoss loss, double sigma);
 
 // 1.4826 · median |r − median r| of the residuals of a fit of `parameters` parameters, a
 // standard deviation that outliers do not move, corrected for the fit's degrees of freedom.
