@@ -4,6 +4,7 @@
 #include <glog/logging.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -45,11 +46,30 @@ ceres::Problem::Options ProblemOptions() {
   return problem_options;
 }
 
-// JᵀJ and Jᵀf at p, from the compressed Jacobian: exactly the per-sample problem's
-// (ellipsoid_cost.h), in one pass over the samples; and with with_covariance (JᵀJ)⁻¹ from
-// Ceres' covariance, which finds that Jacobian in the blocks' cache. Returns the cost ½|f|².
+// (JᵀJ)⁻¹ from the eigen-decomposition of JᵀJ; false where Ceres' dense-SVD covariance refuses
+// it: singular values of J below 1e-7 of the largest (ceres/covariance.h,
+// min_reciprocal_condition_number), that is λ_min < 1e-14·λ_max. Not ceres::Covariance itself:
+// it rebuilds J from the blocks and takes its SVD for the same 9 × 9 inverse that JᵀJ, already
+// at hand, gives, which was a twelfth of a 200-sample calibration.
+bool InvertInformation(const Eigen::MatrixXd& information, Eigen::MatrixXd* covariance) {
+  constexpr double kMinReciprocalCondition = 1e-14;
+  if (!information.allFinite()) return false;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(information);
+  const Eigen::VectorXd& lambda = eigen.eigenvalues();  // Ascending.
+  if (eigen.info() != Eigen::Success ||
+      !(lambda[0] >= kMinReciprocalCondition * lambda.maxCoeff()) || !(lambda[0] > 0.0)) {
+    return false;
+  }
+  *covariance =
+      eigen.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
+  return true;
+}
+
+// JᵀJ and Jᵀf at the problem's parameters, from the compressed Jacobian: exactly the per-sample
+// problem's (ellipsoid_cost.h), in one pass over the samples; and with with_covariance (JᵀJ)⁻¹ from
+// InvertInformation. Returns the cost ½|f|².
 double AddInformation(std::size_t samples, const EllipsoidFitOptions& options, bool with_covariance,
-                      EllipsoidParameters* p, ceres::Problem* problem, SolveResult* result) {
+                      ceres::Problem* problem, SolveResult* result) {
   double cost = 0.0;
   ceres::CRSMatrix crs;
   std::vector<double> gradient;
@@ -64,20 +84,7 @@ double AddInformation(std::size_t samples, const EllipsoidFitOptions& options, b
   }
   result->information = jacobian.transpose() * jacobian;
   if (!with_covariance) return cost;
-
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::DENSE_SVD;
-  // It evaluates the Jacobian of every block again: as many threads as blocks, up to the setting.
-  covariance_options.num_threads = ThreadsFor(samples, options);
-  ceres::Covariance covariance(covariance_options);
-  const std::vector<std::pair<const double*, const double*>> blocks = {
-      {p->offset, p->offset}, {p->offset, p->soft_iron}, {p->soft_iron, p->soft_iron}};
-  if (covariance.Compute(blocks, problem)) {
-    const int n = ParameterCount(options.model);
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(n, n);
-    result->covariance_ok = covariance.GetCovarianceMatrix({p->offset, p->soft_iron}, c.data());
-    result->covariance = c;
-  }
+  result->covariance_ok = InvertInformation(result->information, &result->covariance);
   return cost;
 }
 
@@ -127,7 +134,7 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   result.message = summary.message;
   *theta = FromParameters(options.model, p);
   if (result.usable && with_covariance)
-    AddInformation(samples.size(), options, true, &p, &problem, &result);
+    AddInformation(samples.size(), options, true, &problem, &result);
   return result;
 }
 
@@ -138,7 +145,7 @@ SolveResult Linearize(const std::vector<Eigen::Vector3d>& samples, double radius
   ceres::Problem problem(ProblemOptions());
   AddSampleBlocks(samples, radius, options, nullptr, excluded, &p, &problem);
   SolveResult result;
-  result.cost = AddInformation(samples.size(), options, with_covariance, &p, &problem, &result);
+  result.cost = AddInformation(samples.size(), options, with_covariance, &problem, &result);
   result.usable = std::isfinite(result.cost);
   result.converged = false;  // The caller judges from the Newton decrement.
   result.message = result.usable ? "linearised" : "the cost is not finite";
