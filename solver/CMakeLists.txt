@@ -1,7 +1,9 @@
 add_library(ironfit_solver
   accel_alignment.cc
   calibration_error.cc
+  chunk_loss.cc
   coverage.cc
+  direction_uncertainty.cc
   ellipsoid_cost.cc
   ellipsoid_fit.cc
   ellipsoid_model.cc
@@ -32,5 +34,6 @@ set_source_files_properties(ellipsoid_cost.cc residual_stats.cc PROPERTIES COMPI
 # -fno-trapping-math lets GCC if-convert the coverage cell's comparisons (no FP exception is
 # ever tested here), without which that loop does not vectorise.
 set_source_files_properties(method_summaries.cc firmware_judgement.cc sphere_directions.cc
+                            direction_uncertainty.cc chunk_loss.cc
                             PROPERTIES COMPILE_OPTIONS
                             "-fopenmp-simd;-fno-math-errno;-fno-trapping-math")

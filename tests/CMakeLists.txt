@@ -64,6 +64,8 @@ add_executable(ironfit_tests
   sensor_chain_test.cc
   sensor_registry_test.cc
   sphere_directions_test.cc
+  direction_uncertainty_test.cc
+  chunk_loss_test.cc
   test_main.cc
   svg_plots_test.cc
   text_table_test.cc
