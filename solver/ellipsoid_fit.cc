@@ -209,9 +209,12 @@ Status PlaneCheck(FitInProgress* fit) {
 // deviation 0 and every moving sample an outlier.
 Status DistinctReadings(const FitInProgress& fit, std::vector<Eigen::Vector3d>* distinct) {
   *distinct = fit.robust_subsample;
+  // Lexicographic, written out: std::lexicographical_compare's loop was most of this sort.
   std::sort(distinct->begin(), distinct->end(),
             [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-              return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+              if (a.x() != b.x()) return a.x() < b.x();
+              if (a.y() != b.y()) return a.y() < b.y();
+              return a.z() < b.z();
             });
   distinct->erase(std::unique(distinct->begin(), distinct->end()), distinct->end());
   if (distinct->size() >= static_cast<std::size_t>(2 * fit.n_parameters)) return Status::Ok();

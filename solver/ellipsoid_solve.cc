@@ -111,9 +111,12 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   EllipsoidParameters p = ToParameters(options.model, *theta);
   ceres::Problem problem(ProblemOptions());
   AddSampleBlocks(samples, radius, options, loss, excluded, &p, &problem);
-  // Dense QR: a few rows per block, ≤ 9 columns.
   ceres::Solver::Options solver_options =
       TightSilentSolverOptions(max_iterations, ThreadsFor(samples.size(), options));
+  // The normal equations rather than dense QR: each block's rows are already the Cholesky factor
+  // of its JᵀJ (ellipsoid_cost.h), so QR of them recovers no precision that forming JᵀJ lost,
+  // and a 9 × 9 Cholesky per step costs a fraction of a Householder QR of every block's rows.
+  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   if (tolerance == SolveTolerance::kScreening) {
     solver_options.function_tolerance = kScreeningTolerance;
     solver_options.parameter_tolerance = kScreeningTolerance;

@@ -105,14 +105,21 @@ void GuessWindows(const std::vector<Eigen::Vector3d>& samples_ut,
   const bool skip = !excluded.empty();
   const std::size_t n = samples_ut.size();
   const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
-  std::array<std::vector<double>, 2> abs_residuals;
+  // The subsample gathered first, so that the formulas run over it in one vectorised call (one
+  // call per sample was a third of the judgement's time).
+  std::vector<Eigen::Vector3d> subsample;
+  subsample.reserve(std::min(n, kPercentileGuessSamples + 1));
   const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
   for (std::size_t i = 0; i < n; i += stride) {
-    if (skip && excluded[i]) continue;
-    double r0, r1;
-    FormulaChunk(m_ut + 3 * i, 1, in, &r0, &r1);
-    abs_residuals[0].push_back(std::abs(r0));
-    abs_residuals[1].push_back(std::abs(r1));
+    if (!(skip && excluded[i])) subsample.push_back(samples_ut[i]);
+  }
+  std::array<std::vector<double>, 2> abs_residuals;
+  for (std::vector<double>& r : abs_residuals) r.resize(subsample.size());
+  const int count = static_cast<int>(subsample.size());
+  FormulaChunk(reinterpret_cast<const double*>(subsample.data()), count, in,
+               abs_residuals[0].data(), abs_residuals[1].data());
+  for (std::vector<double>& r : abs_residuals) {
+    for (double& x : r) x = std::abs(x);
   }
   FormulaChunk(m_ut + 3 * (n / 2), 1, in, &(*shifts)[0], &(*shifts)[1]);
   for (int f = 0; f < 2; ++f) (*windows)[f] = GuessP95Window(std::move(abs_residuals[f]));
