@@ -41,16 +41,19 @@ std::unique_ptr<ChunkLoss> MakeLoss(RobustLoss loss, double sigma) {
 // Residuals of a fit of p parameters are smaller than the noise by about sqrt((N − p)/N),
 // which at N = 20 would make a 5σ threshold a 3.7σ one; the factor dof undoes that.
 double RobustSigma(std::vector<double> r, int parameters) {
+  const auto middle = r.begin() + r.size() / 2;
+  std::nth_element(r.begin(), middle, r.end());
+  const double median = *middle;
+  return RobustSigmaAbout(median, std::move(r), parameters);
+}
+
+double RobustSigmaAbout(double median, std::vector<double> r, int parameters) {
   const double n = static_cast<double>(r.size());
   const double dof = n > parameters ? std::sqrt(n / (n - parameters)) : 1.0;
-  const auto median = [](std::vector<double>* v) {
-    auto middle = v->begin() + v->size() / 2;
-    std::nth_element(v->begin(), middle, v->end());
-    return *middle;
-  };
-  const double center = median(&r);
-  for (double& x : r) x = std::abs(x - center);
-  return kMadToSigma * median(&r) * dof;
+  for (double& x : r) x = std::abs(x - median);
+  const auto middle = r.begin() + r.size() / 2;
+  std::nth_element(r.begin(), middle, r.end());
+  return kMadToSigma * *middle * dof;
 }
 
 }  // namespace ironfit

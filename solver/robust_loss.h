@@ -28,6 +28,8 @@ std::unique_ptr<ChunkLoss> MakeLoss(RobustLoss loss, double sigma);
 // 1.4826 · median |r − median r| of the residuals of a fit of `parameters` parameters, a
 // standard deviation that outliers do not move, corrected for the fit's degrees of freedom.
 double RobustSigma(std::vector<double> residuals, int parameters);
+// The same for residuals whose median (the element of rank size/2) is already known.
+double RobustSigmaAbout(double median, std::vector<double> residuals, int parameters);
 
 }  // namespace ironfit
 

@@ -7,6 +7,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "solver/robust_loss.h"
 
@@ -54,7 +55,7 @@ std::vector<double> Norms(const std::vector<Eigen::Vector3d>& samples,
 void Band(const std::vector<double>& norms, bool adaptive, RobustStart* start,
           std::vector<uint8_t>* kept) {
   start->median_norm = Median(norms);
-  const double spread = RobustSigma(norms, 0) / start->median_norm;
+  const double spread = RobustSigmaAbout(start->median_norm, norms, 0) / start->median_norm;
   start->width =
       adaptive ? std::min(std::max(kBandSigmas * spread, kMinWidth), kMaxWidth) : kMaxWidth;
   kept->resize(norms.size());
@@ -65,12 +66,52 @@ void Band(const std::vector<double>& norms, bool adaptive, RobustStart* start,
   }
 }
 
+// The (trim+1)-th smallest and largest of the kept samples on each axis, for trim < kScanTrim
+// (under 8,000 kept samples) in one pass that keeps the extremes so far: two selections over
+// every value per axis and iteration were a fifth of the start's time. (Kept samples are
+// finite: no band keeps a NaN or an infinite norm.)
+constexpr std::size_t kScanTrim = 8;
+
+void ScannedExtremes(const std::vector<Eigen::Vector3d>& samples, const std::vector<uint8_t>& kept,
+                     std::size_t trim, Eigen::Vector3d* lo, Eigen::Vector3d* hi) {
+  double low[3][kScanTrim], high[3][kScanTrim];  // Ascending and descending, trim + 1 each.
+  for (int axis = 0; axis < 3; ++axis) {
+    std::fill(low[axis], low[axis] + trim + 1, std::numeric_limits<double>::infinity());
+    std::fill(high[axis], high[axis] + trim + 1, -std::numeric_limits<double>::infinity());
+  }
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (!kept[i]) continue;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double x = samples[i][axis];
+      if (x < low[axis][trim]) {
+        std::size_t k = trim;
+        for (; k > 0 && x < low[axis][k - 1]; --k) low[axis][k] = low[axis][k - 1];
+        low[axis][k] = x;
+      }
+      if (x > high[axis][trim]) {
+        std::size_t k = trim;
+        for (; k > 0 && x > high[axis][k - 1]; --k) high[axis][k] = high[axis][k - 1];
+        high[axis][k] = x;
+      }
+    }
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    (*lo)[axis] = low[axis][trim];
+    (*hi)[axis] = high[axis][trim];
+  }
+}
+
 // The min/max formulas (ComputeMinMax, on the two corners) over the trimmed extremes of the
 // kept samples.
 Status TrimmedMinMax(const std::vector<Eigen::Vector3d>& samples, const std::vector<uint8_t>& kept,
                      std::size_t kept_count, MinMaxCalibration* minmax) {
+  if (kept_count == 0) return Status::Undetermined("no samples kept for the start");
   const std::size_t trim = static_cast<std::size_t>(kTrimShare * kept_count);
   Eigen::Vector3d lo, hi;
+  if (trim < kScanTrim) {
+    ScannedExtremes(samples, kept, trim, &lo, &hi);
+    return ComputeMinMax({lo, hi}, minmax);
+  }
   std::vector<double> values;
   values.reserve(kept_count);
   for (int axis = 0; axis < 3; ++axis) {
@@ -78,7 +119,6 @@ Status TrimmedMinMax(const std::vector<Eigen::Vector3d>& samples, const std::vec
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (kept[i]) values.push_back(samples[i][axis]);
     }
-    if (values.empty()) return Status::Undetermined("no samples kept for the start");
     std::nth_element(values.begin(), values.begin() + trim, values.end());
     lo[axis] = values[trim];
     std::nth_element(values.begin(), values.end() - 1 - trim, values.end());
