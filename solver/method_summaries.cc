@@ -141,23 +141,31 @@ struct ChunkPass {
 };
 
 // Where each method's 95th percentile is expected, from an even subsample: the pass keeps the
-// values in that window, so that the exact percentile needs no array of all residuals.
-std::array<PercentileWindow, kMethods> GuessWindows(const ChunkPass& pass,
-                                                    const Calibration& minmax) {
+// values in that window, so that the exact percentile needs no array of all residuals. The
+// subsample is gathered first and goes through ChunkResiduals like the pass (one residual at a
+// time, with its coverage cell, cost more than the pass itself).
+std::array<PercentileWindow, kMethods> GuessWindows(const ChunkPass& pass) {
   const std::vector<Eigen::Vector3d>& samples_ut = pass.samples_ut;
   const std::size_t n = samples_ut.size();
-  std::array<std::vector<double>, kMethods> abs_residuals;
+  std::vector<Eigen::Vector3d> subsample;
+  subsample.reserve(std::min(n, kPercentileGuessSamples + 1));
   const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
   for (std::size_t i = 0; i < n; i += stride) {
-    if (pass.Skips() && (*pass.excluded)[i]) continue;
-    int cell;
-    const Eigen::Vector3d& m = samples_ut[i];
-    abs_residuals[kRaw].push_back(std::abs((m - minmax.offset_ut).norm() - minmax.radius_ut));
-    abs_residuals[kMinMax].push_back(std::abs(Residual(m.data(), pass.minmax_affine, &cell)));
-    abs_residuals[kFit].push_back(std::abs(Residual(m.data(), pass.fit_affine, &cell)));
+    if (!(pass.Skips() && (*pass.excluded)[i])) subsample.push_back(samples_ut[i]);
+  }
+  std::array<std::vector<double>, kMethods> abs_residuals;
+  for (std::vector<double>& r : abs_residuals) r.resize(subsample.size());
+  const double* m_ut = reinterpret_cast<const double*>(subsample.data());
+  Cells cells;
+  for (std::size_t start = 0; start < subsample.size(); start += kChunk) {
+    const int count = static_cast<int>(std::min<std::size_t>(kChunk, subsample.size() - start));
+    ChunkResiduals(m_ut + 3 * start, count, pass.minmax_affine, pass.fit_affine,
+                   abs_residuals[kRaw].data() + start, abs_residuals[kMinMax].data() + start,
+                   abs_residuals[kFit].data() + start, cells[0], cells[1]);
   }
   std::array<PercentileWindow, kMethods> windows;
   for (int method = 0; method < kMethods; ++method) {
+    for (double& r : abs_residuals[method]) r = std::abs(r);
     windows[method] = GuessP95Window(std::move(abs_residuals[method]));
   }
   return windows;
@@ -209,7 +217,7 @@ MethodSummaries SummarizeMethods(const std::vector<Eigen::Vector3d>& samples_ut,
   const Affine fit_affine(fit != nullptr ? *fit : minmax);
   const ChunkPass pass{samples_ut, excluded, minmax_affine, fit_affine, threads};
   const std::array<double, kMethods> shifts = Shifts(samples_ut, minmax, minmax_affine, fit_affine);
-  const std::array<PercentileWindow, kMethods> windows = GuessWindows(pass, minmax);
+  const std::array<PercentileWindow, kMethods> windows = GuessWindows(pass);
 
   const int workers = ParallelForThreads(samples_ut.size(), threads);
   std::vector<Partial> partials(workers, Partial(shifts, windows));
