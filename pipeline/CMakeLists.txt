@@ -17,3 +17,5 @@ add_library(ironfit_pipeline
   synth.cc
 )
 target_link_libraries(ironfit_pipeline PUBLIC ironfit_report ironfit_io PRIVATE fmt::fmt)
+# The sphere fits' sums (input_hints.cc) in vectorised loops: see solver/CMakeLists.txt.
+set_source_files_properties(input_hints.cc PROPERTIES COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")

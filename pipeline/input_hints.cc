@@ -31,22 +31,56 @@ bool InEarthRange(double field_ut) { return field_ut >= kEarthMinUt && field_ut 
 // alike. Returns the sum of squared geometric residuals |p − c| − R.
 double SphereRss(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d* centre,
                  double* radius) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : points) mean += p;
-  mean /= static_cast<double>(points.size());
-  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d right = Eigen::Vector4d::Zero();
-  for (const Eigen::Vector3d& p : points) {
-    const Eigen::Vector3d q = p - mean;
-    const Eigen::Vector4d row(2.0 * q.x(), 2.0 * q.y(), 2.0 * q.z(), 1.0);
-    normal.noalias() += row * row.transpose();
-    right += row * q.squaredNorm();
+  // Sums of scalars in loops that vectorise (compiled with -fopenmp-simd): with a 4 × 4 outer
+  // product per point this was a twentieth of a 2,000-sample calibration.
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "points are read as x, y, z, …");
+  const double* xyz = reinterpret_cast<const double*>(points.data());
+  const int n = static_cast<int>(points.size());
+  double sx = 0.0, sy = 0.0, sz = 0.0;
+#pragma omp simd reduction(+ : sx, sy, sz)
+  for (int i = 0; i < n; ++i) {
+    sx += xyz[3 * i];
+    sy += xyz[3 * i + 1];
+    sz += xyz[3 * i + 2];
   }
+  const Eigen::Vector3d mean = Eigen::Vector3d(sx, sy, sz) / static_cast<double>(n);
+  // Σ row·rowᵀ and Σ row·|q|² for row = (2q, 1).
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0, x1 = 0, y1 = 0, z1 = 0;
+  double xr = 0, yr = 0, zr = 0, r1 = 0;
+#pragma omp simd reduction(+ : xx, xy, xz, yy, yz, zz, x1, y1, z1, xr, yr, zr, r1)
+  for (int i = 0; i < n; ++i) {
+    const double qx = xyz[3 * i] - mean.x(), qy = xyz[3 * i + 1] - mean.y(),
+                 qz = xyz[3 * i + 2] - mean.z();
+    const double ax = 2.0 * qx, ay = 2.0 * qy, az = 2.0 * qz;
+    const double q2 = qx * qx + qy * qy + qz * qz;
+    xx += ax * ax;
+    xy += ax * ay;
+    xz += ax * az;
+    yy += ay * ay;
+    yz += ay * az;
+    zz += az * az;
+    x1 += ax;
+    y1 += ay;
+    z1 += az;
+    xr += ax * q2;
+    yr += ay * q2;
+    zr += az * q2;
+    r1 += q2;
+  }
+  Eigen::Matrix4d normal;
+  normal << xx, xy, xz, x1, xy, yy, yz, y1, xz, yz, zz, z1, x1, y1, z1, static_cast<double>(n);
+  const Eigen::Vector4d right(xr, yr, zr, r1);
   const Eigen::Vector4d x = normal.ldlt().solve(right);
   *centre = mean + x.head<3>();
   *radius = std::sqrt(std::max(0.0, x[3] + x.head<3>().squaredNorm()));
+  const double cx = centre->x(), cy = centre->y(), cz = centre->z(), r = *radius;
   double rss = 0.0;
-  for (const Eigen::Vector3d& p : points) rss += std::pow((p - *centre).norm() - *radius, 2);
+#pragma omp simd reduction(+ : rss)
+  for (int i = 0; i < n; ++i) {
+    const double dx = xyz[3 * i] - cx, dy = xyz[3 * i + 1] - cy, dz = xyz[3 * i + 2] - cz;
+    const double residual = std::sqrt(dx * dx + dy * dy + dz * dz) - r;
+    rss += residual * residual;
+  }
   return rss;
 }
 

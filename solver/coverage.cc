@@ -28,7 +28,7 @@ struct NamedDirection {
   int axes = 0;
 };
 
-std::vector<NamedDirection> NamedDirections() {
+std::vector<NamedDirection> MakeNamedDirections() {
   static const char* const kAxis[3] = {"X", "Y", "Z"};
   std::vector<NamedDirection> directions;
   for (int sx = -1; sx <= 1; ++sx) {
@@ -50,6 +50,12 @@ std::vector<NamedDirection> NamedDirections() {
       }
     }
   }
+  return directions;
+}
+
+// Made once: 26 names of strings per coverage were a tenth of its time.
+const std::vector<NamedDirection>& NamedDirections() {
+  static const std::vector<NamedDirection> directions = MakeNamedDirections();
   return directions;
 }
 
@@ -85,8 +91,25 @@ bool CellsTouch(int a, int b) {
   return std::abs(zone_a - zone_b) == 1 && near_sector;
 }
 
+// Each cell's touching cells (CellsTouch), listed once: the search below asked CellsTouch of
+// every pair of cells for each cell it reached.
+using Neighbourhoods = std::array<std::vector<int>, kCoverageCells>;
+const Neighbourhoods& CellNeighbours() {
+  static const Neighbourhoods neighbours = [] {
+    Neighbourhoods made;
+    for (int a = 0; a < kCoverageCells; ++a) {
+      for (int b = 0; b < kCoverageCells; ++b) {
+        if (b != a && CellsTouch(a, b)) made[a].push_back(b);
+      }
+    }
+    return made;
+  }();
+  return neighbours;
+}
+
 // The connected regions of empty cells, each as its cells.
 std::vector<std::vector<int>> EmptyRegions(const std::array<int, kCoverageCells>& counts) {
+  const Neighbourhoods& neighbours = CellNeighbours();
   std::vector<std::vector<int>> regions;
   std::array<bool, kCoverageCells> seen{};
   for (int start = 0; start < kCoverageCells; ++start) {
@@ -94,8 +117,8 @@ std::vector<std::vector<int>> EmptyRegions(const std::array<int, kCoverageCells>
     std::vector<int> region = {start};
     seen[start] = true;
     for (std::size_t k = 0; k < region.size(); ++k) {  // Breadth first; region grows.
-      for (int cell = 0; cell < kCoverageCells; ++cell) {
-        if (counts[cell] == 0 && !seen[cell] && CellsTouch(region[k], cell)) {
+      for (const int cell : neighbours[region[k]]) {
+        if (counts[cell] == 0 && !seen[cell]) {
           seen[cell] = true;
           region.push_back(cell);
         }
@@ -115,7 +138,7 @@ std::vector<std::string> PartialHoles(const std::array<int, kCoverageCells>& cou
   std::vector<std::vector<int>> regions = EmptyRegions(counts);
   std::stable_sort(regions.begin(), regions.end(),
                    [](const auto& a, const auto& b) { return a.size() > b.size(); });
-  const std::vector<NamedDirection> names = NamedDirections();
+  const std::vector<NamedDirection>& names = NamedDirections();
   std::vector<std::string> advice;
   for (const std::vector<int>& region : regions) {
     const int cells = static_cast<int>(region.size());
