@@ -26,10 +26,10 @@ add_library(ironfit_solver
   synthetic.cc
 )
 target_link_libraries(ironfit_solver PUBLIC ironfit_common Eigen3::Eigen Ceres::ceres glog::glog)
-# Vectorised per-sample loops (ellipsoid_cost.cc, method_summaries.cc, residual_stats.cc):
+# Vectorised per-sample loops:
 # -fopenmp-simd enables only the simd pragmas, without OpenMP's runtime; -fno-math-errno lets
 # sqrt be a vector instruction (no errno is read here).
-set_source_files_properties(ellipsoid_cost.cc residual_stats.cc PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(ellipsoid_cost.cc residual_stats.cc robust_start.cc PROPERTIES COMPILE_OPTIONS
                             "-fopenmp-simd;-fno-math-errno")
 # -fno-trapping-math lets GCC if-convert the coverage cell's comparisons (no FP exception is
 # ever tested here), without which that loop does not vectorise.

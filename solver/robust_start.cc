@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "solver/robust_loss.h"
+#include "solver/vector_clones.h"
 
 namespace ironfit {
 namespace {
@@ -40,13 +41,25 @@ double Median(std::vector<double> values) {
   return *middle;
 }
 
-// |(m − offset) / scale| of every sample.
+// |(m − offset) / scale| of samples[0..n) (x, y, z, x, …), in a loop that vectorises (the
+// start computes them over every sample in each of its iterations).
+IRONFIT_VECTOR_CLONES void NormsOf(const double* xyz, int n, const double* offset,
+                                   const double* scale, double* norms) {
+#pragma omp simd
+  for (int i = 0; i < n; ++i) {
+    const double x = (xyz[3 * i] - offset[0]) / scale[0];
+    const double y = (xyz[3 * i + 1] - offset[1]) / scale[1];
+    const double z = (xyz[3 * i + 2] - offset[2]) / scale[2];
+    norms[i] = std::sqrt(x * x + y * y + z * z);
+  }
+}
+
 std::vector<double> Norms(const std::vector<Eigen::Vector3d>& samples,
                           const Eigen::Vector3d& offset, const Eigen::Vector3d& scale) {
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "samples are read as x, y, z, …");
   std::vector<double> norms(samples.size());
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    norms[i] = (samples[i] - offset).cwiseQuotient(scale).norm();
-  }
+  NormsOf(reinterpret_cast<const double*>(samples.data()), static_cast<int>(samples.size()),
+          offset.data(), scale.data(), norms.data());
   return norms;
 }
 
