@@ -29,6 +29,9 @@ using Clock = std::chrono::steady_clock;
 // A comment line after this much silence keeps proxies and the browser from closing the stream
 // and lets a stream notice a client that has gone (the write fails).
 constexpr auto kKeepAliveInterval = std::chrono::seconds(10);
+// How long Stop waits for open streams to send their last chunk; a client whose socket is full
+// cannot hold it longer (its stream then ends without that chunk).
+constexpr auto kStreamsEndWithin = std::chrono::milliseconds(250);
 // The first bytes of a stream: how soon the browser reconnects after an error, and a comment
 // so that the browser sees the stream open before the first snapshot.
 constexpr std::string_view kStreamStart = "retry: 2000\n: ironfit live\n\n";
@@ -132,6 +135,7 @@ void LiveHttpServer::State::StartStream(httplib::Response& response) {
       [this](bool) {
         std::lock_guard<std::mutex> lock(mutex);
         --streams;
+        changed.notify_all();  // Stop waits for the streams to end.
       });
 }
 
@@ -235,10 +239,15 @@ void LiveHttpServer::Publish(std::string snapshot_json) {
 
 void LiveHttpServer::Stop() {
   {
-    std::lock_guard<std::mutex> lock(state_->mutex);
+    std::unique_lock<std::mutex> lock(state_->mutex);
     state_->stopping = true;
+    state_->changed.notify_all();
+    // Each open stream sends its last chunk on its next call (SendNext) and is released: wait
+    // for that first. httplib's stop() makes its chunked loop end between two calls, so a stream
+    // it caught there ended without the last chunk, and its client saw a broken stream (1 run in
+    // 35 on a loaded machine).
+    state_->changed.wait_for(lock, kStreamsEndWithin, [this] { return state_->streams == 0; });
   }
-  state_->changed.notify_all();
   if (!state_->listener.joinable()) return;
   state_->server.stop();
   state_->listener.join();  // listen_after_bind returns once its workers have joined.
