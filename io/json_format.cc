@@ -53,33 +53,69 @@ bool IsFlat(const nlohmann::ordered_json& value) {
   return true;
 }
 
+// Whether dump() writes `text` as itself between quotes: printable ASCII without '"' or '\\'.
+bool NeedsNoEscapes(const std::string& text) {
+  for (const char c : text) {
+    if (c < 0x20 || c > 0x7e || c == '"' || c == '\\') return false;
+  }
+  return true;
+}
+
+// A string as dump() writes it; the common case (keys, names) without building a JSON value
+// and a string for it, which was most of a service answer's formatting.
+void AppendString(const std::string& text, std::string* out) {
+  if (NeedsNoEscapes(text)) {
+    out->push_back('"');
+    out->append(text);
+    out->push_back('"');
+  } else {
+    out->append(Dump(nlohmann::ordered_json(text)));
+  }
+}
+
+void AppendScalar(const nlohmann::ordered_json& value, std::string* out) {
+  if (value.is_string()) {
+    AppendString(value.get_ref<const std::string&>(), out);
+  } else {
+    out->append(Dump(value));
+  }
+}
+
 void Append(const nlohmann::ordered_json& value, int depth, std::string* out) {
-  const std::string indent(2 * (depth + 1), ' ');
-  const std::string closing_indent(2 * depth, ' ');
+  const std::size_t indent = 2 * (depth + 1);
   if (value.is_object() && !value.empty()) {
-    *out += "{\n";
+    out->append("{\n");
     bool first = true;
     for (const auto& [key, member] : value.items()) {
-      if (!first) *out += ",\n";
+      if (!first) out->append(",\n");
       first = false;
-      *out += indent + Dump(nlohmann::ordered_json(key)) + ": ";
+      out->append(indent, ' ');
+      AppendString(key, out);
+      out->append(": ");
       Append(member, depth + 1, out);
     }
-    *out += "\n" + closing_indent + "}";
+    out->push_back('\n');
+    out->append(indent - 2, ' ');
+    out->push_back('}');
   } else if (value.is_array() && !value.empty() && !IsFlat(value)) {
-    *out += "[\n";
+    out->append("[\n");
     for (std::size_t i = 0; i < value.size(); ++i) {
-      if (i > 0) *out += ",\n";
-      *out += indent;
+      if (i > 0) out->append(",\n");
+      out->append(indent, ' ');
       Append(value[i], depth + 1, out);
     }
-    *out += "\n" + closing_indent + "]";
+    out->push_back('\n');
+    out->append(indent - 2, ' ');
+    out->push_back(']');
   } else if (value.is_array()) {
-    *out += "[";
-    for (std::size_t i = 0; i < value.size(); ++i) *out += (i ? ", " : "") + Dump(value[i]);
-    *out += "]";
+    out->push_back('[');
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (i > 0) out->append(", ");
+      AppendScalar(value[i], out);
+    }
+    out->push_back(']');
   } else {
-    *out += Dump(value);
+    AppendScalar(value, out);
   }
 }
 
