@@ -18,6 +18,23 @@ bool IsControl(unsigned char c) { return c < 0x20 || c == 0x7f; }
 // The message's end for text that is not UTF-8, the same for an IMU id and any other field.
 constexpr const char* kNotUtf8 = " is not UTF-8 text (Latin-1? save the file as UTF-8)";
 
+// A whole number of up to 15 digits with an optional '-' (counts, as most chips' logs have
+// them), read directly: exactly the double std::from_chars gives (every such integer is one),
+// at a fraction of its cost, which was most of a service request's parse. False, leaving the
+// field to from_chars, for anything else (a point, an exponent, more digits, no digit).
+bool ParseWholeNumber(const char* p, const char* end, const char** next, double* value) {
+  const bool negative = p < end && *p == '-';
+  const char* digits = p + (negative ? 1 : 0);
+  const char* q = digits;
+  int64_t n = 0;
+  while (q < end && *q >= '0' && *q <= '9' && q - digits < 16) n = 10 * n + (*q++ - '0');
+  if (q == digits || q - digits > 15) return false;
+  if (q < end && (*q == '.' || *q == 'e' || *q == 'E' || (*q >= '0' && *q <= '9'))) return false;
+  *value = negative ? -static_cast<double>(n) : static_cast<double>(n);  // "-0" is −0.0 too.
+  *next = q;
+  return true;
+}
+
 }  // namespace
 
 bool RowParser::ParseSimpleRow(const char** cursor, const char* end, int64_t line,
@@ -30,8 +47,12 @@ bool RowParser::ParseSimpleRow(const char** cursor, const char* end, int64_t lin
       ++p;
       if (p < end && (*p == '-' || *p == '+')) return false;  // The general path says why.
     }
-    const auto [next, ec] = std::from_chars(p, end, parsed[k]);
-    if (ec != std::errc() || !std::isfinite(parsed[k])) return false;
+    const char* next = nullptr;
+    if (!ParseWholeNumber(p, end, &next, &parsed[k])) {
+      const auto [after, ec] = std::from_chars(p, end, parsed[k]);
+      if (ec != std::errc() || !std::isfinite(parsed[k])) return false;
+      next = after;
+    }
     p = next;
     while (p < end && *p == ' ') ++p;
     if (k < 2) {

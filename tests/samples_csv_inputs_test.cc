@@ -4,7 +4,9 @@
 // rewritten in each of those forms, read back to the same values.
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -382,6 +384,60 @@ TEST_F(RewrittenRecordingTest, ItsLastLineCutOffIsRefusedOrSkipped) {
   ASSERT_EQ(t.values.size(), original_.values.size() - 1);
   EXPECT_TRUE(std::equal(t.values.begin(), t.values.end(), original_.values.begin()));
   EXPECT_EQ(t.skipped_row_count, 1);
+}
+
+}  // namespace
+}  // namespace ironfit
+
+namespace ironfit {
+namespace {
+
+// Whole numbers take a shortcut past std::from_chars (io/csv_rows.cc); every field must still
+// read as the double from_chars gives, bit for bit (−0 included), and anything that is not a
+// whole number of at most 15 digits must take the general path to the same value.
+TEST(SamplesCsvInputsTest, WholeNumbersReadAsFromCharsReadsThem) {
+  const std::vector<std::string> fields = {"0",
+                                           "-0",
+                                           "7",
+                                           "-7",
+                                           "007",
+                                           "-00120",
+                                           "32767",
+                                           "-32768",
+                                           "123456789012345",
+                                           "-999999999999999",
+                                           "1234567890123456",
+                                           "9007199254740993",
+                                           "12.5",
+                                           "-0.0",
+                                           "1e3",
+                                           "-2E-2",
+                                           "15.",
+                                           "+42",
+                                           "4096"};
+  std::string text = "x,y,z\n";
+  std::vector<double> expected;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const std::string row[3] = {fields[i], fields[(i + 5) % fields.size()],
+                                fields[(i + 11) % fields.size()]};
+    text += row[0] + "," + row[1] + "," + row[2] + "\n";
+    for (const std::string& field : row) {
+      const char* begin = field.data() + (field[0] == '+' ? 1 : 0);
+      double value = 0.0;
+      std::from_chars(begin, field.data() + field.size(), value);
+      expected.push_back(value);
+    }
+  }
+  const SampleTable table = ReadOk(text);
+  ASSERT_EQ(table.values.size(), fields.size());
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const double read = table.values[i][k];
+      const double want = expected[3 * i + k];
+      EXPECT_EQ(std::memcmp(&read, &want, sizeof(double)), 0)
+          << "row " << i << " field " << k << ": " << read << " instead of " << want;
+    }
+  }
 }
 
 }  // namespace
