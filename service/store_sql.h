@@ -119,17 +119,51 @@ inline void RollbackIfOpen(sqlite3* db) {
 }
 
 // Samples as stored: zlib.
+// One deflate stream per thread, reset for each text rather than made anew as compress2 makes
+// it: its 256 KB of tables, allocated, zeroed and freed per call, cost 0.27 ms of a request's
+// 2.4 ms of CPU (page faults, not instructions). The same parameters as compress2's, so the
+// same bytes.
+class Deflater {
+ public:
+  Deflater() { ok_ = deflateInit(&stream_, Z_BEST_SPEED) == Z_OK; }
+  ~Deflater() {
+    if (ok_) deflateEnd(&stream_);
+  }
+  Deflater(const Deflater&) = delete;
+  Deflater& operator=(const Deflater&) = delete;
+
+  // zlib's return code: Z_STREAM_END when the whole text is in out.
+  int Compress(const std::string& text, std::string* out) {
+    if (!ok_) return Z_MEM_ERROR;
+    deflateReset(&stream_);
+    out->resize(deflateBound(&stream_, static_cast<uLong>(text.size())));
+    stream_.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
+    stream_.avail_in = static_cast<uInt>(text.size());
+    stream_.next_out = reinterpret_cast<Bytef*>(&(*out)[0]);
+    stream_.avail_out = static_cast<uInt>(out->size());
+    const int rc = deflate(&stream_, Z_FINISH);
+    out->resize(stream_.total_out);
+    return rc;
+  }
+
+ private:
+  z_stream stream_{};
+  bool ok_ = false;
+};
+
 inline Status Deflate(const std::string& path, const std::string& text, std::string* out) {
   // Z_BEST_SPEED: on a 2,000-sample CSV (25 KB) level 1 stores 8 % more than level 6 but costs
   // 2.4 M instructions instead of 6.5 M, which were more than half of the fit's own. Rows of
   // either level inflate alike.
-  out->resize(compressBound(static_cast<uLong>(text.size())));
-  uLongf size = static_cast<uLongf>(out->size());
-  const int rc = compress2(reinterpret_cast<Bytef*>(&(*out)[0]), &size,
-                           reinterpret_cast<const Bytef*>(text.data()),
-                           static_cast<uLong>(text.size()), Z_BEST_SPEED);
-  if (rc != Z_OK) return Status::Unavailable(path + ": cannot compress the samples: " + zError(rc));
-  out->resize(size);
+  if (text.size() > std::numeric_limits<uInt>::max() / 2) {
+    return Status::Unavailable(path + ": cannot compress the samples: too large");
+  }
+  thread_local Deflater deflater;
+  const int rc = deflater.Compress(text, out);
+  if (rc != Z_STREAM_END) {
+    return Status::Unavailable(path + ": cannot compress the samples: " +
+                               (rc == Z_MEM_ERROR ? "out of memory" : zError(rc)));
+  }
   return Status::Ok();
 }
 
