@@ -183,18 +183,29 @@ std::vector<Eigen::Vector3d> ScatteredSubsample(const std::vector<Eigen::Vector3
                                                 std::size_t target) {
   if (samples.size() <= target) return samples;
   constexpr double kGoldenFraction = 0.61803398874989484820;  // (√5 − 1)/2
-  // The rows marked, then taken in file order: each once, without sorting them.
-  std::vector<uint8_t> taken(samples.size(), 0);
+  std::vector<std::size_t> rows(target);
   for (std::size_t i = 0; i < target; ++i) {
     const double x = 0.5 + kGoldenFraction * static_cast<double>(i);
     const double position = x - std::floor(x);  // The fraction (fmod was a tenth of the stage).
-    taken[std::min(samples.size() - 1, static_cast<std::size_t>(position * samples.size()))] = 1;
+    rows[i] = std::min(samples.size() - 1, static_cast<std::size_t>(position * samples.size()));
+  }
+  // Into file order, each row once: by marking them where the samples are few (sorting was a
+  // twentieth of a 2,000-sample fit's robust stage), by sorting where a mark per sample would
+  // cost more than the sort.
+  if (samples.size() <= 16 * target) {
+    std::vector<uint8_t> taken(samples.size(), 0);
+    for (const std::size_t row : rows) taken[row] = 1;
+    rows.clear();
+    for (std::size_t row = 0; row < samples.size(); ++row) {
+      if (taken[row]) rows.push_back(row);
+    }
+  } else {
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
   }
   std::vector<Eigen::Vector3d> subsample;
-  subsample.reserve(target);
-  for (std::size_t row = 0; row < samples.size(); ++row) {
-    if (taken[row]) subsample.push_back(samples[row]);
-  }
+  subsample.reserve(rows.size());
+  for (const std::size_t row : rows) subsample.push_back(samples[row]);
   return subsample;
 }
 

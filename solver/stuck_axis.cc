@@ -171,44 +171,29 @@ struct Glitches {
   std::size_t count[3] = {0, 0, 0};
 };
 
-// |mᵢ − (mᵢ₋₁ + mᵢ₊₁)/2| of samples 1 … n − 2, one array per axis (entry i − 1 for sample i),
-// made once for both the thresholds and the search: per sample as 3-vectors, twice, they were
-// half of this whole test's time.
-struct MidpointOffsets {
-  std::vector<double> axis[3];
-};
-
-MidpointOffsets ComputeMidpointOffsets(const std::vector<Eigen::Vector3d>& samples_ut) {
-  MidpointOffsets offsets;
-  const std::size_t n = samples_ut.size();
-  if (n < 3) return offsets;
-  for (int axis = 0; axis < 3; ++axis) {
-    std::vector<double>& out = offsets.axis[axis];
-    out.resize(n - 2);
-    for (std::size_t i = 1; i + 1 < n; ++i) {
-      out[i - 1] =
-          std::abs(samples_ut[i][axis] - 0.5 * (samples_ut[i - 1][axis] + samples_ut[i + 1][axis]));
-    }
-  }
-  return offsets;
+// |mᵢ − (mᵢ₋₁ + mᵢ₊₁)/2| on one axis, for 0 < i < n − 1. Per axis as scalars: as 3-vectors
+// (Eigen temporaries, twice per sample) this was half of the whole test's time; and computed
+// where it is needed, not kept: arrays of it for a million samples cost more in memory traffic.
+inline double MidpointOffset(const std::vector<Eigen::Vector3d>& samples_ut, std::size_t i,
+                             int axis) {
+  return std::abs(samples_ut[i][axis] - 0.5 * (samples_ut[i - 1][axis] + samples_ut[i + 1][axis]));
 }
 
-Eigen::Vector3d GlitchThresholds(const MidpointOffsets& offsets,
+Eigen::Vector3d GlitchThresholds(const std::vector<Eigen::Vector3d>& samples_ut,
                                  const Eigen::Vector3d& noise_steps) {
   Eigen::Vector3d thresholds = kMovingNoiseSteps * noise_steps;
   // A strided subset of at most kPercentileSamples offsets: the percentile, not every sample.
-  const std::size_t count = offsets.axis[0].size();
-  const std::size_t stride = std::max<std::size_t>(1, (count + 2) / kPercentileSamples);
-  std::vector<double> subset;
-  subset.reserve(count / stride + 1);
-  for (int axis = 0; axis < 3 && count > 0; ++axis) {
-    subset.clear();
-    for (std::size_t k = 0; k < count; k += stride) {
-      const double off = offsets.axis[axis][k];
-      subset.push_back(std::isfinite(off) ? off : 0);
+  const std::size_t stride = std::max<std::size_t>(1, samples_ut.size() / kPercentileSamples);
+  std::vector<double> offsets;
+  offsets.reserve(samples_ut.size() / stride + 1);
+  for (int axis = 0; axis < 3 && samples_ut.size() > 2; ++axis) {
+    offsets.clear();
+    for (std::size_t i = 1; i + 1 < samples_ut.size(); i += stride) {
+      const double off = MidpointOffset(samples_ut, i, axis);
+      offsets.push_back(std::isfinite(off) ? off : 0);
     }
-    const auto p90 = subset.begin() + subset.size() * 9 / 10;
-    std::nth_element(subset.begin(), p90, subset.end());
+    const auto p90 = offsets.begin() + offsets.size() * 9 / 10;
+    std::nth_element(offsets.begin(), p90, offsets.end());
     thresholds[axis] = std::max(thresholds[axis], kGlitchSpread * *p90);
   }
   return thresholds;
@@ -216,18 +201,17 @@ Eigen::Vector3d GlitchThresholds(const MidpointOffsets& offsets,
 
 Glitches FindGlitches(const std::vector<Eigen::Vector3d>& samples_ut,
                       const Eigen::Vector3d& noise_steps) {
-  const MidpointOffsets offsets = ComputeMidpointOffsets(samples_ut);
-  const Eigen::Vector3d thresholds = GlitchThresholds(offsets, noise_steps);
+  const Eigen::Vector3d thresholds = GlitchThresholds(samples_ut, noise_steps);
   Glitches glitches;
-  for (std::size_t k = 0; k < offsets.axis[0].size(); ++k) {
-    const bool beyond[3] = {offsets.axis[0][k] > thresholds[0], offsets.axis[1][k] > thresholds[1],
-                            offsets.axis[2][k] > thresholds[2]};
+  for (std::size_t i = 1; i + 1 < samples_ut.size(); ++i) {
+    const bool beyond[3] = {MidpointOffset(samples_ut, i, 0) > thresholds[0],
+                            MidpointOffset(samples_ut, i, 1) > thresholds[1],
+                            MidpointOffset(samples_ut, i, 2) > thresholds[2]};
     if (beyond[0] + beyond[1] + beyond[2] != 1) continue;
     const int axis = beyond[0] ? 0 : (beyond[1] ? 1 : 2);
-    const double value = samples_ut[k + 1][axis];
-    if (!std::isfinite(value)) continue;
+    if (!std::isfinite(samples_ut[i][axis])) continue;
     ++glitches.count[axis];
-    ++glitches.by_value[axis][value];
+    ++glitches.by_value[axis][samples_ut[i][axis]];
   }
   return glitches;
 }
