@@ -10,14 +10,10 @@
 #include <random>
 #include <vector>
 
+#include "tests/testing.h"
+
 namespace ironfit {
 namespace {
-
-double UlpsApart(double a, double b) {
-  const double ulp =
-      std::nextafter(std::abs(b), std::numeric_limits<double>::infinity()) - std::abs(b);
-  return std::abs(a - b) / ulp;
-}
 
 TEST(ChunkLossTest, LogIsWithinTwoUlpsOfTheLibrarysFromOneToTheLargestDouble) {
   double worst_ulps = 0.0;

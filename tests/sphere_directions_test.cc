@@ -10,15 +10,10 @@
 #include <limits>
 #include <random>
 
+#include "tests/testing.h"
+
 namespace ironfit {
 namespace {
-
-// |a − b| in units of the spacing of doubles at b.
-double UlpsApart(double a, double b) {
-  const double ulp =
-      std::nextafter(std::abs(b), std::numeric_limits<double>::infinity()) - std::abs(b);
-  return std::abs(a - b) / ulp;
-}
 
 TEST(SphereDirectionsTest, AtanIsWithinTwoUlpsOfTheLibrarysEverywhere) {
   double worst_ulps = 0.0;

@@ -7,13 +7,23 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 
 namespace ironfit {
+
+// |a − b| in units of the spacing of doubles at b: how a function written to vectorise is held
+// to the library's.
+inline double UlpsApart(double a, double b) {
+  const double ulp =
+      std::nextafter(std::abs(b), std::numeric_limits<double>::infinity()) - std::abs(b);
+  return std::abs(a - b) / ulp;
+}
 
 // The file's bytes, all of them ("" when it cannot be read: the caller's comparison fails).
 inline std::string Slurp(const std::string& path) {
