@@ -104,8 +104,9 @@ class EllipsoidBlockCost : public ceres::CostFunction {
   const uint8_t* excluded_;
 
   // The last evaluation with Jacobians. Ceres evaluates the Jacobian at the solution once when
-  // the minimiser accepts its last step and again for the covariance; over a million samples
-  // the second pass would cost as much as the first, for the same numbers.
+  // the minimiser accepts its last step, and the solve again for JᵀJ and the covariance
+  // (Problem::Evaluate in ellipsoid_solve.cc); over a million samples the second pass would
+  // cost as much as the first, for the same numbers.
   mutable std::mutex cache_mutex_;
   mutable bool cache_valid_ = false;
   mutable double cache_parameters_[9];

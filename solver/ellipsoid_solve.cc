@@ -4,7 +4,7 @@
 #include <glog/logging.h>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 
@@ -46,22 +46,22 @@ ceres::Problem::Options ProblemOptions() {
   return problem_options;
 }
 
-// (JᵀJ)⁻¹ from the eigen-decomposition of JᵀJ; false where Ceres' dense-SVD covariance refuses
-// it: singular values of J below 1e-7 of the largest (ceres/covariance.h,
-// min_reciprocal_condition_number), that is λ_min < 1e-14·λ_max. Not ceres::Covariance itself:
-// it rebuilds J from the blocks and takes its SVD for the same 9 × 9 inverse that JᵀJ, already
-// at hand, gives, which was a twelfth of a 200-sample calibration.
-bool InvertInformation(const Eigen::MatrixXd& information, Eigen::MatrixXd* covariance) {
+// (JᵀJ)⁻¹ = V·Σ⁻²·Vᵀ from the SVD of J, as Ceres' dense-SVD covariance computes it, and refused
+// where it refuses it: a singular value below √1e-14 of the largest (ceres/covariance.h,
+// min_reciprocal_condition_number). Not ceres::Covariance itself: it builds J from the blocks
+// once more for the same decomposition, which was a twelfth of a 200-sample calibration. (The
+// eigen-decomposition of JᵀJ, cheaper still, would square J's condition number.)
+bool InvertInformation(const Eigen::MatrixXd& jacobian, Eigen::MatrixXd* covariance) {
   constexpr double kMinReciprocalCondition = 1e-14;
-  if (!information.allFinite()) return false;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(information);
-  const Eigen::VectorXd& lambda = eigen.eigenvalues();  // Ascending.
-  if (eigen.info() != Eigen::Success ||
-      !(lambda[0] >= kMinReciprocalCondition * lambda.maxCoeff()) || !(lambda[0] > 0.0)) {
+  if (!jacobian.allFinite() || jacobian.rows() < jacobian.cols()) return false;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian, Eigen::ComputeThinV);
+  const Eigen::VectorXd& sigma = svd.singularValues();  // Descending.
+  const double smallest = sigma[sigma.size() - 1];
+  if (!(smallest > 0.0) || !(smallest >= std::sqrt(kMinReciprocalCondition) * sigma[0])) {
     return false;
   }
-  *covariance =
-      eigen.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
+  *covariance = svd.matrixV() * sigma.array().square().inverse().matrix().asDiagonal() *
+                svd.matrixV().transpose();
   return true;
 }
 
@@ -84,7 +84,7 @@ double AddInformation(std::size_t samples, const EllipsoidFitOptions& options, b
   }
   result->information = jacobian.transpose() * jacobian;
   if (!with_covariance) return cost;
-  result->covariance_ok = InvertInformation(result->information, &result->covariance);
+  result->covariance_ok = InvertInformation(jacobian, &result->covariance);
   return cost;
 }
 
@@ -113,13 +113,14 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
   AddSampleBlocks(samples, radius, options, loss, excluded, &p, &problem);
   ceres::Solver::Options solver_options =
       TightSilentSolverOptions(max_iterations, ThreadsFor(samples.size(), options));
-  // The normal equations rather than dense QR: each block's rows are already the Cholesky factor
-  // of its JᵀJ (ellipsoid_cost.h), so QR of them recovers no precision that forming JᵀJ lost,
-  // and a 9 × 9 Cholesky per step costs a fraction of a Householder QR of every block's rows.
-  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   if (tolerance == SolveTolerance::kScreening) {
     solver_options.function_tolerance = kScreeningTolerance;
     solver_options.parameter_tolerance = kScreeningTolerance;
+    // The robust stage's steps on the normal equations: a 9 × 9 Cholesky per step costs a
+    // fraction of dense QR of every block's rows (which are already the Cholesky factors of
+    // their JᵀJ, ellipsoid_cost.h). The solves whose results are read keep dense QR, which
+    // still solves a damped step where a near-singular JᵀJ (a plane, a cap) defeats Cholesky.
+    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   }
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);

@@ -30,7 +30,7 @@ struct SolveResult {
   double cost = 0.0;            // ½ Σ ρ(r²) at the returned parameters.
   Eigen::MatrixXd information;  // JᵀJ (only with covariance).
   Eigen::VectorXd gradient;     // Jᵀf (only with covariance).
-  Eigen::MatrixXd covariance;   // (JᵀJ)⁻¹ from Ceres (only with covariance).
+  Eigen::MatrixXd covariance;   // (JᵀJ)⁻¹ (only with covariance).
   bool covariance_ok = false;
   std::string message;
 };
@@ -54,7 +54,7 @@ SolveResult Solve(const std::vector<Eigen::Vector3d>& samples, double radius,
                   SolveTolerance tolerance = SolveTolerance::kOptimum);
 
 // Plain least squares linearised at theta, in one pass over the samples: cost ½|f|², g = Jᵀf,
-// H = JᵀJ, and with with_covariance H⁻¹ from Ceres. A Gauss–Newton step is then −H⁻¹g
+// H = JᵀJ, and with with_covariance H⁻¹. A Gauss–Newton step is then −H⁻¹g
 // (NewtonStep) and gᵀH⁻¹g its Newton decrement; usable is false when the cost is not finite.
 // Half the passes of a Ceres iteration, which evaluates the Jacobian before and after its step
 // and the cost at the candidate.

@@ -1,5 +1,6 @@
 // The Ceres options every least-squares problem of ironfit solves with: dense QR (a few
-// columns), tolerances far below any sensor's noise so that a fit stops at the optimum rather
+// columns; the robust stage's screening solves take the normal equations, ellipsoid_solve.cc),
+// tolerances far below any sensor's noise so that a fit stops at the optimum rather
 // than near it, and no output of Ceres' own (glog's VLOG reports the stages).
 #ifndef IRONFIT_SOLVER_SOLVER_OPTIONS_H_
 #define IRONFIT_SOLVER_SOLVER_OPTIONS_H_
