@@ -36,7 +36,7 @@ inline double LogAtLeastOne(double x) {
   std::memcpy(&e, &e_bits, sizeof(e));
   e -= kTwoTo52 + 1023.0;
   // Into [√½, √2).
-  const bool high = f > M_SQRT2;
+  const bool high = f >= M_SQRT2;  // As Cephes: x < √½ keeps f = 2x, else halves.
   f = high ? 0.5 * f : f;
   e = high ? e + 1.0 : e;
   const double z = f - 1.0;
