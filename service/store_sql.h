@@ -134,6 +134,8 @@ class Deflater {
 
   // zlib's return code: Z_STREAM_END when the whole text is in out.
   int Compress(const std::string& text, std::string* out) {
+    if (!ok_)
+      ok_ = deflateInit(&stream_, Z_BEST_SPEED) == Z_OK;  // Out of memory once, not for good.
     if (!ok_) return Z_MEM_ERROR;
     deflateReset(&stream_);
     out->resize(deflateBound(&stream_, static_cast<uLong>(text.size())));
