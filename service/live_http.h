@@ -18,7 +18,8 @@ namespace ironfit {
 // A slow client is never queued to: each stream sends only the newest snapshot when it can
 // write, skipping those published meanwhile. At most kMaxEventStreams streams at once (each
 // holds a worker thread; the rest of the pool stays free for the page and /snapshot).
-// Publish may be called from any thread; Stop ends the streams within ~100 ms.
+// Publish may be called from any thread; Stop lets each open stream send its last chunk (it
+// waits at most 250 ms for them) and then ends the server.
 class LiveHttpServer {
  public:
   static constexpr int kMaxEventStreams = 4;
