@@ -102,17 +102,11 @@ FormulaChunkInput FormulaInput(const FirmwareOptions& options,
 void GuessWindows(const std::vector<Eigen::Vector3d>& samples_ut,
                   const std::vector<uint8_t>& excluded, const FormulaChunkInput& in,
                   std::array<PercentileWindow, 2>* windows, std::array<double, 2>* shifts) {
-  const bool skip = !excluded.empty();
   const std::size_t n = samples_ut.size();
   const double* m_ut = reinterpret_cast<const double*>(samples_ut.data());
   // The subsample gathered first, so that the formulas run over it in one vectorised call (one
   // call per sample was a third of the judgement's time).
-  std::vector<Eigen::Vector3d> subsample;
-  subsample.reserve(std::min(n, kPercentileGuessSamples + 1));
-  const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
-  for (std::size_t i = 0; i < n; i += stride) {
-    if (!(skip && excluded[i])) subsample.push_back(samples_ut[i]);
-  }
+  const std::vector<Eigen::Vector3d> subsample = PercentileGuessSubsample(samples_ut, excluded);
   std::array<std::vector<double>, 2> abs_residuals;
   for (std::vector<double>& r : abs_residuals) r.resize(subsample.size());
   const int count = static_cast<int>(subsample.size());

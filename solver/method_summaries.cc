@@ -145,14 +145,9 @@ struct ChunkPass {
 // subsample is gathered first and goes through ChunkResiduals like the pass (one residual at a
 // time, with its coverage cell, cost more than the pass itself).
 std::array<PercentileWindow, kMethods> GuessWindows(const ChunkPass& pass) {
-  const std::vector<Eigen::Vector3d>& samples_ut = pass.samples_ut;
-  const std::size_t n = samples_ut.size();
-  std::vector<Eigen::Vector3d> subsample;
-  subsample.reserve(std::min(n, kPercentileGuessSamples + 1));
-  const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
-  for (std::size_t i = 0; i < n; i += stride) {
-    if (!(pass.Skips() && (*pass.excluded)[i])) subsample.push_back(samples_ut[i]);
-  }
+  static const std::vector<uint8_t> kNone;  // No sample excluded.
+  const std::vector<Eigen::Vector3d> subsample =
+      PercentileGuessSubsample(pass.samples_ut, pass.Skips() ? *pass.excluded : kNone);
   std::array<std::vector<double>, kMethods> abs_residuals;
   for (std::vector<double>& r : abs_residuals) r.resize(subsample.size());
   const double* m_ut = reinterpret_cast<const double*>(subsample.data());

@@ -144,6 +144,18 @@ double AbsP95(const std::vector<double>& values) {
   return Select(&abs_values, P95Rank(values.size()));
 }
 
+std::vector<Eigen::Vector3d> PercentileGuessSubsample(
+    const std::vector<Eigen::Vector3d>& samples_ut, const std::vector<uint8_t>& excluded) {
+  const std::size_t n = samples_ut.size();
+  const std::size_t stride = std::max<std::size_t>(1, n / kPercentileGuessSamples);
+  std::vector<Eigen::Vector3d> subsample;
+  subsample.reserve(std::min(n, kPercentileGuessSamples + 1));
+  for (std::size_t i = 0; i < n; i += stride) {
+    if (excluded.empty() || !excluded[i]) subsample.push_back(samples_ut[i]);
+  }
+  return subsample;
+}
+
 ResidualStats ComputeResidualStats(const std::vector<double>& residuals_ut, double radius_ut,
                                    int threads) {
   const std::size_t n = residuals_ut.size();

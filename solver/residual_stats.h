@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "solver/calibration.h"
@@ -45,6 +46,10 @@ struct PercentileWindow {
   double high = 0.0;
 };
 PercentileWindow GuessP95Window(std::vector<double> abs_subsample);
+// The samples such a window is guessed from: every stride-th (at most about
+// kPercentileGuessSamples of them), less those flagged in `excluded` (none if it is empty).
+std::vector<Eigen::Vector3d> PercentileGuessSubsample(
+    const std::vector<Eigen::Vector3d>& samples_ut, const std::vector<uint8_t>& excluded);
 
 // What ComputeResidualStats needs of each residual, gathered as the residuals are made, so that
 // a pass that computes them needs no array of them: one accumulator per thread, merged, then
