@@ -57,6 +57,21 @@ struct ValueHash {
   }
 };
 
+// The samples' three axes as contiguous arrays, made once: every pass here reads one axis at a
+// time, and over Vector3d's stride of 3 none of them vectorised.
+struct AxisColumns {
+  explicit AxisColumns(const std::vector<Eigen::Vector3d>& samples_ut) {
+    for (std::vector<double>& column : axis) column.resize(samples_ut.size());
+    for (std::size_t i = 0; i < samples_ut.size(); ++i) {
+      axis[0][i] = samples_ut[i].x();
+      axis[1][i] = samples_ut[i].y();
+      axis[2][i] = samples_ut[i].z();
+    }
+  }
+  std::size_t size() const { return axis[0].size(); }
+  std::vector<double> axis[3];
+};
+
 // One axis's exact values and how often each occurs, sorted by value, and the mean length of a
 // run of one value in file order.
 struct AxisValues {
@@ -67,51 +82,92 @@ struct AxisValues {
   double run_length = 1.0;
 };
 
-// The distinct values of `finite` with their counts, sorted by value; of values that compare
-// equal (0.0 and -0.0) the first in file order names them. Up to kSortAtMost values by sorting a
-// copy: a hash map's node per distinct value cost a fifth of a 2,000-sample calibration in
-// allocations. Beyond, by the map: sorting a million values cost three times its O(n) pass,
-// and a quantised axis has a few thousand distinct values however many samples there are.
-constexpr std::size_t kSortAtMost = 16384;
+// The distinct finite values of `column` with their counts, sorted by value; of values that
+// compare equal (0.0 and -0.0) the first in file order names them. Counted by open addressing in
+// one array, written here because neither alternative was cheap: std::unordered_map's node per
+// distinct value cost a fifth of a 2,000-sample calibration in allocations, and sorting every
+// sample to count equal neighbours cost n log n, where a quantised axis has a few thousand
+// distinct values however many samples there are (only those are sorted here).
+class ValueCounter {
+ public:
+  // Room for `expected` distinct values without growing, at most 4,096 to start with (a
+  // quantised axis has a few thousand however many samples there are).
+  explicit ValueCounter(std::size_t expected) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * std::min<std::size_t>(expected, 4096)) capacity *= 2;
+    Resize(capacity);
+  }
 
-std::vector<std::pair<double, std::size_t>> SortedCounts(std::vector<double> finite) {
-  std::vector<std::pair<double, std::size_t>> sorted;
-  if (finite.size() > kSortAtMost) {
-    std::unordered_map<double, std::size_t, ValueHash> counts;
-    counts.reserve(4096);
-    for (const double value : finite) ++counts[value];
-    sorted.assign(counts.begin(), counts.end());
-    std::sort(sorted.begin(), sorted.end());
+  void Add(double value) {
+    std::size_t i = Slot(value);
+    while (slots_[i].count != 0 && !(slots_[i].value == value)) i = (i + 1) & mask_;
+    if (slots_[i].count++ == 0) {
+      slots_[i].value = value;
+      // At most half full, so that a probe ends within a few slots.
+      if (2 * ++used_ > slots_.size()) Resize(2 * slots_.size());
+    }
+  }
+
+  std::vector<std::pair<double, std::size_t>> Sorted() const {
+    std::vector<std::pair<double, std::size_t>> sorted;
+    sorted.reserve(used_);
+    for (const Entry& entry : slots_) {
+      if (entry.count != 0) sorted.emplace_back(entry.value, entry.count);
+    }
+    // Distinct values never compare equal, so the order is that of the values alone.
+    std::sort(sorted.begin(), sorted.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
     return sorted;
   }
-  double first_zero = 0.0;
-  const auto zero = std::find(finite.begin(), finite.end(), 0.0);
-  if (zero != finite.end()) first_zero = *zero;
-  std::sort(finite.begin(), finite.end());
-  sorted.reserve(finite.size());
-  for (std::size_t begin = 0; begin < finite.size();) {
-    std::size_t end = begin + 1;
-    while (end < finite.size() && finite[end] == finite[begin]) ++end;
-    sorted.emplace_back(finite[begin] == 0.0 ? first_zero : finite[begin], end - begin);
-    begin = end;
-  }
-  return sorted;
-}
 
-AxisValues CountValues(const std::vector<Eigen::Vector3d>& samples_ut, int axis) {
-  std::vector<double> finite;
-  finite.reserve(samples_ut.size());
-  std::size_t runs = 0;  // Maximal runs of one value in file order.
-  for (std::size_t i = 0; i < samples_ut.size(); ++i) {
-    const double value = samples_ut[i][axis];
-    if (std::isfinite(value)) finite.push_back(value);
-    runs += i == 0 || value != samples_ut[i - 1][axis];
+ private:
+  struct Entry {
+    double value = 0.0;
+    std::size_t count = 0;  // 0: the slot is empty.
+  };
+
+  // Fibonacci hashing of the value's bits: the top bits of their product with 2⁶⁴/φ, which
+  // depend on every bit (whole numbers, whose low mantissa bits are all 0, spread too). 0.0
+  // and -0.0 compare equal, so they hash alike.
+  std::size_t Slot(double value) const {
+    uint64_t bits = 0;
+    if (value != 0.0) std::memcpy(&bits, &value, sizeof(bits));
+    return static_cast<std::size_t>((bits * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
+
+  void Resize(std::size_t capacity) {
+    std::vector<Entry> old = std::move(slots_);
+    slots_.assign(capacity, Entry{});
+    mask_ = capacity - 1;
+    shift_ = 64;
+    for (std::size_t c = capacity; c > 1; c /= 2) --shift_;
+    for (const Entry& entry : old) {
+      if (entry.count == 0) continue;
+      std::size_t i = Slot(entry.value);
+      while (slots_[i].count != 0) i = (i + 1) & mask_;
+      slots_[i] = entry;
+    }
+  }
+
+  std::vector<Entry> slots_;
+  std::size_t mask_ = 0;
+  int shift_ = 64;
+  std::size_t used_ = 0;
+};
+
+AxisValues CountValues(const std::vector<double>& column) {
+  std::size_t changes = 0;  // Places where a new run of one value begins, after the first.
+  for (std::size_t i = 1; i < column.size(); ++i) changes += column[i] != column[i - 1];
+  ValueCounter counter(column.size());
+  for (const double value : column) {
+    if (std::isfinite(value)) counter.Add(value);
   }
   AxisValues values;
   // Samples come in runs (a logger faster than the sensor, a filter): the test counts runs, not
   // samples, so that a value held by slow data is not taken for a stuck one.
-  values.run_length = static_cast<double>(samples_ut.size()) / std::max<std::size_t>(1, runs);
-  values.sorted = SortedCounts(std::move(finite));
+  const std::size_t runs = column.empty() ? 0 : changes + 1;
+  values.run_length = static_cast<double>(column.size()) / std::max<std::size_t>(1, runs);
+  values.sorted = counter.Sorted();
   for (const auto& value_count : values.sorted) {
     if (value_count.second > 1) values.repeated.push_back(value_count);
   }
@@ -171,25 +227,23 @@ struct Glitches {
   std::size_t count[3] = {0, 0, 0};
 };
 
-// |mᵢ − (mᵢ₋₁ + mᵢ₊₁)/2| on one axis, for 0 < i < n − 1. Per axis as scalars: as 3-vectors
-// (Eigen temporaries, twice per sample) this was half of the whole test's time; and computed
-// where it is needed, not kept: arrays of it for a million samples cost more in memory traffic.
-inline double MidpointOffset(const std::vector<Eigen::Vector3d>& samples_ut, std::size_t i,
-                             int axis) {
-  return std::abs(samples_ut[i][axis] - 0.5 * (samples_ut[i - 1][axis] + samples_ut[i + 1][axis]));
+// |mᵢ − (mᵢ₋₁ + mᵢ₊₁)/2| on one axis, for 0 < i < n − 1; computed where it is needed, not kept:
+// arrays of it for a million samples cost more in memory traffic.
+inline double MidpointOffset(const std::vector<double>& column, std::size_t i) {
+  return std::abs(column[i] - 0.5 * (column[i - 1] + column[i + 1]));
 }
 
-Eigen::Vector3d GlitchThresholds(const std::vector<Eigen::Vector3d>& samples_ut,
-                                 const Eigen::Vector3d& noise_steps) {
+Eigen::Vector3d GlitchThresholds(const AxisColumns& columns, const Eigen::Vector3d& noise_steps) {
   Eigen::Vector3d thresholds = kMovingNoiseSteps * noise_steps;
+  const std::size_t n = columns.size();
   // A strided subset of at most kPercentileSamples offsets: the percentile, not every sample.
-  const std::size_t stride = std::max<std::size_t>(1, samples_ut.size() / kPercentileSamples);
+  const std::size_t stride = std::max<std::size_t>(1, n / kPercentileSamples);
   std::vector<double> offsets;
-  offsets.reserve(samples_ut.size() / stride + 1);
-  for (int axis = 0; axis < 3 && samples_ut.size() > 2; ++axis) {
+  offsets.reserve(n / stride + 1);
+  for (int axis = 0; axis < 3 && n > 2; ++axis) {
     offsets.clear();
-    for (std::size_t i = 1; i + 1 < samples_ut.size(); i += stride) {
-      const double off = MidpointOffset(samples_ut, i, axis);
+    for (std::size_t i = 1; i + 1 < n; i += stride) {
+      const double off = MidpointOffset(columns.axis[axis], i);
       offsets.push_back(std::isfinite(off) ? off : 0);
     }
     const auto p90 = offsets.begin() + offsets.size() * 9 / 10;
@@ -199,19 +253,19 @@ Eigen::Vector3d GlitchThresholds(const std::vector<Eigen::Vector3d>& samples_ut,
   return thresholds;
 }
 
-Glitches FindGlitches(const std::vector<Eigen::Vector3d>& samples_ut,
-                      const Eigen::Vector3d& noise_steps) {
-  const Eigen::Vector3d thresholds = GlitchThresholds(samples_ut, noise_steps);
+Glitches FindGlitches(const AxisColumns& columns, const Eigen::Vector3d& noise_steps) {
+  const Eigen::Vector3d thresholds = GlitchThresholds(columns, noise_steps);
   Glitches glitches;
-  for (std::size_t i = 1; i + 1 < samples_ut.size(); ++i) {
-    const bool beyond[3] = {MidpointOffset(samples_ut, i, 0) > thresholds[0],
-                            MidpointOffset(samples_ut, i, 1) > thresholds[1],
-                            MidpointOffset(samples_ut, i, 2) > thresholds[2]};
+  for (std::size_t i = 1; i + 1 < columns.size(); ++i) {
+    const bool beyond[3] = {MidpointOffset(columns.axis[0], i) > thresholds[0],
+                            MidpointOffset(columns.axis[1], i) > thresholds[1],
+                            MidpointOffset(columns.axis[2], i) > thresholds[2]};
     if (beyond[0] + beyond[1] + beyond[2] != 1) continue;
     const int axis = beyond[0] ? 0 : (beyond[1] ? 1 : 2);
-    if (!std::isfinite(samples_ut[i][axis])) continue;
+    const double value = columns.axis[axis][i];
+    if (!std::isfinite(value)) continue;
     ++glitches.count[axis];
-    ++glitches.by_value[axis][samples_ut[i][axis]];
+    ++glitches.by_value[axis][value];
   }
   return glitches;
 }
@@ -221,22 +275,19 @@ Glitches FindGlitches(const std::vector<Eigen::Vector3d>& samples_ut,
 // repeated neighbours instead, an overestimate where most grid values occur once or never (1139
 // samples over 670 grid values in datasets/wwr-magcal): right for a test that should err toward
 // not flagging, too many samples given back once the value is known to be stuck.
-double NaturalCount(const std::vector<Eigen::Vector3d>& samples_ut, int axis, double value_ut,
-                    double resolution_ut) {
+double NaturalCount(const std::vector<double>& column, double value_ut, double resolution_ut) {
   const double reach_ut = (kNeighbours + 0.5) * resolution_ut;
   std::size_t near = 0;
-  for (const Eigen::Vector3d& m : samples_ut) {
-    near += m[axis] != value_ut && std::abs(m[axis] - value_ut) < reach_ut;
-  }
+  for (const double v : column) near += v != value_ut && std::abs(v - value_ut) < reach_ut;
   return static_cast<double>(near) / (2.0 * kNeighbours);
 }
 
 // Rule 1b on one axis: the values held by more glitches than the axis's glitch rate explains.
-std::vector<StuckAxisValue> HeldByGlitches(const std::vector<Eigen::Vector3d>& samples_ut,
-                                           const Glitches& glitches, const AxisValues& values,
-                                           int axis, double resolution_ut) {
+std::vector<StuckAxisValue> HeldByGlitches(const AxisColumns& columns, const Glitches& glitches,
+                                           const AxisValues& values, int axis,
+                                           double resolution_ut) {
   const double glitch_rate = static_cast<double>(glitches.count[axis]) /
-                             static_cast<double>(std::max<std::size_t>(1, samples_ut.size()));
+                             static_cast<double>(std::max<std::size_t>(1, columns.size()));
   const double log_alpha = LogAlpha(glitches.by_value[axis].size());
   std::vector<StuckAxisValue> found;
   for (const auto& [value, held] : glitches.by_value[axis]) {
@@ -248,7 +299,7 @@ std::vector<StuckAxisValue> HeldByGlitches(const std::vector<Eigen::Vector3d>& s
     if (static_cast<double>(held) <= lambda) continue;
     if (LogPoissonTailBound(static_cast<double>(held), lambda) >= log_alpha) continue;
     // The natural holders are at most those that are not glitches.
-    const double natural = std::min(NaturalCount(samples_ut, axis, value, resolution_ut),
+    const double natural = std::min(NaturalCount(columns.axis[axis], value, resolution_ut),
                                     static_cast<double>(at->second - held));
     found.push_back({axis, value, at->second, natural});
   }
@@ -259,31 +310,35 @@ std::vector<StuckAxisValue> HeldByGlitches(const std::vector<Eigen::Vector3d>& s
 // the smallest non-zero one (the axis's resolution) and at most kMaxNoiseResolutions of those
 // (samples not in time order, as a synthetic set, have consecutive differences of the field's
 // size; rule 1 only finds a stationary device whose axis's noise is within a count or two).
-Eigen::Vector3d NoiseSteps(const std::vector<Eigen::Vector3d>& samples_ut,
-                           Eigen::Vector3d* resolutions) {
+Eigen::Vector3d NoiseSteps(const AxisColumns& columns, Eigen::Vector3d* resolutions) {
   Eigen::Vector3d steps = Eigen::Vector3d::Zero();
   resolutions->setZero();
-  if (samples_ut.size() < 2) return steps;
+  const std::size_t n = columns.size();
+  if (n < 2) return steps;
   // The median of a strided subset of at most kPercentileSamples differences; the resolution,
   // a minimum, of every one.
-  const std::size_t stride = std::max<std::size_t>(1, samples_ut.size() / kPercentileSamples);
-  std::vector<double> differences;
-  differences.reserve(samples_ut.size() / stride + 1);
+  const std::size_t stride = std::max<std::size_t>(1, n / kPercentileSamples);
+  std::vector<double> differences(n - 1);
+  std::vector<double> strided;
   for (int axis = 0; axis < 3; ++axis) {
+    const std::vector<double>& column = columns.axis[axis];
     double resolution = std::numeric_limits<double>::infinity();
-    differences.clear();
-    // Every stride-th difference (i % stride == 0), counted down: a division per sample was
-    // most of this loop's time.
-    std::size_t countdown = stride;
-    for (std::size_t i = 1; i < samples_ut.size(); ++i) {
-      const double d = std::abs(samples_ut[i][axis] - samples_ut[i - 1][axis]);
-      if (--countdown == 0) {
-        differences.push_back(std::isfinite(d) ? d : 0.0);
-        countdown = stride;
-      }
-      if (d > 0.0 && d < resolution) resolution = d;
+    for (std::size_t i = 1; i < n; ++i) {
+      const double d = std::abs(column[i] - column[i - 1]);
+      differences[i - 1] = d;
+      resolution = d > 0.0 && d < resolution ? d : resolution;
     }
-    const double median = Median(differences);
+    for (double& d : differences) d = std::isfinite(d) ? d : 0.0;
+    double median = 0.0;
+    if (stride == 1) {
+      median = Median(differences);
+    } else {
+      strided.clear();
+      for (std::size_t i = stride - 1; i < differences.size(); i += stride) {
+        strided.push_back(differences[i]);
+      }
+      median = Median(strided);
+    }
     if (!std::isfinite(resolution)) resolution = 0.0;
     (*resolutions)[axis] = resolution;
     steps[axis] = std::max(resolution, std::min(median, kMaxNoiseResolutions * resolution));
@@ -292,11 +347,9 @@ Eigen::Vector3d NoiseSteps(const std::vector<Eigen::Vector3d>& samples_ut,
 }
 
 // Rule 3's range of each axis: its 5th and 95th percentiles.
-void InteriorRanges(const std::vector<Eigen::Vector3d>& samples_ut, Eigen::Vector3d* low_ut,
-                    Eigen::Vector3d* high_ut) {
-  std::vector<double> values(samples_ut.size());
+void InteriorRanges(const AxisColumns& columns, Eigen::Vector3d* low_ut, Eigen::Vector3d* high_ut) {
   for (int axis = 0; axis < 3; ++axis) {
-    for (std::size_t i = 0; i < samples_ut.size(); ++i) values[i] = samples_ut[i][axis];
+    std::vector<double> values = columns.axis[axis];
     const std::size_t low = values.size() / 20;
     const std::size_t high = values.size() - 1 - low;
     std::nth_element(values.begin(), values.begin() + low, values.end());
@@ -307,14 +360,15 @@ void InteriorRanges(const std::vector<Eigen::Vector3d>& samples_ut, Eigen::Vecto
 }
 
 // Rule 2 for one candidate: whether another axis moves among the samples that hold it.
-bool OthersMove(const std::vector<Eigen::Vector3d>& samples_ut, const StuckAxisValue& candidate,
+bool OthersMove(const AxisColumns& columns, const StuckAxisValue& candidate,
                 const Eigen::Vector3d& noise_steps) {
+  const std::vector<double>& held = columns.axis[candidate.axis];
   for (int other = 0; other < 3; ++other) {
     if (other == candidate.axis) continue;
     std::vector<double> values;
     values.reserve(candidate.count);
-    for (const Eigen::Vector3d& m : samples_ut) {
-      if (m[candidate.axis] == candidate.value_ut) values.push_back(m[other]);
+    for (std::size_t i = 0; i < held.size(); ++i) {
+      if (held[i] == candidate.value_ut) values.push_back(columns.axis[other][i]);
     }
     if (HalfInterdecileRange(&values) > kMovingNoiseSteps * noise_steps[other]) return true;
   }
@@ -326,15 +380,16 @@ bool OthersMove(const std::vector<Eigen::Vector3d>& samples_ut, const StuckAxisV
 StuckAxisSamples FindStuckAxisSamples(const std::vector<Eigen::Vector3d>& samples_ut) {
   StuckAxisSamples result;
   result.stuck.assign(samples_ut.size(), 0);
+  const AxisColumns columns(samples_ut);
   Eigen::Vector3d resolutions;
-  const Eigen::Vector3d noise_steps = NoiseSteps(samples_ut, &resolutions);
-  const Glitches glitches = FindGlitches(samples_ut, noise_steps);
+  const Eigen::Vector3d noise_steps = NoiseSteps(columns, &resolutions);
+  const Glitches glitches = FindGlitches(columns, noise_steps);
   std::vector<StuckAxisValue> candidates;
   for (int axis = 0; axis < 3; ++axis) {
-    const AxisValues values = CountValues(samples_ut, axis);
+    const AxisValues values = CountValues(columns.axis[axis]);
     std::vector<StuckAxisValue> found = OverRepresented(values, axis);
     for (const StuckAxisValue& v :
-         HeldByGlitches(samples_ut, glitches, values, axis, resolutions[axis])) {
+         HeldByGlitches(columns, glitches, values, axis, resolutions[axis])) {
       const bool already = std::any_of(found.begin(), found.end(), [&v](const StuckAxisValue& f) {
         return f.value_ut == v.value_ut;
       });
@@ -344,17 +399,18 @@ StuckAxisSamples FindStuckAxisSamples(const std::vector<Eigen::Vector3d>& sample
   }
   if (candidates.empty()) return result;
   Eigen::Vector3d low_ut, high_ut;
-  InteriorRanges(samples_ut, &low_ut, &high_ut);
+  InteriorRanges(columns, &low_ut, &high_ut);
   for (const StuckAxisValue& candidate : candidates) {
     const bool interior =
         candidate.value_ut > low_ut[candidate.axis] && candidate.value_ut < high_ut[candidate.axis];
-    if (interior && OthersMove(samples_ut, candidate, noise_steps)) {
+    if (interior && OthersMove(columns, candidate, noise_steps)) {
       result.values.push_back(candidate);
     }
   }
   for (const StuckAxisValue& v : result.values) {
-    for (std::size_t i = 0; i < samples_ut.size(); ++i) {
-      if (samples_ut[i][v.axis] == v.value_ut) result.stuck[i] = 1;
+    const std::vector<double>& column = columns.axis[v.axis];
+    for (std::size_t i = 0; i < column.size(); ++i) {
+      if (column[i] == v.value_ut) result.stuck[i] = 1;
     }
   }
   for (uint8_t s : result.stuck) result.count += s;
