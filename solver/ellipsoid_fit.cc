@@ -28,8 +28,10 @@ namespace {
 constexpr std::size_t kOneStepRatio = 64;
 // The robust stage's first pass (RobustFits).
 constexpr std::size_t kFirstPassSamples = 250;
-// The Newton decrement, in σ̂², below which the one step has reached the optimum (OneStep).
+// The Newton decrement, in σ̂², below which the steps have reached the optimum (NewtonSteps),
+// and how many steps they may take before Levenberg–Marquardt takes over.
 constexpr double kMaxNewtonDecrement = 1e-4;
+constexpr int kMaxNewtonSteps = 3;
 
 using Vector = Eigen::VectorXd;
 
@@ -313,31 +315,37 @@ void WarmStart(std::size_t warm_samples, FitInProgress* fit) {
                          .iterations;
 }
 
-// Stage 3, the one step: one Gauss–Newton step from the warm start over all samples used;
-// linearised again where it lands, the Newton decrement gᵀH⁻¹g left there, in units of σ̂², is
-// the distance to the optimum in standard errors squared. Below kMaxNewtonDecrement it is under
-// 1 % of a standard error, and the step is the answer, with the cost, JᵀJ and covariance where
-// it landed; fit->solved.converged says whether it was.
-void OneStep(std::size_t used_count, FitInProgress* fit) {
-  const SolveResult at_start =
-      Linearize(fit->samples, fit->radius, fit->options, fit->theta, false, &fit->result.outlier);
-  Vector step;
-  if (at_start.usable && NewtonStep(at_start, &step)) {
-    fit->theta += step;
-    MakePositiveDefinite(fit->model, &fit->theta);
-    fit->solved =
-        Linearize(fit->samples, fit->radius, fit->options, fit->theta, true, &fit->result.outlier);
+// Stage 3, the Newton steps: Gauss–Newton steps from the warm start (or the robust fit) over all
+// samples used, at most kMaxNewtonSteps; linearised where each lands, the Newton decrement
+// gᵀH⁻¹g left there, in units of σ̂², is the distance to the optimum in standard errors squared.
+// Below kMaxNewtonDecrement it is under 1 % of a standard error, and the last step is the answer,
+// with the cost, JᵀJ and covariance where it landed; fit->solved.converged says whether it was.
+// A step that raises the cost ends them unconverged, theta where it was.
+void NewtonSteps(std::size_t used_count, FitInProgress* fit) {
+  SolveResult at =
+      Linearize(fit->samples, fit->radius, fit->options, fit->theta, true, &fit->result.outlier);
+  for (int k = 0; k <= kMaxNewtonSteps && at.usable && at.covariance_ok; ++k) {
+    const double sigma2 = 2.0 * at.cost / (used_count - fit->n_parameters);
+    const double decrement = at.gradient.dot(at.information.ldlt().solve(at.gradient)) / sigma2;
+    VLOG(1) << "Newton decrement after " << k << " steps: " << decrement << " σ²";
+    if (!std::isfinite(decrement)) break;
+    if (decrement < kMaxNewtonDecrement) {
+      at.converged = true;
+      break;
+    }
+    Vector step;
+    if (k == kMaxNewtonSteps || !NewtonStep(at, &step)) break;
+    Vector theta = fit->theta + step;
+    MakePositiveDefinite(fit->model, &theta);
+    SolveResult landed =
+        Linearize(fit->samples, fit->radius, fit->options, theta, true, &fit->result.outlier);
+    if (!landed.usable || !(landed.cost <= at.cost)) break;
+    fit->theta = theta;
     fit->iterations += 1;
+    at = std::move(landed);
   }
-  SolveResult& solved = fit->solved;
-  if (solved.usable && solved.covariance_ok) {
-    const double sigma2 = 2.0 * solved.cost / (used_count - fit->n_parameters);
-    const double decrement =
-        solved.gradient.dot(solved.information.ldlt().solve(solved.gradient)) / sigma2;
-    solved.converged = std::isfinite(decrement) && decrement < kMaxNewtonDecrement;
-    fit->result.one_step = solved.converged;
-    VLOG(1) << "one-step Newton decrement " << decrement << " σ²";
-  }
+  fit->result.one_step = at.converged;
+  fit->solved = std::move(at);
 }
 
 // Stage 3 without the one step: Levenberg–Marquardt over all samples used, to the end; once
@@ -356,19 +364,26 @@ void LevenbergMarquardt(FitInProgress* fit) {
 
 // Stage 3: plain least squares on the samples used, with covariance. Beyond the warm-start size
 // the subsample's least-squares solution is √N-consistent, and one Gauss–Newton step from it
-// over all samples is as efficient as iterating to the end (Le Cam's one-step estimator).
+// over all samples is as efficient as iterating to the end (Le Cam's one-step estimator); within
+// it the robust fit is as near, and one or two steps from it reach the optimum.
 Status LeastSquaresOrOneStep(FitInProgress* fit) {
   // The Newton decrement the one step leaves grows about as (N / subsample)²; at a ratio of 64
   // it is near 1e-5 σ², far below what matters.
   const std::size_t warm_samples =
       std::max(fit->options.warm_start_samples, fit->samples.size() / kOneStepRatio);
   const std::size_t used_count = fit->samples.size() - fit->result.outliers;
-  const bool one_step = used_count > warm_samples;
-  if (one_step) WarmStart(warm_samples, fit);
+  const bool warm_start = used_count > warm_samples;
+  if (warm_start) WarmStart(warm_samples, fit);
   fit->timer.Stage("outliers and least squares warm start");
-  if (one_step) OneStep(used_count, fit);
-  // Fewer samples than the subsample, or the subsample was too small a part of the data for
-  // one step: Levenberg–Marquardt to the end.
+  // Within the warm-start size the robust fit is the start of the one step: a fit to the same
+  // inliers (or a subsample of them) with a loss that is least squares near zero, a small
+  // fraction of a standard error from the least-squares optimum, where one step lands within
+  // the Newton decrement's bound (Levenberg–Marquardt took 3 or 4 Jacobians to see it had
+  // converged). Without a robust stage theta is still the min/max start: no step from there.
+  const bool one_step = warm_start || fit->options.loss != RobustLoss::kNone;
+  if (one_step) NewtonSteps(used_count, fit);
+  // No robust fit to step from, or the step left too large a Newton decrement:
+  // Levenberg–Marquardt to the end.
   if (!one_step || !fit->solved.usable || !fit->solved.converged) LevenbergMarquardt(fit);
   if (!fit->solved.usable || !fit->theta.allFinite()) {
     return Status::Undetermined("the " + fit->model_name + " fit failed (" + fit->solved.message +

@@ -16,8 +16,10 @@
 //     estimate under Gaussian noise, with the covariance (JᵀJ)⁻¹·σ̂² from Ceres and
 //     σ̂² = RSS/(N − p). Beyond the warm-start size, iterated to the end on a subsample of
 //     max(warm_start_samples, N/64) (WarmStart) and finished by one Gauss–Newton step over all
-//     samples (OneStep, Le Cam's one-step estimator), accepted when the Newton decrement left
-//     after it is below 1e-4 σ̂²; otherwise Levenberg–Marquardt over all samples.
+//     samples (Le Cam's one-step estimator); within it, from the robust fit. NewtonSteps takes
+//     up to 3 steps, until the Newton decrement left is below 1e-4 σ̂² (one or two on every
+//     bundled recording); otherwise, and without a robust stage, Levenberg–Marquardt over all
+//     samples.
 //  4. Determinacy: the checks that the data determine the model (conditioning, convergence,
 //     a regular covariance, the direction uncertainty).
 //  5. RadiusConvention: below, with the covariance carried through its Jacobian.
@@ -101,7 +103,8 @@ struct EllipsoidFit {
   double outlier_threshold_ut = std::numeric_limits<double>::infinity();
   bool converged = false;
   int iterations = 0;
-  bool one_step = false;  // Finished by one Gauss–Newton step over all samples (OneStep).
+  // Finished by Gauss–Newton steps over all samples (NewtonSteps), not Levenberg–Marquardt.
+  bool one_step = false;
   // Smallest singular value of the column-normalised Jacobian, 0..1 (1: orthogonal columns).
   double conditioning = 0.0;
   // What the fit's own uncertainty leaves in the calibrated direction (1σ, over the sphere).

@@ -190,6 +190,37 @@ TEST(EllipsoidFitTest, OneStepFromTheWarmStartIsTheIteratedFit) {
   }
 }
 
+// Within the warm-start size the robust fit is the start of the Newton steps (ellipsoid_fit.h):
+// on clean samples, where the robust stage rejects none, they must reach the optimum that
+// Levenberg–Marquardt from the min/max start reaches without a robust stage (loss none), on the
+// same samples: the same answer to a small fraction of a standard error.
+TEST(EllipsoidFitTest, NewtonStepsFromTheRobustFitReachTheLeastSquaresOptimum) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    SyntheticOptions o = StandardCase(seed);
+    o.samples = 2000;
+    const SyntheticSamples data = MakeSyntheticSamples(o);
+    const EllipsoidFitOptions stepped_options = WithField(EllipsoidModel::kFull, 0.0);
+    EllipsoidFitOptions iterated_options = stepped_options;
+    iterated_options.loss = RobustLoss::kNone;
+    const Fitted stepped = Fit(data.field_ut, stepped_options);
+    const Fitted iterated = Fit(data.field_ut, iterated_options);
+    ASSERT_TRUE(stepped.status.ok() && iterated.status.ok()) << stepped.status.message();
+    ASSERT_EQ(stepped.fit.outliers, 0u) << "seed " << seed;
+    EXPECT_TRUE(stepped.fit.one_step) << "seed " << seed;
+    EXPECT_FALSE(iterated.fit.one_step) << "seed " << seed;
+    for (int i = 0; i < 3; ++i) {
+      const double sd = iterated.fit.offset_stddev_ut[i];
+      EXPECT_LE(
+          std::abs(stepped.fit.calibration.offset_ut[i] - iterated.fit.calibration.offset_ut[i]),
+          0.02 * sd)
+          << "seed " << seed << " offset " << i;
+    }
+    EXPECT_LE(CompareDirections(iterated.fit.calibration, stepped.fit.calibration).max_deg,
+              0.02 * iterated.fit.direction_uncertainty.max_deg)
+        << "seed " << seed;
+  }
+}
+
 // The fit's outlier rule, carried in its result (and its calibration file), marks exactly the
 // samples the fit rejected, for every model: what `ironfit apply` relies on.
 TEST(EllipsoidFitTest, TheOutlierRuleMarksTheSameSamples) {
