@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "sensors/sensor_registry.h"
+#include "solver/select_nth.h"
 
 namespace ironfit {
 namespace {
@@ -149,7 +150,7 @@ double SensorRadiusUt(const ImuCalibration& result, const std::vector<Eigen::Vec
   for (const Eigen::Vector3d& m : field_ut) norms_ut.push_back(m.norm());
   double median_ut = 0.0;
   if (!norms_ut.empty()) {
-    std::nth_element(norms_ut.begin(), norms_ut.begin() + norms_ut.size() / 2, norms_ut.end());
+    SelectNth(norms_ut.begin(), norms_ut.begin() + norms_ut.size() / 2, norms_ut.end());
     median_ut = norms_ut[norms_ut.size() / 2];
   }
   return std::max(result.minmax.scale_ut.mean(), median_ut);

@@ -19,6 +19,7 @@ add_library(ironfit_solver
   residual_stats.cc
   robust_loss.cc
   robust_start.cc
+  select_nth.cc
   sample_spacing.cc
   rms_causes.cc
   stuck_axis.cc

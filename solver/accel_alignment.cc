@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <utility>
 
+#include "solver/select_nth.h"
 #include "solver/solver_options.h"
 
 namespace ironfit {
@@ -84,7 +85,7 @@ Status CheckInputs(const std::vector<Eigen::Vector3d>& calibrated_ut,
 
 double Median(std::vector<double> values) {
   const auto middle = values.begin() + values.size() / 2;
-  std::nth_element(values.begin(), middle, values.end());
+  SelectNth(values.begin(), middle, values.end());
   return *middle;
 }
 

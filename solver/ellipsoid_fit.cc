@@ -18,6 +18,7 @@
 #include "common/stage_timer.h"
 #include "solver/direction_uncertainty.h"
 #include "solver/ellipsoid_solve.h"
+#include "solver/equal_values.h"
 #include "solver/positive_definite.h"
 #include "solver/robust_start.h"
 
@@ -209,16 +210,13 @@ Status PlaneCheck(FitInProgress* fit) {
 // The readings the noise scale comes from: distinct ones. A device left resting gives
 // thousands of identical samples, whose zero residuals would make the median absolute
 // deviation 0 and every moving sample an outlier.
+// In no particular order: only their residuals' median is read.
 Status DistinctReadings(const FitInProgress& fit, std::vector<Eigen::Vector3d>* distinct) {
-  *distinct = fit.robust_subsample;
-  // Lexicographic, written out: std::lexicographical_compare's loop was most of this sort.
-  std::sort(distinct->begin(), distinct->end(),
-            [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-              if (a.x() != b.x()) return a.x() < b.x();
-              if (a.y() != b.y()) return a.y() < b.y();
-              return a.z() < b.z();
-            });
-  distinct->erase(std::unique(distinct->begin(), distinct->end()), distinct->end());
+  EqualValueCounts<Eigen::Vector3d> counts(fit.robust_subsample.size());
+  for (const Eigen::Vector3d& m : fit.robust_subsample) counts.Add(m);
+  distinct->clear();
+  distinct->reserve(counts.distinct());
+  counts.ForEach([distinct](const Eigen::Vector3d& m, std::size_t) { distinct->push_back(m); });
   if (distinct->size() >= static_cast<std::size_t>(2 * fit.n_parameters)) return Status::Ok();
   return Status::Undetermined("only " + std::to_string(distinct->size()) +
                               " distinct readings: the device did not move; " + Advice(fit));

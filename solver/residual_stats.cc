@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "common/parallel_for.h"
+#include "solver/select_nth.h"
 #include "solver/vector_clones.h"
 
 namespace ironfit {
@@ -25,7 +26,7 @@ double NearestRank(const std::vector<double>& values, double fraction) {
   if (values.empty()) return 0.0;
   std::vector<double> sorted = values;
   const std::size_t rank = static_cast<std::size_t>(std::ceil(fraction * sorted.size())) - 1;
-  std::nth_element(sorted.begin(), sorted.begin() + rank, sorted.end());
+  SelectNth(sorted.begin(), sorted.begin() + rank, sorted.end());
   return sorted[rank];
 }
 
@@ -36,7 +37,7 @@ std::size_t P95Rank(std::size_t n) { return static_cast<std::size_t>(std::ceil(0
 
 // The value of 0-based rank `rank` by selection; values is reordered.
 double Select(std::vector<double>* values, std::size_t rank) {
-  std::nth_element(values->begin(), values->begin() + rank, values->end());
+  SelectNth(values->begin(), values->begin() + rank, values->end());
   return (*values)[rank];
 }
 

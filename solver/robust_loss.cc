@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "solver/enum_names.h"
+#include "solver/select_nth.h"
 
 namespace ironfit {
 namespace {
@@ -42,7 +43,7 @@ std::unique_ptr<ChunkLoss> MakeLoss(RobustLoss loss, double sigma) {
 // which at N = 20 would make a 5σ threshold a 3.7σ one; the factor dof undoes that.
 double RobustSigma(std::vector<double> r, int parameters) {
   const auto middle = r.begin() + r.size() / 2;
-  std::nth_element(r.begin(), middle, r.end());
+  SelectNth(r.begin(), middle, r.end());
   const double median = *middle;
   return RobustSigmaAbout(median, std::move(r), parameters);
 }
@@ -52,7 +53,7 @@ double RobustSigmaAbout(double median, std::vector<double> r, int parameters) {
   const double dof = n > parameters ? std::sqrt(n / (n - parameters)) : 1.0;
   for (double& x : r) x = std::abs(x - median);
   const auto middle = r.begin() + r.size() / 2;
-  std::nth_element(r.begin(), middle, r.end());
+  SelectNth(r.begin(), middle, r.end());
   return kMadToSigma * *middle * dof;
 }
 

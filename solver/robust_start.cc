@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "solver/robust_loss.h"
+#include "solver/select_nth.h"
 #include "solver/vector_clones.h"
 
 namespace ironfit {
@@ -37,7 +38,7 @@ constexpr int kReweightings = 10;
 
 double Median(std::vector<double> values) {
   auto middle = values.begin() + values.size() / 2;
-  std::nth_element(values.begin(), middle, values.end());
+  SelectNth(values.begin(), middle, values.end());
   return *middle;
 }
 
@@ -68,9 +69,11 @@ std::vector<double> Norms(const std::vector<Eigen::Vector3d>& samples,
 void Band(const std::vector<double>& norms, bool adaptive, RobustStart* start,
           std::vector<uint8_t>* kept) {
   start->median_norm = Median(norms);
-  const double spread = RobustSigmaAbout(start->median_norm, norms, 0) / start->median_norm;
-  start->width =
-      adaptive ? std::min(std::max(kBandSigmas * spread, kMinWidth), kMaxWidth) : kMaxWidth;
+  start->width = kMaxWidth;
+  if (adaptive) {  // The spread only where it sets the width: it costs a second selection.
+    const double spread = RobustSigmaAbout(start->median_norm, norms, 0) / start->median_norm;
+    start->width = std::min(std::max(kBandSigmas * spread, kMinWidth), kMaxWidth);
+  }
   kept->resize(norms.size());
   start->kept = 0;
   for (std::size_t i = 0; i < norms.size(); ++i) {
@@ -132,9 +135,9 @@ Status TrimmedMinMax(const std::vector<Eigen::Vector3d>& samples, const std::vec
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (kept[i]) values.push_back(samples[i][axis]);
     }
-    std::nth_element(values.begin(), values.begin() + trim, values.end());
+    SelectNth(values.begin(), values.begin() + trim, values.end());
     lo[axis] = values[trim];
-    std::nth_element(values.begin(), values.end() - 1 - trim, values.end());
+    SelectNth(values.begin(), values.end() - 1 - trim, values.end());
     hi[axis] = values[values.size() - 1 - trim];
   }
   return ComputeMinMax({lo, hi}, minmax);

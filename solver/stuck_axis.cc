@@ -6,7 +6,9 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
+
+#include "solver/equal_values.h"
+#include "solver/select_nth.h"
 
 namespace ironfit {
 namespace {
@@ -27,7 +29,7 @@ double LogPoissonTailBound(double k, double lambda) {
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   const auto middle = values.begin() + values.size() / 2;
-  std::nth_element(values.begin(), middle, values.end());
+  SelectNth(values.begin(), middle, values.end());
   return *middle;
 }
 
@@ -39,23 +41,11 @@ double HalfInterdecileRange(std::vector<double>* values) {
   if (values->empty()) return 0.0;
   const std::size_t low = values->size() / 10;
   const std::size_t high = values->size() - 1 - low;
-  std::nth_element(values->begin(), values->begin() + low, values->end());
+  SelectNth(values->begin(), values->begin() + low, values->end());
   const double low_value = (*values)[low];
-  std::nth_element(values->begin(), values->begin() + high, values->end());
+  SelectNth(values->begin(), values->begin() + high, values->end());
   return 0.5 * ((*values)[high] - low_value);
 }
-
-// A hash of a double's bits, mixed by one multiplication: std::hash<double> hashes the bytes
-// (murmur), which took a tenth of a 1M-sample run here. 0.0 and -0.0 compare equal, so they
-// hash alike.
-struct ValueHash {
-  std::size_t operator()(double value) const {
-    uint64_t bits = 0;
-    if (value != 0.0) std::memcpy(&bits, &value, sizeof(bits));
-    bits *= 0x9E3779B97F4A7C15ull;
-    return static_cast<std::size_t>(bits ^ (bits >> 32));
-  }
-};
 
 // The samples' three axes as contiguous arrays, made once: every pass here reads one axis at a
 // time, and over Vector3d's stride of 3 none of them vectorised.
@@ -82,92 +72,31 @@ struct AxisValues {
   double run_length = 1.0;
 };
 
-// The distinct finite values of `column` with their counts, sorted by value; of values that
-// compare equal (0.0 and -0.0) the first in file order names them. Counted by open addressing in
-// one array, written here because neither alternative was cheap: std::unordered_map's node per
-// distinct value cost a fifth of a 2,000-sample calibration in allocations, and sorting every
-// sample to count equal neighbours cost n log n, where a quantised axis has a few thousand
-// distinct values however many samples there are (only those are sorted here).
-class ValueCounter {
- public:
-  // Room for `expected` distinct values without growing, at most 4,096 to start with (a
-  // quantised axis has a few thousand however many samples there are).
-  explicit ValueCounter(std::size_t expected) {
-    std::size_t capacity = 16;
-    while (capacity < 2 * std::min<std::size_t>(expected, 4096)) capacity *= 2;
-    Resize(capacity);
-  }
-
-  void Add(double value) {
-    std::size_t i = Slot(value);
-    while (slots_[i].count != 0 && !(slots_[i].value == value)) i = (i + 1) & mask_;
-    if (slots_[i].count++ == 0) {
-      slots_[i].value = value;
-      // At most half full, so that a probe ends within a few slots.
-      if (2 * ++used_ > slots_.size()) Resize(2 * slots_.size());
-    }
-  }
-
-  std::vector<std::pair<double, std::size_t>> Sorted() const {
-    std::vector<std::pair<double, std::size_t>> sorted;
-    sorted.reserve(used_);
-    for (const Entry& entry : slots_) {
-      if (entry.count != 0) sorted.emplace_back(entry.value, entry.count);
-    }
-    // Distinct values never compare equal, so the order is that of the values alone.
-    std::sort(sorted.begin(), sorted.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
-    return sorted;
-  }
-
- private:
-  struct Entry {
-    double value = 0.0;
-    std::size_t count = 0;  // 0: the slot is empty.
-  };
-
-  // Fibonacci hashing of the value's bits: the top bits of their product with 2⁶⁴/φ, which
-  // depend on every bit (whole numbers, whose low mantissa bits are all 0, spread too). 0.0
-  // and -0.0 compare equal, so they hash alike.
-  std::size_t Slot(double value) const {
-    uint64_t bits = 0;
-    if (value != 0.0) std::memcpy(&bits, &value, sizeof(bits));
-    return static_cast<std::size_t>((bits * 0x9E3779B97F4A7C15ull) >> shift_);
-  }
-
-  void Resize(std::size_t capacity) {
-    std::vector<Entry> old = std::move(slots_);
-    slots_.assign(capacity, Entry{});
-    mask_ = capacity - 1;
-    shift_ = 64;
-    for (std::size_t c = capacity; c > 1; c /= 2) --shift_;
-    for (const Entry& entry : old) {
-      if (entry.count == 0) continue;
-      std::size_t i = Slot(entry.value);
-      while (slots_[i].count != 0) i = (i + 1) & mask_;
-      slots_[i] = entry;
-    }
-  }
-
-  std::vector<Entry> slots_;
-  std::size_t mask_ = 0;
-  int shift_ = 64;
-  std::size_t used_ = 0;
-};
+// The distinct values of a count, sorted by value (distinct values never compare equal, so the
+// order is that of the values alone).
+std::vector<std::pair<double, std::size_t>> SortedByValue(const EqualValueCounts<double>& counts) {
+  std::vector<std::pair<double, std::size_t>> sorted;
+  sorted.reserve(counts.distinct());
+  counts.ForEach([&sorted](double value, std::size_t count) { sorted.emplace_back(value, count); });
+  std::sort(sorted.begin(), sorted.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  return sorted;
+}
 
 AxisValues CountValues(const std::vector<double>& column) {
   std::size_t changes = 0;  // Places where a new run of one value begins, after the first.
   for (std::size_t i = 1; i < column.size(); ++i) changes += column[i] != column[i - 1];
-  ValueCounter counter(column.size());
+  // Of values that compare equal (0.0 and -0.0) the first in file order names them.
+  EqualValueCounts<double> counts(column.size());
   for (const double value : column) {
-    if (std::isfinite(value)) counter.Add(value);
+    if (std::isfinite(value)) counts.Add(value);
   }
   AxisValues values;
   // Samples come in runs (a logger faster than the sensor, a filter): the test counts runs, not
   // samples, so that a value held by slow data is not taken for a stuck one.
   const std::size_t runs = column.empty() ? 0 : changes + 1;
   values.run_length = static_cast<double>(column.size()) / std::max<std::size_t>(1, runs);
-  values.sorted = counter.Sorted();
+  values.sorted = SortedByValue(counts);
   for (const auto& value_count : values.sorted) {
     if (value_count.second > 1) values.repeated.push_back(value_count);
   }
@@ -223,7 +152,7 @@ std::vector<StuckAxisValue> OverRepresented(const AxisValues& values, int axis) 
 // steps, 5.6 times the 90th percentile on x; the other bundled recordings 2.5 times); the 90th
 // percentile stays a natural offset up to 10 % of stuck samples.
 struct Glitches {
-  std::unordered_map<double, std::size_t, ValueHash> by_value[3];
+  EqualValueCounts<double> by_value[3];
   std::size_t count[3] = {0, 0, 0};
 };
 
@@ -247,7 +176,7 @@ Eigen::Vector3d GlitchThresholds(const AxisColumns& columns, const Eigen::Vector
       offsets.push_back(std::isfinite(off) ? off : 0);
     }
     const auto p90 = offsets.begin() + offsets.size() * 9 / 10;
-    std::nth_element(offsets.begin(), p90, offsets.end());
+    SelectNth(offsets.begin(), p90, offsets.end());
     thresholds[axis] = std::max(thresholds[axis], kGlitchSpread * *p90);
   }
   return thresholds;
@@ -265,7 +194,7 @@ Glitches FindGlitches(const AxisColumns& columns, const Eigen::Vector3d& noise_s
     const double value = columns.axis[axis][i];
     if (!std::isfinite(value)) continue;
     ++glitches.count[axis];
-    ++glitches.by_value[axis][value];
+    glitches.by_value[axis].Add(value);
   }
   return glitches;
 }
@@ -288,21 +217,21 @@ std::vector<StuckAxisValue> HeldByGlitches(const AxisColumns& columns, const Gli
                                            double resolution_ut) {
   const double glitch_rate = static_cast<double>(glitches.count[axis]) /
                              static_cast<double>(std::max<std::size_t>(1, columns.size()));
-  const double log_alpha = LogAlpha(glitches.by_value[axis].size());
+  const double log_alpha = LogAlpha(glitches.by_value[axis].distinct());
   std::vector<StuckAxisValue> found;
-  for (const auto& [value, held] : glitches.by_value[axis]) {
-    if (held < kMinRepeats) continue;
+  glitches.by_value[axis].ForEach([&](double value, std::size_t held) {
+    if (held < kMinRepeats) return;
     const auto at = std::lower_bound(values.repeated.begin(), values.repeated.end(),
                                      std::make_pair(value, std::size_t{0}));
-    if (at == values.repeated.end() || at->first != value) continue;
+    if (at == values.repeated.end() || at->first != value) return;
     const double lambda = static_cast<double>(at->second) * glitch_rate;
-    if (static_cast<double>(held) <= lambda) continue;
-    if (LogPoissonTailBound(static_cast<double>(held), lambda) >= log_alpha) continue;
+    if (static_cast<double>(held) <= lambda) return;
+    if (LogPoissonTailBound(static_cast<double>(held), lambda) >= log_alpha) return;
     // The natural holders are at most those that are not glitches.
     const double natural = std::min(NaturalCount(columns.axis[axis], value, resolution_ut),
                                     static_cast<double>(at->second - held));
     found.push_back({axis, value, at->second, natural});
-  }
+  });
   return found;
 }
 
@@ -352,9 +281,9 @@ void InteriorRanges(const AxisColumns& columns, Eigen::Vector3d* low_ut, Eigen::
     std::vector<double> values = columns.axis[axis];
     const std::size_t low = values.size() / 20;
     const std::size_t high = values.size() - 1 - low;
-    std::nth_element(values.begin(), values.begin() + low, values.end());
+    SelectNth(values.begin(), values.begin() + low, values.end());
     (*low_ut)[axis] = values[low];
-    std::nth_element(values.begin(), values.begin() + high, values.end());
+    SelectNth(values.begin(), values.begin() + high, values.end());
     (*high_ut)[axis] = values[high];
   }
 }

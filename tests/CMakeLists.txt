@@ -51,6 +51,7 @@ add_executable(ironfit_tests
   real_data_test.cc
   residual_stats_test.cc
   robust_start_test.cc
+  select_nth_test.cc
   gross_values.cc
   samples_csv_test.cc
   samples_csv_inputs_test.cc
