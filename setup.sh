@@ -8,7 +8,7 @@ cd "$(dirname "$0")"
 
 packages=(cmake ninja-build g++ libceres-dev libeigen3-dev libgflags-dev libgoogle-glog-dev
           nlohmann-json3-dev libgtest-dev libbenchmark-dev gcc libxml2-utils
-          libcpp-httplib-dev libsqlite3-dev libpq-dev zlib1g-dev pkg-config libfmt-dev libgeographiclib-dev
+          libcpp-httplib-dev libsqlite3-dev libpq-dev zlib1g-dev libdeflate-dev pkg-config libfmt-dev libgeographiclib-dev
           pybind11-dev python3-dev python3-numpy dpkg-dev)
 missing=()
 for p in "${packages[@]}"; do

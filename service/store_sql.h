@@ -4,6 +4,7 @@
 #ifndef IRONFIT_SERVICE_STORE_SQL_H_
 #define IRONFIT_SERVICE_STORE_SQL_H_
 
+#include <libdeflate.h>
 #include <sqlite3.h>
 #include <zlib.h>
 
@@ -118,53 +119,44 @@ inline void RollbackIfOpen(sqlite3* db) {
   if (sqlite3_get_autocommit(db) == 0) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
 }
 
-// Samples as stored: zlib.
-// One deflate stream per thread, reset for each text rather than made anew as compress2 makes
-// it: its 256 KB of tables, allocated, zeroed and freed per call, cost 0.27 ms of a request's
-// 2.4 ms of CPU (page faults, not instructions). The same parameters as compress2's, so the
-// same bytes.
+// Samples as stored: the zlib format (RFC 1950), written by libdeflate and read by zlib. Why
+// libdeflate: at its level 1 a 2,000-sample CSV (25 KB) compresses in 61 µs to 11.2 KB where
+// zlib's level 1 took 148 µs for 11.8 KB (a twentieth of a request's CPU); on the bundled
+// recordings it is 2× as fast and 5–11 % smaller. Its compressor is made once per thread: its
+// tables, allocated and zeroed per call, cost page faults, not instructions.
 class Deflater {
  public:
-  Deflater() { ok_ = deflateInit(&stream_, Z_BEST_SPEED) == Z_OK; }
+  Deflater() : compressor_(libdeflate_alloc_compressor(kLevel)) {}
   ~Deflater() {
-    if (ok_) deflateEnd(&stream_);
+    if (compressor_ != nullptr) libdeflate_free_compressor(compressor_);
   }
   Deflater(const Deflater&) = delete;
   Deflater& operator=(const Deflater&) = delete;
 
-  // zlib's return code: Z_STREAM_END when the whole text is in out.
-  int Compress(const std::string& text, std::string* out) {
-    if (!ok_)
-      ok_ = deflateInit(&stream_, Z_BEST_SPEED) == Z_OK;  // Out of memory once, not for good.
-    if (!ok_) return Z_MEM_ERROR;
-    deflateReset(&stream_);
-    out->resize(deflateBound(&stream_, static_cast<uLong>(text.size())));
-    stream_.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
-    stream_.avail_in = static_cast<uInt>(text.size());
-    stream_.next_out = reinterpret_cast<Bytef*>(&(*out)[0]);
-    stream_.avail_out = static_cast<uInt>(out->size());
-    const int rc = deflate(&stream_, Z_FINISH);
-    out->resize(stream_.total_out);
-    return rc;
+  // False when the compressor could not be made (out of memory).
+  bool Compress(const std::string& text, std::string* out) {
+    // Out of memory once, not for good.
+    if (compressor_ == nullptr) compressor_ = libdeflate_alloc_compressor(kLevel);
+    if (compressor_ == nullptr) return false;
+    out->resize(libdeflate_zlib_compress_bound(compressor_, text.size()));
+    // Within the bound the compression always fits (libdeflate.h).
+    out->resize(
+        libdeflate_zlib_compress(compressor_, text.data(), text.size(), &(*out)[0], out->size()));
+    return !out->empty();
   }
 
  private:
-  z_stream stream_{};
-  bool ok_ = false;
+  static constexpr int kLevel = 1;
+  libdeflate_compressor* compressor_;
 };
 
 inline Status Deflate(const std::string& path, const std::string& text, std::string* out) {
-  // Z_BEST_SPEED: on a 2,000-sample CSV (25 KB) level 1 stores 8 % more than level 6 but costs
-  // 2.4 M instructions instead of 6.5 M, which were more than half of the fit's own. Rows of
-  // either level inflate alike.
-  if (text.size() > std::numeric_limits<uInt>::max() / 2) {
+  if (text.size() > std::numeric_limits<uInt>::max() / 2) {  // Inflate reads it with zlib.
     return Status::Unavailable(path + ": cannot compress the samples: too large");
   }
   thread_local Deflater deflater;
-  const int rc = deflater.Compress(text, out);
-  if (rc != Z_STREAM_END) {
-    return Status::Unavailable(path + ": cannot compress the samples: " +
-                               (rc == Z_MEM_ERROR ? "out of memory" : zError(rc)));
+  if (!deflater.Compress(text, out)) {
+    return Status::Unavailable(path + ": cannot compress the samples: out of memory");
   }
   return Status::Ok();
 }
