@@ -50,8 +50,10 @@ PercentileWindow GuessP95Window(std::vector<double> abs_subsample) {
   const auto rank = [m](double fraction) {
     return std::min(m - 1, static_cast<std::size_t>(std::floor(fraction * m)));
   };
-  window.high = Select(&abs_subsample, rank(0.97));
-  window.low = Select(&abs_subsample, rank(0.93));
+  SelectTwo(abs_subsample.begin(), abs_subsample.begin() + rank(0.93),
+            abs_subsample.begin() + rank(0.97), abs_subsample.end());
+  window.low = abs_subsample[rank(0.93)];
+  window.high = abs_subsample[rank(0.97)];
   return window;
 }
 

@@ -135,9 +135,8 @@ Status TrimmedMinMax(const std::vector<Eigen::Vector3d>& samples, const std::vec
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (kept[i]) values.push_back(samples[i][axis]);
     }
-    SelectNth(values.begin(), values.begin() + trim, values.end());
+    SelectTwo(values.begin(), values.begin() + trim, values.end() - 1 - trim, values.end());
     lo[axis] = values[trim];
-    SelectNth(values.begin(), values.end() - 1 - trim, values.end());
     hi[axis] = values[values.size() - 1 - trim];
   }
   return ComputeMinMax({lo, hi}, minmax);

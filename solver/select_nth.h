@@ -26,6 +26,15 @@ inline void SelectNth(std::vector<double>::iterator first, std::vector<double>::
   SelectNth(&*first, &*first + (nth - first), &*first + (last - first));
 }
 
+// SelectNth at two ranks, low_nth ≤ high_nth: the second among the values after the first only,
+// which the first leaves all not less than it (for a percentile window or trimmed extremes, a
+// short tail instead of the whole range again).
+inline void SelectTwo(std::vector<double>::iterator first, std::vector<double>::iterator low_nth,
+                      std::vector<double>::iterator high_nth, std::vector<double>::iterator last) {
+  SelectNth(first, low_nth, last);
+  if (high_nth > low_nth) SelectNth(low_nth + 1, high_nth, last);
+}
+
 }  // namespace ironfit
 
 #endif  // IRONFIT_SOLVER_SELECT_NTH_H_

@@ -41,10 +41,8 @@ double HalfInterdecileRange(std::vector<double>* values) {
   if (values->empty()) return 0.0;
   const std::size_t low = values->size() / 10;
   const std::size_t high = values->size() - 1 - low;
-  SelectNth(values->begin(), values->begin() + low, values->end());
-  const double low_value = (*values)[low];
-  SelectNth(values->begin(), values->begin() + high, values->end());
-  return 0.5 * ((*values)[high] - low_value);
+  SelectTwo(values->begin(), values->begin() + low, values->begin() + high, values->end());
+  return 0.5 * ((*values)[high] - (*values)[low]);
 }
 
 // The samples' three axes as contiguous arrays, made once: every pass here reads one axis at a
@@ -281,9 +279,8 @@ void InteriorRanges(const AxisColumns& columns, Eigen::Vector3d* low_ut, Eigen::
     std::vector<double> values = columns.axis[axis];
     const std::size_t low = values.size() / 20;
     const std::size_t high = values.size() - 1 - low;
-    SelectNth(values.begin(), values.begin() + low, values.end());
+    SelectTwo(values.begin(), values.begin() + low, values.begin() + high, values.end());
     (*low_ut)[axis] = values[low];
-    SelectNth(values.begin(), values.begin() + high, values.end());
     (*high_ut)[axis] = values[high];
   }
 }
