@@ -2,6 +2,10 @@
 
 #include <glog/logging.h>
 
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+
 #include "common/utf8.h"
 
 namespace ironfit {
@@ -73,11 +77,68 @@ void AppendString(const std::string& text, std::string* out) {
   }
 }
 
+// A number, boolean or null as dump() writes it, without dump(): each dump() of a scalar built
+// a serializer and its shared output adapter, and for the few hundred numbers of a calibration
+// file that was most of writing it. Floats through nlohmann's own shortest round-trip
+// formatting (detail::to_chars, what dump() calls for a double), so the bytes are dump()'s;
+// tests/json_format_test.cc compares them.
 void AppendScalar(const nlohmann::ordered_json& value, std::string* out) {
-  if (value.is_string()) {
-    AppendString(value.get_ref<const std::string&>(), out);
+  char buffer[64];  // dump()'s own number buffer is 64 bytes.
+  char* end = buffer;
+  switch (value.type()) {
+    case Json::value_t::string:
+      AppendString(value.get_ref<const std::string&>(), out);
+      return;
+    case Json::value_t::number_float: {
+      const double x = value.get<double>();
+      if (!std::isfinite(x)) {
+        out->append("null");
+        return;
+      }
+      end = nlohmann::detail::to_chars(buffer, buffer + sizeof(buffer), x);
+      break;
+    }
+    case Json::value_t::number_integer:
+      end = std::to_chars(buffer, buffer + sizeof(buffer), value.get<int64_t>()).ptr;
+      break;
+    case Json::value_t::number_unsigned:
+      end = std::to_chars(buffer, buffer + sizeof(buffer), value.get<uint64_t>()).ptr;
+      break;
+    case Json::value_t::boolean:
+      out->append(value.get<bool>() ? "true" : "false");
+      return;
+    case Json::value_t::null:
+      out->append("null");
+      return;
+    default:  // Binary values and the rest: as dump() has them.
+      out->append(Dump(value));
+      return;
+  }
+  out->append(buffer, end);
+}
+
+// The document on one line, as dump() writes it (no spaces), by the same rules as AppendScalar.
+void AppendCompact(const nlohmann::ordered_json& value, std::string* out) {
+  if (value.is_object()) {
+    out->push_back('{');
+    bool first = true;
+    for (const auto& [key, member] : value.items()) {
+      if (!first) out->push_back(',');
+      first = false;
+      AppendString(key, out);
+      out->push_back(':');
+      AppendCompact(member, out);
+    }
+    out->push_back('}');
+  } else if (value.is_array()) {
+    out->push_back('[');
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (i > 0) out->push_back(',');
+      AppendCompact(value[i], out);
+    }
+    out->push_back(']');
   } else {
-    out->append(Dump(value));
+    AppendScalar(value, out);
   }
 }
 
@@ -121,7 +182,11 @@ void Append(const nlohmann::ordered_json& value, int depth, std::string* out) {
 
 }  // namespace
 
-std::string DumpJson(const nlohmann::ordered_json& document) { return Dump(document); }
+std::string DumpJson(const nlohmann::ordered_json& document) {
+  std::string out;
+  AppendCompact(document, &out);
+  return out;
+}
 
 std::string FormatJson(const nlohmann::ordered_json& document) {
   std::string out;
