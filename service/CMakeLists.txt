@@ -6,7 +6,7 @@ pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET GLOBAL libpq)
 # (store_sql.h says why).
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)
 add_library(ironfit_store attempt_store.cc calibration_store.cc store_health.cc store_schema.cc
-  store_vfs.cc postgres_attempts.cc postgres_schema.cc postgres_store.cc)
+  store_vfs.cc wal_checkpointer.cc postgres_attempts.cc postgres_schema.cc postgres_store.cc)
 target_link_libraries(ironfit_store PUBLIC ironfit_common PRIVATE SQLite::SQLite3 ZLIB::ZLIB
   PkgConfig::LIBDEFLATE PkgConfig::LIBPQ glog::glog)
 

@@ -185,12 +185,14 @@ Status SqliteStore::Open(const std::string& path, std::unique_ptr<CalibrationSto
   if (!status.ok()) return Status::BadInput(status.message());
   opened->schema_version_ = version;
   opened->RecordFiles();
+  opened->checkpointer_ = WalCheckpointer::Start(path, GuardedVfsName(), db);
   if (!existed) LOG(WARNING) << path << ": no database there; created a new, empty one";
   *store = std::move(opened);
   return Status::Ok();
 }
 
 SqliteStore::~SqliteStore() {
+  checkpointer_.reset();  // First: the writer's close checkpoints the rest as the last connection.
   // Every statement is finalized by its owner, so close cannot be refused for open ones.
   const int rc = sqlite3_close(db_);
   if (rc != SQLITE_OK) LOG(WARNING) << path_ << ": closing the database: " << sqlite3_errstr(rc);

@@ -1,6 +1,6 @@
 // The SQLite store (service/calibration_store.h): one file, one connection behind a mutex, the
-// files under it watched (store_health.cc). Private to service/: CalibrationStore::Open makes
-// it for a path that is not a PostgreSQL URI.
+// files under it watched (store_health.cc), its log checkpointed beside (wal_checkpointer.h).
+// Private to service/: CalibrationStore::Open makes it for a path that is not a PostgreSQL URI.
 #ifndef IRONFIT_SERVICE_STORE_SQLITE_H_
 #define IRONFIT_SERVICE_STORE_SQLITE_H_
 
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "service/calibration_store.h"
+#include "service/wal_checkpointer.h"
 
 struct sqlite3;
 
@@ -58,6 +59,8 @@ class SqliteStore final : public CalibrationStore {
   std::string broken_state_;         // Guarded by mutex_: Health's state for broken_.
   std::string last_write_error_;     // Guarded by mutex_: the last commit's failure, if any.
   int shm_faults_at_open_ = 0;
+  // Set by Open once the schema is current; ended before db_ closes.
+  std::unique_ptr<WalCheckpointer> checkpointer_;
 };
 
 }  // namespace ironfit

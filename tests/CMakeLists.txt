@@ -61,6 +61,7 @@ add_executable(ironfit_tests
   service_front_test.cc
   service_load.cc
   service_store_test.cc
+  wal_checkpointer_test.cc
   service_test.cc
   sensor_chain_test.cc
   sensor_registry_test.cc
