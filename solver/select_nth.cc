@@ -10,12 +10,15 @@ namespace {
 // Ranges this short are sorted: insertion sort beats another partition there.
 constexpr std::ptrdiff_t kSortBelow = 24;
 
-// The median of *a, *b, *c moved to *c, the pivot's place for the partition.
-void MedianOfThreeToLast(double* a, double* b, double* c) {
+// The median of *a, *b, *c moved to *c, the pivot's place for the partition; true when two of
+// them are equal, a sign that the pivot's value repeats.
+bool MedianOfThreeToLast(double* a, double* b, double* c) {
   if (*b < *a) std::swap(*a, *b);
   if (*c < *b) std::swap(*b, *c);  // *c is now the largest.
   if (*b < *a) std::swap(*a, *b);  // *b is now the median.
+  const bool repeats = *a == *b || *b == *c;
   std::swap(*b, *c);
+  return repeats;
 }
 
 // Moves the values of [first, last) for which goes_first(value) to the front, in one pass
@@ -48,7 +51,7 @@ void SelectNth(double* first, double* nth, double* last) {
       return;
     }
     double* pivot_at = last - 1;
-    MedianOfThreeToLast(first, first + (last - first) / 2, pivot_at);
+    const bool repeats = MedianOfThreeToLast(first, first + (last - first) / 2, pivot_at);
     const double pivot = *pivot_at;
     // [first, less) < pivot, then the pivot itself at less.
     double* less =
@@ -56,6 +59,11 @@ void SelectNth(double* first, double* nth, double* last) {
     std::swap(*less, *pivot_at);
     if (nth < less) {
       last = less;
+      continue;
+    }
+    if (!repeats) {  // Most likely no value equal to the pivot to gather: one pass saved.
+      if (nth == less) return;
+      first = less + 1;
       continue;
     }
     // Values equal to the pivot gathered after it, so that many equal values (a quantised

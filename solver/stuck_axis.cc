@@ -233,6 +233,24 @@ std::vector<StuckAxisValue> HeldByGlitches(const AxisColumns& columns, const Gli
   return found;
 }
 
+// The smallest positive value (+∞ without any), by selects rather than branches: a quantised axis's
+// differences are 0 about as often as not, and a branch on it, guessed wrong each time, was a
+// quarter of this search's time. Not inlined, and in four running minima: inlined into the
+// search, GCC kept the one minimum in memory, a store and a load on every value's path.
+__attribute__((noinline)) double SmallestPositive(const std::vector<double>& values) {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  double smallest[4] = {kNone, kNone, kNone, kNone};
+  const std::size_t n = values.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double candidate = values[i] > 0.0 ? values[i] : kNone;
+    double& lane = smallest[i % 4];
+    lane = candidate < lane ? candidate : lane;
+  }
+  const double low = smallest[0] < smallest[1] ? smallest[0] : smallest[1];
+  const double high = smallest[2] < smallest[3] ? smallest[2] : smallest[3];
+  return low < high ? low : high;
+}
+
 // Rule 2's noise step of each axis: the median |difference| of consecutive samples, at least
 // the smallest non-zero one (the axis's resolution) and at most kMaxNoiseResolutions of those
 // (samples not in time order, as a synthetic set, have consecutive differences of the field's
@@ -249,12 +267,8 @@ Eigen::Vector3d NoiseSteps(const AxisColumns& columns, Eigen::Vector3d* resoluti
   std::vector<double> strided;
   for (int axis = 0; axis < 3; ++axis) {
     const std::vector<double>& column = columns.axis[axis];
-    double resolution = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 1; i < n; ++i) {
-      const double d = std::abs(column[i] - column[i - 1]);
-      differences[i - 1] = d;
-      resolution = d > 0.0 && d < resolution ? d : resolution;
-    }
+    for (std::size_t i = 1; i < n; ++i) differences[i - 1] = std::abs(column[i] - column[i - 1]);
+    double resolution = SmallestPositive(differences);
     for (double& d : differences) d = std::isfinite(d) ? d : 0.0;
     double median = 0.0;
     if (stride == 1) {
