@@ -60,22 +60,25 @@ struct AxisColumns {
   std::vector<double> axis[3];
 };
 
-// One axis's exact values and how often each occurs, sorted by value, and the mean length of a
-// run of one value in file order.
+// One axis's exact values: how many there are, those seen more than once with their counts,
+// sorted by value, and the mean length of a run of one value in file order.
 struct AxisValues {
-  std::vector<std::pair<double, std::size_t>> sorted;  // (value, count)
-  // The values seen more than once: a value seen once (an unquantised spike, say) between two
-  // grid values of a quantised axis says nothing about how often a grid value occurs.
+  std::size_t distinct = 0;
+  // (value, count) of the values seen more than once: a value seen once (an unquantised spike,
+  // say) between two grid values of a quantised axis says nothing about how often a grid value
+  // occurs. Only these are sorted: an unquantised axis has hardly any.
   std::vector<std::pair<double, std::size_t>> repeated;
   double run_length = 1.0;
 };
 
-// The distinct values of a count, sorted by value (distinct values never compare equal, so the
-// order is that of the values alone).
-std::vector<std::pair<double, std::size_t>> SortedByValue(const EqualValueCounts<double>& counts) {
+// The values of a count seen more than once, sorted by value (distinct values never compare
+// equal, so the order is that of the values alone).
+std::vector<std::pair<double, std::size_t>> RepeatedByValue(
+    const EqualValueCounts<double>& counts) {
   std::vector<std::pair<double, std::size_t>> sorted;
-  sorted.reserve(counts.distinct());
-  counts.ForEach([&sorted](double value, std::size_t count) { sorted.emplace_back(value, count); });
+  counts.ForEach([&sorted](double value, std::size_t count) {
+    if (count > 1) sorted.emplace_back(value, count);
+  });
   std::sort(sorted.begin(), sorted.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   return sorted;
@@ -94,10 +97,8 @@ AxisValues CountValues(const std::vector<double>& column) {
   // samples, so that a value held by slow data is not taken for a stuck one.
   const std::size_t runs = column.empty() ? 0 : changes + 1;
   values.run_length = static_cast<double>(column.size()) / std::max<std::size_t>(1, runs);
-  values.sorted = SortedByValue(counts);
-  for (const auto& value_count : values.sorted) {
-    if (value_count.second > 1) values.repeated.push_back(value_count);
-  }
+  values.distinct = counts.distinct();
+  values.repeated = RepeatedByValue(counts);
   return values;
 }
 
@@ -127,7 +128,7 @@ double LogAlpha(std::size_t tested) {
 
 // Rule 1 on one axis: the over-represented values with their neighbours' mean count.
 std::vector<StuckAxisValue> OverRepresented(const AxisValues& values, int axis) {
-  const double log_alpha = LogAlpha(values.sorted.size());
+  const double log_alpha = LogAlpha(values.distinct);
   std::vector<StuckAxisValue> found;
   for (int i = 0; i < static_cast<int>(values.repeated.size()); ++i) {
     const double k = static_cast<double>(values.repeated[i].second);

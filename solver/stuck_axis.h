@@ -43,10 +43,10 @@
 // fit, so that the outlier count is the stuck samples' alone; the stuck samples it returns by
 // mistake are those within the noise of the ellipsoid, which do not bias the fit.
 //
-// Cost: one pass per axis to count values in a hash map, a sort of the distinct values, one
-// pass for the noise steps (nth_element), one for the glitches and one to mark: linear in the
-// samples. Where a value is stuck, CalibrateImu fits twice (before and after
-// GiveBackNatural).
+// Cost: one pass per axis to count values by open addressing (equal_values.h), a sort of the
+// values seen more than once, one pass for the noise steps (a selection), one for the glitches and
+// one to mark: linear in the samples. Where a value is stuck, CalibrateImu fits twice (before and
+// after GiveBackNatural).
 #ifndef IRONFIT_SOLVER_STUCK_AXIS_H_
 #define IRONFIT_SOLVER_STUCK_AXIS_H_
 
