@@ -156,6 +156,20 @@ TEST(EllipsoidFitTest, GrossOutliersDoNotMoveTheResult) {
   }
 }
 
+// `fitted` reached `reference`'s optimum to a small fraction of a standard error: each offset
+// within 2 % of its standard error, the directions within 2 % of their uncertainty.
+void ExpectSameOptimum(const Fitted& reference, const Fitted& fitted, uint64_t seed) {
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(
+        std::abs(fitted.fit.calibration.offset_ut[i] - reference.fit.calibration.offset_ut[i]),
+        0.02 * reference.fit.offset_stddev_ut[i])
+        << "seed " << seed << " offset " << i;
+  }
+  EXPECT_LE(CompareDirections(reference.fit.calibration, fitted.fit.calibration).max_deg,
+            0.02 * reference.fit.direction_uncertainty.max_deg)
+      << "seed " << seed;
+}
+
 // Beyond the warm-start subsample the fit takes one Gauss–Newton step over all samples instead
 // of iterating (ellipsoid_fit.h). Forced here at 100,000 samples with a 5,000-sample warm
 // start (ratio 20; 1,000,000 and 10,000 by default) and compared with Levenberg–Marquardt to
@@ -176,17 +190,11 @@ TEST(EllipsoidFitTest, OneStepFromTheWarmStartIsTheIteratedFit) {
     ASSERT_TRUE(stepped.status.ok() && reference.status.ok()) << stepped.status.message();
     EXPECT_TRUE(stepped.fit.one_step) << "seed " << seed;
     EXPECT_FALSE(reference.fit.one_step) << "seed " << seed;
+    ExpectSameOptimum(reference, stepped, seed);
     for (int i = 0; i < 3; ++i) {
       const double sd = reference.fit.offset_stddev_ut[i];
-      EXPECT_LE(
-          std::abs(stepped.fit.calibration.offset_ut[i] - reference.fit.calibration.offset_ut[i]),
-          0.02 * sd)
-          << "seed " << seed << " offset " << i;
       EXPECT_NEAR(stepped.fit.offset_stddev_ut[i], sd, 0.01 * sd) << "seed " << seed;
     }
-    EXPECT_LE(CompareDirections(reference.fit.calibration, stepped.fit.calibration).max_deg,
-              0.02 * reference.fit.direction_uncertainty.max_deg)
-        << "seed " << seed;
   }
 }
 
@@ -208,16 +216,7 @@ TEST(EllipsoidFitTest, NewtonStepsFromTheRobustFitReachTheLeastSquaresOptimum) {
     ASSERT_EQ(stepped.fit.outliers, 0u) << "seed " << seed;
     EXPECT_TRUE(stepped.fit.one_step) << "seed " << seed;
     EXPECT_FALSE(iterated.fit.one_step) << "seed " << seed;
-    for (int i = 0; i < 3; ++i) {
-      const double sd = iterated.fit.offset_stddev_ut[i];
-      EXPECT_LE(
-          std::abs(stepped.fit.calibration.offset_ut[i] - iterated.fit.calibration.offset_ut[i]),
-          0.02 * sd)
-          << "seed " << seed << " offset " << i;
-    }
-    EXPECT_LE(CompareDirections(iterated.fit.calibration, stepped.fit.calibration).max_deg,
-              0.02 * iterated.fit.direction_uncertainty.max_deg)
-        << "seed " << seed;
+    ExpectSameOptimum(iterated, stepped, seed);
   }
 }
 
