@@ -210,7 +210,7 @@ Status PlaneCheck(FitInProgress* fit) {
 // The readings the noise scale comes from: distinct ones. A device left resting gives
 // thousands of identical samples, whose zero residuals would make the median absolute
 // deviation 0 and every moving sample an outlier.
-// In no particular order: only their residuals' median is read.
+// In the order first seen (only their residuals' median is read).
 Status DistinctReadings(const FitInProgress& fit, std::vector<Eigen::Vector3d>* distinct) {
   EqualValueCounts<Eigen::Vector3d> counts(fit.robust_subsample.size());
   for (const Eigen::Vector3d& m : fit.robust_subsample) counts.Add(m);

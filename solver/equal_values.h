@@ -23,8 +23,8 @@ namespace ironfit {
 // The bits of a double, with -0.0 as 0.0 (they compare equal, so they must hash alike).
 inline uint64_t EqualityBits(double value) {
   uint64_t bits = 0;
-  if (value != 0.0) std::memcpy(&bits, &value, sizeof(bits));
-  return bits;
+  std::memcpy(&bits, &value, sizeof(bits));
+  return value == 0.0 ? 0 : bits;  // A select, not a branch: zeros are common in counts.
 }
 
 inline uint64_t EqualityBits(const Eigen::Vector3d& value) {
@@ -34,40 +34,45 @@ inline uint64_t EqualityBits(const Eigen::Vector3d& value) {
          EqualityBits(value.z()) * 0xE7037ED1A0B428DBull;
 }
 
+// The values are kept in the order they were first added, densely; the table of open addressing
+// holds only their indices (4 bytes a slot), so that it is small to clear and ForEach walks the
+// values alone, not the empty slots between them.
 template <typename Value>
 class EqualValueCounts {
  public:
-  // Room for `expected` distinct values without growing, at most 4,096 to start with.
+  // Room for `expected` distinct values without growing, at most 2,048 to start with (a quantised
+  // axis has a few hundred to a few thousand however many samples there are).
   explicit EqualValueCounts(std::size_t expected = 0) {
     std::size_t capacity = 16;
-    while (capacity < 2 * std::min<std::size_t>(expected, 4096)) capacity *= 2;
+    while (capacity < 2 * std::min<std::size_t>(expected, 2048)) capacity *= 2;
     Resize(capacity);
   }
 
   void Add(const Value& value) {
     std::size_t i = Slot(value);
-    while (slots_[i].count != 0 && !(slots_[i].value == value)) i = (i + 1) & mask_;
-    if (slots_[i].count++ == 0) {
-      slots_[i].value = value;
-      // At most half full, so that a probe ends within a few slots.
-      if (2 * ++distinct_ > slots_.size()) Resize(2 * slots_.size());
+    while (slots_[i] != 0 && !(entries_[slots_[i] - 1].value == value)) i = (i + 1) & mask_;
+    if (slots_[i] != 0) {
+      ++entries_[slots_[i] - 1].count;
+      return;
     }
+    entries_.push_back({value, 1});
+    slots_[i] = static_cast<uint32_t>(entries_.size());
+    // At most half full, so that a probe ends within a few slots.
+    if (2 * entries_.size() > slots_.size()) Resize(2 * slots_.size());
   }
 
-  std::size_t distinct() const { return distinct_; }
+  std::size_t distinct() const { return entries_.size(); }
 
-  // f(value, count) for each distinct value, in no particular order.
+  // f(value, count) for each distinct value, in the order they were first added.
   template <typename F>
   void ForEach(F f) const {
-    for (const Entry& entry : slots_) {
-      if (entry.count != 0) f(entry.value, entry.count);
-    }
+    for (const Entry& entry : entries_) f(entry.value, entry.count);
   }
 
  private:
   struct Entry {
-    Value value{};
-    std::size_t count = 0;  // 0: the slot is empty.
+    Value value;
+    std::size_t count;
   };
 
   // Fibonacci hashing: the top bits of the product with 2⁶⁴/φ, which depend on every bit
@@ -77,23 +82,21 @@ class EqualValueCounts {
   }
 
   void Resize(std::size_t capacity) {
-    std::vector<Entry> old = std::move(slots_);
-    slots_.assign(capacity, Entry{});
+    slots_.assign(capacity, 0);
     mask_ = capacity - 1;
     shift_ = 64;
     for (std::size_t c = capacity; c > 1; c /= 2) --shift_;
-    for (const Entry& entry : old) {
-      if (entry.count == 0) continue;
-      std::size_t i = Slot(entry.value);
-      while (slots_[i].count != 0) i = (i + 1) & mask_;
-      slots_[i] = entry;
+    for (std::size_t k = 0; k < entries_.size(); ++k) {
+      std::size_t i = Slot(entries_[k].value);
+      while (slots_[i] != 0) i = (i + 1) & mask_;
+      slots_[i] = static_cast<uint32_t>(k + 1);
     }
   }
 
-  std::vector<Entry> slots_;
+  std::vector<Entry> entries_;
+  std::vector<uint32_t> slots_;  // 1 + the index of a value in entries_; 0: empty.
   std::size_t mask_ = 0;
   int shift_ = 64;
-  std::size_t distinct_ = 0;
 };
 
 }  // namespace ironfit
