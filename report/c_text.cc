@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
-#include <sstream>
 
 namespace ironfit {
 namespace {
@@ -86,14 +86,17 @@ std::string CommentText(const std::string& text) {
 }
 
 std::string WrappedComment(const std::string& lead, const std::string& text, std::size_t indent) {
-  std::istringstream words(text);
   std::string out;
   std::string line = " * " + CommentText(lead);
   const std::size_t line_start = line.size();
-  std::string word;
   bool first = true;
-  while (words >> word) {
-    word = CommentText(word);
+  // Words split at the C locale's white space, as `istringstream >> word` splits them, by a scan:
+  // a stream per comment was most of a firmware header's formatting.
+  constexpr const char* kSpace = " \t\n\v\f\r";
+  for (std::size_t begin = text.find_first_not_of(kSpace); begin != std::string::npos;) {
+    const std::size_t end = std::min(text.find_first_of(kSpace, begin), text.size());
+    const std::string word = CommentText(text.substr(begin, end - begin));
+    begin = text.find_first_not_of(kSpace, end);
     const bool line_empty = line.size() == line_start;
     if (!line_empty && line.size() + 1 + word.size() > kCommentColumns) {
       out += line + "\n";
