@@ -320,15 +320,17 @@ void WarmStart(std::size_t warm_samples, FitInProgress* fit) {
 // with the cost, JᵀJ and covariance where it landed; fit->solved.converged says whether it was.
 // A step that raises the cost ends them unconverged, theta where it was.
 void NewtonSteps(std::size_t used_count, FitInProgress* fit) {
+  // Without covariance until the answer is known: only the last linearisation needs one.
   SolveResult at =
-      Linearize(fit->samples, fit->radius, fit->options, fit->theta, true, &fit->result.outlier);
-  for (int k = 0; k <= kMaxNewtonSteps && at.usable && at.covariance_ok; ++k) {
+      Linearize(fit->samples, fit->radius, fit->options, fit->theta, false, &fit->result.outlier);
+  for (int k = 0; k <= kMaxNewtonSteps && at.usable; ++k) {
     const double sigma2 = 2.0 * at.cost / (used_count - fit->n_parameters);
     const double decrement = at.gradient.dot(at.information.ldlt().solve(at.gradient)) / sigma2;
     VLOG(1) << "Newton decrement after " << k << " steps: " << decrement << " σ²";
     if (!std::isfinite(decrement)) break;
     if (decrement < kMaxNewtonDecrement) {
-      at.converged = true;
+      // A covariance refused (J near singular) leaves it to Levenberg–Marquardt, as before.
+      at.converged = AddCovariance(&at);
       break;
     }
     Vector step;
@@ -336,7 +338,7 @@ void NewtonSteps(std::size_t used_count, FitInProgress* fit) {
     Vector theta = fit->theta + step;
     MakePositiveDefinite(fit->model, &theta);
     SolveResult landed =
-        Linearize(fit->samples, fit->radius, fit->options, theta, true, &fit->result.outlier);
+        Linearize(fit->samples, fit->radius, fit->options, theta, false, &fit->result.outlier);
     if (!landed.usable || !(landed.cost <= at.cost)) break;
     fit->theta = theta;
     fit->iterations += 1;

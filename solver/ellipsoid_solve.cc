@@ -83,7 +83,10 @@ double AddInformation(std::size_t samples, const EllipsoidFitOptions& options, b
       jacobian(row, crs.cols[k]) = crs.values[k];
   }
   result->information = jacobian.transpose() * jacobian;
-  if (!with_covariance) return cost;
+  if (!with_covariance) {
+    result->jacobian = std::move(jacobian);
+    return cost;
+  }
   result->covariance_ok = InvertInformation(jacobian, &result->covariance);
   return cost;
 }
@@ -154,6 +157,11 @@ SolveResult Linearize(const std::vector<Eigen::Vector3d>& samples, double radius
   result.converged = false;  // The caller judges from the Newton decrement.
   result.message = result.usable ? "linearised" : "the cost is not finite";
   return result;
+}
+
+bool AddCovariance(SolveResult* linearized) {
+  linearized->covariance_ok = InvertInformation(linearized->jacobian, &linearized->covariance);
+  return linearized->covariance_ok;
 }
 
 bool NewtonStep(const SolveResult& linearized, Eigen::VectorXd* step) {

@@ -32,6 +32,8 @@ struct SolveResult {
   Eigen::VectorXd gradient;     // Jᵀf (only with covariance).
   Eigen::MatrixXd covariance;   // (JᵀJ)⁻¹ (only with covariance).
   bool covariance_ok = false;
+  // The compressed J itself, kept by Linearize without covariance for AddCovariance.
+  Eigen::MatrixXd jacobian;
   std::string message;
 };
 
@@ -64,6 +66,10 @@ SolveResult Linearize(const std::vector<Eigen::Vector3d>& samples, double radius
 
 // −H⁻¹g of a linearisation; false when H is singular or the step not finite.
 bool NewtonStep(const SolveResult& linearized, Eigen::VectorXd* step);
+
+// H⁻¹ of a linearisation made without covariance, from the J it kept: for the one that turned
+// out to be the answer, so that the others need no decomposition. Returns covariance_ok.
+bool AddCovariance(SolveResult* linearized);
 
 }  // namespace ironfit
 
