@@ -71,16 +71,40 @@ struct AxisValues {
   double run_length = 1.0;
 };
 
-// The values of a count seen more than once, sorted by value (distinct values never compare
-// equal, so the order is that of the values alone).
+// A finite double's bits as an unsigned number in the double's order: negative values with every
+// bit flipped, the others with the sign bit set.
+inline uint64_t OrderedBits(double value) {
+  uint64_t bits = 0;
+  std::memcpy(&bits, &value, sizeof(bits));
+  return (bits >> 63) != 0 ? ~bits : bits | (uint64_t{1} << 63);
+}
+
+// Sorts (value, count) pairs of distinct finite values by value: a radix sort of the values' bits,
+// a byte a pass, skipping the bytes all share (a field's values share their exponent's high
+// bits). Written here because std::sort's comparisons, guessed wrong about half the time on
+// these values, made it 3 % of a service request; a radix sort does not branch on the data.
+void SortByValue(std::vector<std::pair<double, std::size_t>>* pairs) {
+  std::vector<std::pair<double, std::size_t>> scratch(pairs->size());
+  for (int shift = 0; shift < 64; shift += 8) {
+    std::size_t offsets[257] = {0};
+    for (const auto& pair : *pairs) ++offsets[1 + ((OrderedBits(pair.first) >> shift) & 0xff)];
+    if (std::find(offsets + 1, offsets + 257, pairs->size()) != offsets + 257) continue;
+    for (int b = 1; b < 257; ++b) offsets[b] += offsets[b - 1];
+    for (const auto& pair : *pairs) {
+      scratch[offsets[(OrderedBits(pair.first) >> shift) & 0xff]++] = pair;
+    }
+    pairs->swap(scratch);
+  }
+}
+
+// The values of a count seen more than once, sorted by value.
 std::vector<std::pair<double, std::size_t>> RepeatedByValue(
     const EqualValueCounts<double>& counts) {
   std::vector<std::pair<double, std::size_t>> sorted;
   counts.ForEach([&sorted](double value, std::size_t count) {
     if (count > 1) sorted.emplace_back(value, count);
   });
-  std::sort(sorted.begin(), sorted.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+  SortByValue(&sorted);
   return sorted;
 }
 
