@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include "solver/equal_values.h"
 #include "solver/select_nth.h"
@@ -84,14 +85,21 @@ inline uint64_t OrderedBits(double value) {
 // bits). Written here because std::sort's comparisons, guessed wrong about half the time on
 // these values, made it 3 % of a service request; a radix sort does not branch on the data.
 void SortByValue(std::vector<std::pair<double, std::size_t>>* pairs) {
+  constexpr int kBytes = 8;
+  // Every byte's counts in one pass over the pairs, the eight counts of a pair independent.
+  std::vector<std::size_t> counts(kBytes * 256, 0);
+  for (const auto& pair : *pairs) {
+    const uint64_t key = OrderedBits(pair.first);
+    for (int b = 0; b < kBytes; ++b) ++counts[b * 256 + ((key >> (8 * b)) & 0xff)];
+  }
   std::vector<std::pair<double, std::size_t>> scratch(pairs->size());
-  for (int shift = 0; shift < 64; shift += 8) {
-    std::size_t offsets[257] = {0};
-    for (const auto& pair : *pairs) ++offsets[1 + ((OrderedBits(pair.first) >> shift) & 0xff)];
-    if (std::find(offsets + 1, offsets + 257, pairs->size()) != offsets + 257) continue;
-    for (int b = 1; b < 257; ++b) offsets[b] += offsets[b - 1];
+  for (int b = 0; b < kBytes; ++b) {
+    std::size_t* offsets = &counts[b * 256];
+    if (std::find(offsets, offsets + 256, pairs->size()) != offsets + 256) continue;
+    std::size_t start = 0;
+    for (int digit = 0; digit < 256; ++digit) start += std::exchange(offsets[digit], start);
     for (const auto& pair : *pairs) {
-      scratch[offsets[(OrderedBits(pair.first) >> shift) & 0xff]++] = pair;
+      scratch[offsets[(OrderedBits(pair.first) >> (8 * b)) & 0xff]++] = pair;
     }
     pairs->swap(scratch);
   }
