@@ -47,9 +47,15 @@ int WalCheckpointer::OnCommit(void* self, sqlite3* db, const char*, int frames) 
   if (frames >= kMostFrames) {
     // Commits so close together that the checkpoints beside them never caught up: the log starts
     // from its beginning again only after a checkpoint that no commit overlapped. This commit
-    // makes one, as SQLite's own would have (after the one under way beside it, if any).
-    sqlite3_wal_checkpoint_v2(db, nullptr, SQLITE_CHECKPOINT_RESTART, nullptr, nullptr);
-    checkpointer->checkpoints_in_commits_.fetch_add(1);
+    // makes one, passive as SQLite's own hook's: it never waits (busy while the thread's runs, or
+    // short of the end while another process reads), and the next commit past the bound tries
+    // again.
+    int log_frames = 0, copied = 0;
+    if (sqlite3_wal_checkpoint_v2(db, nullptr, SQLITE_CHECKPOINT_PASSIVE, &log_frames, &copied) ==
+            SQLITE_OK &&
+        copied > 0) {
+      checkpointer->checkpoints_in_commits_.fetch_add(1);
+    }
     return SQLITE_OK;
   }
   {
@@ -72,7 +78,7 @@ void WalCheckpointer::Run() {
     int log_frames = 0, copied = 0;
     const int rc =
         sqlite3_wal_checkpoint_v2(own_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &log_frames, &copied);
-    checkpoints_.fetch_add(1);
+    if (rc == SQLITE_OK && copied > 0) checkpoints_.fetch_add(1);
     if (rc == SQLITE_OK) {
       VLOG(1) << path_ << ": checkpointed " << copied << " of " << log_frames << " log frames";
     } else if (rc != SQLITE_BUSY) {

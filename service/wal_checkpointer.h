@@ -4,8 +4,8 @@
 // while every other request waits for its own. With 8 stations posting 2,000-sample calibrations
 // that stall came every ~100 requests and cost 5 % of the throughput (docs/performance.md).
 // Commits still sync the log (synchronous=FULL): a 201 stays a row on disk. Should commits come so
-// fast that the log passes kMostFrames, a commit checkpoints it as SQLite would, and the log is
-// bounded.
+// fast that the log passes kMostFrames, a commit checkpoints it (passive, as SQLite's own hook
+// does), which keeps the log bounded unless another process holds a read open on it.
 #ifndef IRONFIT_SERVICE_WAL_CHECKPOINTER_H_
 #define IRONFIT_SERVICE_WAL_CHECKPOINTER_H_
 
@@ -30,9 +30,7 @@ class WalCheckpointer {
 
   // Opens a second connection to the database at `path` (through the VFS `vfs`) and takes the
   // checkpoints over from the writer's connection `writer`. Null where that connection cannot be
-  // opened: the writer then goes on checkpointing itself, as SQLite does by default. The writer
-  // needs a busy timeout (the store's is 5 s): beyond kMostFrames its commit waits for a
-  // checkpoint under way.
+  // opened: the writer then goes on checkpointing itself, as SQLite does by default.
   static std::unique_ptr<WalCheckpointer> Start(const std::string& path, const char* vfs,
                                                 sqlite3* writer);
   // Hands the checkpoints back to the writer and ends the thread (after a checkpoint under way).
@@ -41,9 +39,10 @@ class WalCheckpointer {
   WalCheckpointer(const WalCheckpointer&) = delete;
   WalCheckpointer& operator=(const WalCheckpointer&) = delete;
 
-  // Checkpoints done so far (complete or not: a passive one copies what no reader still needs).
+  // Checkpoints of this thread that copied frames into the database (complete or not: a passive
+  // one copies what no reader still needs).
   int64_t checkpoints() const { return checkpoints_.load(); }
-  // Checkpoints the commits made, beyond kMostFrames.
+  // The same for those the commits made, beyond kMostFrames.
   int64_t checkpoints_in_commits() const { return checkpoints_in_commits_.load(); }
 
  private:

@@ -28,8 +28,8 @@ struct SolveResult {
   bool converged = false;
   int iterations = 0;
   double cost = 0.0;            // ½ Σ ρ(r²) at the returned parameters.
-  Eigen::MatrixXd information;  // JᵀJ (only with covariance).
-  Eigen::VectorXd gradient;     // Jᵀf (only with covariance).
+  Eigen::MatrixXd information;  // JᵀJ (with covariance or from Linearize).
+  Eigen::VectorXd gradient;     // Jᵀf (with covariance or from Linearize).
   Eigen::MatrixXd covariance;   // (JᵀJ)⁻¹ (only with covariance).
   bool covariance_ok = false;
   // The compressed J itself, kept by Linearize without covariance for AddCovariance.

@@ -323,7 +323,16 @@ Eigen::Vector3d NoiseSteps(const AxisColumns& columns, Eigen::Vector3d* resoluti
 // Rule 3's range of each axis: its 5th and 95th percentiles.
 void InteriorRanges(const AxisColumns& columns, Eigen::Vector3d* low_ut, Eigen::Vector3d* high_ut) {
   for (int axis = 0; axis < 3; ++axis) {
-    std::vector<double> values = columns.axis[axis];
+    std::vector<double> values;  // The finite ones: a selection has no order for NaN.
+    values.reserve(columns.size());
+    for (const double v : columns.axis[axis]) {
+      if (std::isfinite(v)) values.push_back(v);
+    }
+    if (values.empty()) {  // No interior.
+      (*low_ut)[axis] = std::numeric_limits<double>::infinity();
+      (*high_ut)[axis] = -std::numeric_limits<double>::infinity();
+      continue;
+    }
     const std::size_t low = values.size() / 20;
     const std::size_t high = values.size() - 1 - low;
     SelectTwo(values.begin(), values.begin() + low, values.begin() + high, values.end());
@@ -341,7 +350,8 @@ bool OthersMove(const AxisColumns& columns, const StuckAxisValue& candidate,
     std::vector<double> values;
     values.reserve(candidate.count);
     for (std::size_t i = 0; i < held.size(); ++i) {
-      if (held[i] == candidate.value_ut) values.push_back(columns.axis[other][i]);
+      const double v = columns.axis[other][i];
+      if (held[i] == candidate.value_ut && std::isfinite(v)) values.push_back(v);
     }
     if (HalfInterdecileRange(&values) > kMovingNoiseSteps * noise_steps[other]) return true;
   }
