@@ -148,12 +148,7 @@ double SensorRadiusUt(const ImuCalibration& result, const std::vector<Eigen::Vec
   std::vector<double> norms_ut;
   norms_ut.reserve(field_ut.size());
   for (const Eigen::Vector3d& m : field_ut) norms_ut.push_back(m.norm());
-  double median_ut = 0.0;
-  if (!norms_ut.empty()) {
-    SelectNth(norms_ut.begin(), norms_ut.begin() + norms_ut.size() / 2, norms_ut.end());
-    median_ut = norms_ut[norms_ut.size() / 2];
-  }
-  return std::max(result.minmax.scale_ut.mean(), median_ut);
+  return std::max(result.minmax.scale_ut.mean(), Median(std::move(norms_ut)));
 }
 
 std::vector<UnitCandidate> UnitCandidates(double values_radius) {

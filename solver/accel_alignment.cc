@@ -83,12 +83,6 @@ Status CheckInputs(const std::vector<Eigen::Vector3d>& calibrated_ut,
   return Status::Ok();
 }
 
-double Median(std::vector<double> values) {
-  const auto middle = values.begin() + values.size() / 2;
-  SelectNth(values.begin(), middle, values.end());
-  return *middle;
-}
-
 // The samples at rest: |a| within gravity_tolerance of its median and, with a gyroscope, a
 // rate within max_rate_dps. Fills the counts of the alignment.
 Status SelectStatic(const std::vector<Eigen::Vector3d>& calibrated_ut,

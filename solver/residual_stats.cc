@@ -35,12 +35,6 @@ namespace {
 // The nearest rank of the 95th percentile among n values (0-based, ascending).
 std::size_t P95Rank(std::size_t n) { return static_cast<std::size_t>(std::ceil(0.95 * n)) - 1; }
 
-// The value of 0-based rank `rank` by selection; values is reordered.
-double Select(std::vector<double>* values, std::size_t rank) {
-  SelectNth(values->begin(), values->begin() + rank, values->end());
-  return (*values)[rank];
-}
-
 }  // namespace
 
 PercentileWindow GuessP95Window(std::vector<double> abs_subsample) {
@@ -136,7 +130,7 @@ bool ResidualAccumulator::Finish(double radius_ut, ResidualStats* stats) const {
   const std::size_t rank = P95Rank(n);
   if (rank < below_window_ || rank - below_window_ >= in_window_.size()) return false;
   std::vector<double> window = in_window_;
-  stats->p95_abs_ut = Select(&window, rank - below_window_);
+  stats->p95_abs_ut = SelectValue(&window, rank - below_window_);
   return true;
 }
 
@@ -144,7 +138,7 @@ double AbsP95(const std::vector<double>& values) {
   if (values.empty()) return 0.0;
   std::vector<double> abs_values(values.size());
   for (std::size_t i = 0; i < values.size(); ++i) abs_values[i] = std::abs(values[i]);
-  return Select(&abs_values, P95Rank(values.size()));
+  return SelectValue(&abs_values, P95Rank(values.size()));
 }
 
 std::vector<Eigen::Vector3d> PercentileGuessSubsample(

@@ -36,12 +36,6 @@ constexpr double kSettled = 1e-3;
 constexpr double kMinKeptShare = 0.5;
 constexpr int kReweightings = 10;
 
-double Median(std::vector<double> values) {
-  auto middle = values.begin() + values.size() / 2;
-  SelectNth(values.begin(), middle, values.end());
-  return *middle;
-}
-
 // |(m − offset) / scale| of samples[0..n) (x, y, z, x, …), in a loop that vectorises (the
 // start computes them over every sample in each of its iterations).
 IRONFIT_VECTOR_CLONES void NormsOf(const double* xyz, int n, const double* offset,

@@ -26,6 +26,17 @@ inline void SelectNth(std::vector<double>::iterator first, std::vector<double>::
   SelectNth(&*first, &*first + (nth - first), &*first + (last - first));
 }
 
+// The value of 0-based rank `rank` among `values`, which are reordered (rank < size).
+inline double SelectValue(std::vector<double>* values, std::size_t rank) {
+  SelectNth(values->begin(), values->begin() + rank, values->end());
+  return (*values)[rank];
+}
+
+// The median of a copy: the value of rank n/2 (the upper of the two middle ones); 0 for none.
+inline double Median(std::vector<double> values) {
+  return values.empty() ? 0.0 : SelectValue(&values, values.size() / 2);
+}
+
 // SelectNth at two ranks, low_nth ≤ high_nth: the second among the values after the first only,
 // which the first leaves all not less than it (for a percentile window or trimmed extremes, a
 // short tail instead of the whole range again).

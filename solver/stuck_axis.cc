@@ -27,13 +27,6 @@ double LogPoissonTailBound(double k, double lambda) {
   return k - lambda - k * std::log(k / lambda);
 }
 
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  const auto middle = values.begin() + values.size() / 2;
-  SelectNth(values.begin(), middle, values.end());
-  return *middle;
-}
-
 // Half the distance between the 10th and the 90th percentile: the spread of the middle 80 %,
 // which a few natural samples among many stationary ones do not widen, and which samples drawn
 // from both turns and pauses of a recording do fill (a median deviation would not, where the
