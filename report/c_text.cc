@@ -58,16 +58,18 @@ std::string CStringLiteral(const std::string& text) {
 // is a backslash) and no control characters (a newline would leave the comment's layout).
 std::string CommentText(const std::string& text) {
   std::string out;
+  out.reserve(text.size());
   for (std::size_t i = 0; i < text.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
-    const char next = i + 1 < text.size() ? text[i + 1] : '\0';
-    if (text.compare(i, 2, "\xC2\xB5") == 0) {  // µ
+    const unsigned char next = i + 1 < text.size() ? static_cast<unsigned char>(text[i + 1]) : 0;
+    // The lead byte first: a comparison per byte with each sequence was most of a header's time.
+    if (c == 0xC2 && next == 0xB5) {  // µ
       out += 'u';
       ++i;
-    } else if (text.compare(i, 2, "\xC3\x97") == 0) {  // ×
+    } else if (c == 0xC3 && next == 0x97) {  // ×
       out += 'x';
       ++i;
-    } else if (text.compare(i, 2, "\xC2\xB1") == 0) {  // ± (the registry's ranges)
+    } else if (c == 0xC2 && next == 0xB1) {  // ± (the registry's ranges)
       out += "+/-";
       ++i;
     } else if (c < 0x20 || c == 0x7F) {
