@@ -218,7 +218,7 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
   queue_.push_back(&pending);
   while (!pending.done) {
     if (committing_) {
-      queue_done_.wait(queue_lock);
+      pending.wake.wait(queue_lock);
       continue;
     }
     committing_ = true;
@@ -236,8 +236,14 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
     }
     queue_lock.lock();
     committing_ = false;
-    for (PendingInsert* inserted : batch) inserted->done = true;
-    queue_done_.notify_all();
+    // Each waiter is woken by its own condition, under the lock (once it sees done it returns,
+    // and its condition is gone): those of this batch, and the first of the next, which commits
+    // it. Waking every waiter instead cost each commit a context switch per request still queued.
+    for (PendingInsert* inserted : batch) {
+      inserted->done = true;
+      if (inserted != &pending) inserted->wake.notify_one();
+    }
+    if (!queue_.empty()) queue_.front()->wake.notify_one();
   }
   if (!pending.status.ok()) return pending.status;
   calibration->created_at = pending.created_at;

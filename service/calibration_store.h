@@ -156,6 +156,7 @@ class CalibrationStore {
     std::string created_at;
     Status status;
     bool done = false;
+    std::condition_variable wake;  // Notified when done, or when it is to commit the next batch.
   };
 
   explicit CalibrationStore(std::string path) : path_(std::move(path)) {}
@@ -169,7 +170,6 @@ class CalibrationStore {
 
  private:
   std::mutex queue_mutex_;  // Guards queue_, committing_ and each PendingInsert::done.
-  std::condition_variable queue_done_;
   std::vector<PendingInsert*> queue_;
   bool committing_ = false;
 };
