@@ -14,7 +14,10 @@
 #include <cstring>
 #include <ctime>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 
@@ -122,8 +125,8 @@ inline void RollbackIfOpen(sqlite3* db) {
 // Samples as stored: the zlib format (RFC 1950), written by libdeflate and read by zlib. Why
 // libdeflate: at its level 1 a 2,000-sample CSV (25 KB) compresses in 61 µs to 11.2 KB where
 // zlib's level 1 took 148 µs for 11.8 KB (a twentieth of a request's CPU); on the bundled
-// recordings it is 2× as fast and 5–11 % smaller. Its compressor is made once per thread: its
-// tables, allocated and zeroed per call, cost page faults, not instructions.
+// recordings it is 2× as fast and 5–11 % smaller. Compressors are made once and kept in a
+// pool (CompressorPool below): tables allocated and zeroed per call cost page faults.
 class Deflater {
  public:
   Deflater() : compressor_(libdeflate_alloc_compressor(kLevel)) {}
@@ -150,12 +153,42 @@ class Deflater {
   libdeflate_compressor* compressor_;
 };
 
+// The compressors of every thread, each lent to one at a time, the last returned lent first.
+// Why not one per thread: the service's 32 handler threads each had their own, and whichever
+// thread ran a request found its compressor's tables out of the cache (a compression under
+// load took twice as long as alone); the most recently used one is still in the core's cache.
+class CompressorPool {
+ public:
+  std::unique_ptr<Deflater> Take() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!idle_.empty()) {
+        std::unique_ptr<Deflater> deflater = std::move(idle_.back());
+        idle_.pop_back();
+        return deflater;
+      }
+    }
+    return std::make_unique<Deflater>();
+  }
+  void Return(std::unique_ptr<Deflater> deflater) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    idle_.push_back(std::move(deflater));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Deflater>> idle_;  // At most one per thread that compressed.
+};
+
 inline Status Deflate(const std::string& path, const std::string& text, std::string* out) {
   if (text.size() > std::numeric_limits<uInt>::max() / 2) {  // Inflate reads it with zlib.
     return Status::Unavailable(path + ": cannot compress the samples: too large");
   }
-  thread_local Deflater deflater;
-  if (!deflater.Compress(text, out)) {
+  static CompressorPool* const pool = new CompressorPool;  // Never destroyed: threads outlive.
+  std::unique_ptr<Deflater> deflater = pool->Take();
+  const bool compressed = deflater->Compress(text, out);
+  pool->Return(std::move(deflater));
+  if (!compressed) {
     return Status::Unavailable(path + ": cannot compress the samples: out of memory");
   }
   return Status::Ok();
