@@ -144,5 +144,10 @@ target_link_libraries(live_refit_benchmark PRIVATE ironfit_pipeline benchmark::b
 add_executable(calibrate_benchmark EXCLUDE_FROM_ALL calibrate_benchmark.cc)
 target_link_libraries(calibrate_benchmark PRIVATE ironfit_pipeline benchmark::benchmark)
 
-add_custom_target(benchmarks DEPENDS calibrate_benchmark csv_read_benchmark service_benchmark
+# Each stage of a service POST's CPU, for the service benchmark's body.
+add_executable(request_stages_benchmark EXCLUDE_FROM_ALL request_stages_benchmark.cc
+  service_load.cc)
+target_link_libraries(request_stages_benchmark PRIVATE ironfit_service benchmark::benchmark)
+
+add_custom_target(benchmarks DEPENDS calibrate_benchmark request_stages_benchmark csv_read_benchmark service_benchmark
   csv_floor accuracy_report robustness_report alignment_report live_refit_benchmark)
