@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <string_view>
 
 namespace ironfit {
 namespace {
@@ -114,13 +115,26 @@ void SendAndClose(int fd, const std::string& bytes) {
   CloseSocket(fd);
 }
 
+SocketAddresses AddressesOf(int fd) {
+  SocketAddresses addresses;
+  PeerAddress(fd, &addresses.remote_ip, &addresses.remote_port);
+  sockaddr_storage address = {};
+  socklen_t length = sizeof(address);
+  if (getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
+    addresses.local_ip = AddressText(address, &addresses.local_port);
+  }
+  return addresses;
+}
+
 bool FrontStream::is_readable() const {
+  // Not Flush: const. read() sends a held head first, and httplib reads after is_readable.
   return position_ < buffer_.size() || WaitReady(fd_, POLLIN, timeout_s_);
 }
 
 bool FrontStream::is_writable() const { return WaitReady(fd_, POLLOUT, timeout_s_); }
 
 ssize_t FrontStream::read(char* ptr, size_t size) {
+  if (!Flush()) return -1;
   if (position_ == buffer_.size()) {
     buffer_.clear();
     position_ = 0;
@@ -140,27 +154,69 @@ ssize_t FrontStream::read(char* ptr, size_t size) {
   return static_cast<ssize_t>(n);
 }
 
-ssize_t FrontStream::write(const char* ptr, size_t size) {
-  for (;;) {
-    if (!WaitReady(fd_, POLLOUT, timeout_s_)) return -1;
-    const ssize_t sent = send(fd_, ptr, size, MSG_NOSIGNAL);
-    if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) continue;
-    return sent;
+namespace {
+
+// The whole of `bytes`, waiting (within timeout_s each time) only when the socket is full.
+bool SendAll(int fd, const char* bytes, std::size_t size, double timeout_s) {
+  while (size > 0) {
+    const ssize_t sent = send(fd, bytes, size, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (sent > 0) {
+      bytes += sent;
+      size -= static_cast<std::size_t>(sent);
+    } else if (sent < 0 && errno == EINTR) {
+      continue;
+    } else if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      if (!WaitReady(fd, POLLOUT, timeout_s)) return false;
+    } else {
+      return false;
+    }
   }
+  return true;
+}
+
+// httplib's head of an answer with a body of known length: "HTTP/1.1 ...", one write, ending
+// with the blank line. Small: a larger write is sent as it is.
+bool IsHeadWithLength(const char* ptr, std::size_t size) {
+  constexpr std::size_t kMostHeld = 16u << 10;
+  const std::string_view text(ptr, size);
+  return size <= kMostHeld && text.substr(0, 7) == "HTTP/1." && text.size() >= 4 &&
+         text.substr(text.size() - 4) == "\r\n\r\n" &&
+         text.find("\r\nContent-Length: ") != std::string_view::npos;
+}
+
+// Bodies up to this size go out in the head's send; a larger one is sent after it, not copied.
+constexpr std::size_t kMostJoined = 64u << 10;
+
+}  // namespace
+
+bool FrontStream::Flush() {
+  if (held_.empty()) return true;
+  const bool sent = SendAll(fd_, held_.data(), held_.size(), timeout_s_);
+  held_.clear();
+  return sent;
+}
+
+ssize_t FrontStream::write(const char* ptr, size_t size) {
+  if (held_.empty() && IsHeadWithLength(ptr, size)) {
+    held_.assign(ptr, size);
+    return static_cast<ssize_t>(size);
+  }
+  if (!held_.empty() && size <= kMostJoined) {
+    held_.append(ptr, size);
+    return Flush() ? static_cast<ssize_t>(size) : -1;
+  }
+  if (!Flush()) return -1;
+  return SendAll(fd_, ptr, size, timeout_s_) ? static_cast<ssize_t>(size) : -1;
 }
 
 void FrontStream::get_remote_ip_and_port(std::string& ip, int& port) const {
-  PeerAddress(fd_, &ip, &port);
+  ip = addresses_->remote_ip;
+  port = addresses_->remote_port;
 }
 
 void FrontStream::get_local_ip_and_port(std::string& ip, int& port) const {
-  sockaddr_storage address = {};
-  socklen_t length = sizeof(address);
-  ip.clear();
-  port = 0;
-  if (getsockname(fd_, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
-    ip = AddressText(address, &port);
-  }
+  ip = addresses_->local_ip;
+  port = addresses_->local_port;
 }
 
 }  // namespace ironfit

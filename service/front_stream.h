@@ -35,10 +35,25 @@ void SendAndClose(int fd, const std::string& bytes);
 // Shuts the connection down and closes it (what is unread is dropped).
 void CloseSocket(int fd);
 
+// Both ends of a connection, found once when it is accepted rather than by two system calls
+// for every request (httplib asks for them per request).
+struct SocketAddresses {
+  std::string remote_ip;
+  int remote_port = 0;
+  std::string local_ip;
+  int local_port = 0;
+};
+SocketAddresses AddressesOf(int fd);
+
+// Writes: an answer's head that announces a Content-Length is held and sent in one send() with
+// the body httplib writes next (httplib writes them separately: two sends, two segments, and
+// a second wake-up of the client for every answer). Anything else is sent at once, and the head
+// is sent before any read and by Flush, so a head without a body (HEAD, 100 Continue, a chunked
+// stream's) never waits.
 class FrontStream : public httplib::Stream {
  public:
-  FrontStream(int fd, std::string buffered, double timeout_s)
-      : fd_(fd), buffer_(std::move(buffered)), timeout_s_(timeout_s) {}
+  FrontStream(int fd, std::string buffered, double timeout_s, const SocketAddresses* addresses)
+      : fd_(fd), buffer_(std::move(buffered)), timeout_s_(timeout_s), addresses_(addresses) {}
 
   bool is_readable() const override;
   bool is_writable() const override;
@@ -47,6 +62,9 @@ class FrontStream : public httplib::Stream {
   void get_remote_ip_and_port(std::string& ip, int& port) const override;
   void get_local_ip_and_port(std::string& ip, int& port) const override;
   int socket() const override { return fd_; }
+
+  // Sends a held head; false when it could not be sent (the connection is then lost).
+  bool Flush();
 
   // Bytes handed to httplib so far, the head included.
   std::size_t consumed() const { return consumed_; }
@@ -59,6 +77,8 @@ class FrontStream : public httplib::Stream {
   std::size_t position_ = 0;
   std::size_t consumed_ = 0;
   const double timeout_s_;
+  const SocketAddresses* const addresses_;  // The connection's; outlives the stream.
+  std::string held_;                        // An answer's head, waiting for its body.
 };
 
 }  // namespace ironfit

@@ -64,7 +64,8 @@ struct Connection {
   std::size_t newlines = 0;  // '\n' in those bytes.
   HeadInfo head;             // Parsed by Scan once the head is whole; the handler reads it.
   int requests = 0;          // Answered on this connection.
-  std::string remote;
+  std::string remote;        // "ip:port", for the log.
+  SocketAddresses addresses;
 };
 
 std::string CannedAnswer(int status, const char* reason, const std::string& message,
@@ -281,9 +282,9 @@ void HttpFront::Loop::Accept() {
     const Clock::time_point now = Clock::now();
     auto connection = std::make_unique<Connection>();
     connection->fd = fd;
-    std::string ip;
-    int port = 0;
-    connection->remote = PeerAddress(fd, &ip, &port);
+    connection->addresses = AddressesOf(fd);
+    connection->remote =
+        connection->addresses.remote_ip + ":" + std::to_string(connection->addresses.remote_port);
     if (open_.load() >= options_.max_connections) {
       const std::string message = "more than " + std::to_string(options_.max_connections) +
                                   " connections are open (--max_connections); try again";
@@ -492,13 +493,15 @@ void HttpFront::Loop::Handlers() {
 
 void HttpFront::Loop::Handle(std::unique_ptr<Connection> connection) {
   const HeadInfo head = connection->head;  // Scan's: every connection handled passed it.
-  FrontStream stream(connection->fd, std::move(connection->bytes), options_.io_timeout_s);
+  FrontStream stream(connection->fd, std::move(connection->bytes), options_.io_timeout_s,
+                     &connection->addresses);
   in_front = true;
   request_start = connection->start;
   close_after_answer = false;
   const bool last = stopping_ || ++connection->requests >= options_.max_requests_per_connection;
   bool client_closes = false;
-  const bool written = server.Process(stream, last, &client_closes);
+  const bool processed = server.Process(stream, last, &client_closes);
+  const bool written = stream.Flush() && processed;  // The head of an answer without a body.
   // Kept only when the next byte is a next request's: the body was read to its end (a chunked
   // one, rare from a station, is not followed), and the routes did not ask to close.
   const bool body_read =

@@ -59,6 +59,7 @@ add_executable(ironfit_tests
   samples_reader_test.cc
   server_process.cc
   service_front_test.cc
+  front_stream_test.cc
   service_load.cc
   service_store_test.cc
   wal_checkpointer_test.cc
