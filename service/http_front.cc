@@ -156,7 +156,14 @@ class HttpFront::Loop {
   std::set<std::pair<Clock::time_point, int>> deadlines_;
   // Shared with the handler threads.
   std::mutex mutex_;
-  std::condition_variable work_;
+  // A handler thread waiting for work. The most recently idle one is woken first: its stack and
+  // its allocator's memory are still in the cache. Waking them in turn (one condition for all)
+  // spread 8 clients' requests over all 32 threads, and a service request took 2.5 % more CPU.
+  struct IdleHandler {
+    std::condition_variable wake;
+    bool listed = false;  // In idle_handlers_.
+  };
+  std::vector<IdleHandler*> idle_handlers_;            // The most recently idle last.
   std::deque<std::unique_ptr<Connection>> queue_;      // Whole heads, to handle.
   std::vector<std::unique_ptr<Connection>> returned_;  // Kept alive, back to the loop.
   int in_handlers_ = 0;                                // Queued or being handled.
@@ -259,8 +266,8 @@ void HttpFront::Loop::Run() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     handlers_done_ = true;
+    for (IdleHandler* idle : idle_handlers_) idle->wake.notify_one();
   }
-  work_.notify_all();
   for (std::thread& thread : threads) thread.join();
 }
 
@@ -411,12 +418,16 @@ void HttpFront::Loop::Scan(std::unique_ptr<Connection>& slot) {
 
 void HttpFront::Loop::Dispatch(int fd) {
   std::unique_ptr<Connection> whole = Unwatch(fd);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++in_handlers_;
-    queue_.push_back(std::move(whole));
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++in_handlers_;
+  queue_.push_back(std::move(whole));
+  if (!idle_handlers_.empty()) {
+    // Under the lock: a handler that is not listed may return, and its condition go with it.
+    IdleHandler* idle = idle_handlers_.back();
+    idle_handlers_.pop_back();
+    idle->listed = false;
+    idle->wake.notify_one();
   }
-  work_.notify_one();
 }
 
 void HttpFront::Loop::Refuse(std::unique_ptr<Connection> connection, int status, const char* reason,
@@ -477,11 +488,20 @@ void HttpFront::Loop::CloseEverythingWaiting() {
 }
 
 void HttpFront::Loop::Handlers() {
+  IdleHandler self;
   for (;;) {
     std::unique_ptr<Connection> connection;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      work_.wait(lock, [this] { return handlers_done_ || !queue_.empty(); });
+      while (!handlers_done_ && queue_.empty()) {
+        if (!self.listed) idle_handlers_.push_back(&self);
+        self.listed = true;
+        self.wake.wait(lock);
+      }
+      if (self.listed) {  // Woken otherwise than by Dispatch (stopping, or spuriously).
+        idle_handlers_.erase(std::find(idle_handlers_.begin(), idle_handlers_.end(), &self));
+        self.listed = false;
+      }
       if (queue_.empty()) return;
       connection = std::move(queue_.front());
       queue_.pop_front();

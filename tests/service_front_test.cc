@@ -316,6 +316,33 @@ TEST_F(FrontTest, KeepAliveKeepsTheConnectionAndARefusalClosesIt) {
   EXPECT_EQ(text.find("SMUGGLED"), std::string::npos) << "a request after a refusal was run";
 }
 
+// Requests one after another go to the handler thread that was idle last, whose memory is still
+// in the cache, not in turn to each of the 32 (glog's thread id in the access log says which).
+TEST_F(FrontTest, RequestsOneAfterAnotherGoToTheHandlerLastIdle) {
+  StartServer({});
+  httplib::Client client("127.0.0.1", server_.port());
+  client.set_keep_alive(true);
+  constexpr int kRequests = 40;
+  for (int i = 0; i < kRequests; ++i) {
+    const httplib::Result health = client.Get("/healthz");
+    ASSERT_TRUE(health);
+    ASSERT_EQ(health->status, 200);
+  }
+  std::set<std::string> threads;
+  int lines = 0;
+  const std::regex line(
+      "\\d+:\\d+:[0-9.]+ +(\\d+) [a-z_]+\\.cc:\\d+\\] access method=GET path=/healthz");
+  const std::string text = Slurp(log());
+  for (std::sregex_iterator it(text.begin(), text.end(), line), end; it != end; ++it) {
+    threads.insert((*it)[1]);
+    ++lines;
+  }
+  ASSERT_EQ(lines, kRequests) << text;
+  // The last idle handler may not have listed itself again before the next request comes: then
+  // the one idle before it takes it. Two, rarely a third; in turn it would be all 32.
+  EXPECT_LE(threads.size(), 4u) << text;
+}
+
 // The request time in the access log and the metrics starts at accept, not at the end of the
 // head: a head sent over 0.6 s is a request of at least 0.6 s.
 TEST_F(FrontTest, ARequestsTimeStartsAtAccept) {
