@@ -233,6 +233,8 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
       for (PendingInsert* failed : batch) {
         failed->status = Status::Unavailable(path_ + ": storing failed: " + e.what());
       }
+    } catch (...) {
+      for (PendingInsert* failed : batch) failed->status = Status::Unavailable("storing failed");
     }
     queue_lock.lock();
     committing_ = false;

@@ -131,7 +131,7 @@ bool FrontStream::is_readable() const {
   return position_ < buffer_.size() || WaitReady(fd_, POLLIN, timeout_s_);
 }
 
-bool FrontStream::is_writable() const { return WaitReady(fd_, POLLOUT, timeout_s_); }
+bool FrontStream::is_writable() const { return Flush() && WaitReady(fd_, POLLOUT, timeout_s_); }
 
 ssize_t FrontStream::read(char* ptr, size_t size) {
   if (!Flush()) return -1;
@@ -189,7 +189,7 @@ constexpr std::size_t kMostJoined = 64u << 10;
 
 }  // namespace
 
-bool FrontStream::Flush() {
+bool FrontStream::Flush() const {
   if (held_.empty()) return true;
   const bool sent = SendAll(fd_, held_.data(), held_.size(), timeout_s_);
   held_.clear();
@@ -197,7 +197,9 @@ bool FrontStream::Flush() {
 }
 
 ssize_t FrontStream::write(const char* ptr, size_t size) {
-  if (held_.empty() && IsHeadWithLength(ptr, size)) {
+  const bool first = !wrote_;
+  wrote_ = true;
+  if (first && IsHeadWithLength(ptr, size)) {
     held_.assign(ptr, size);
     return static_cast<ssize_t>(size);
   }

@@ -45,11 +45,12 @@ struct SocketAddresses {
 };
 SocketAddresses AddressesOf(int fd);
 
-// Writes: an answer's head that announces a Content-Length is held and sent in one send() with
-// the body httplib writes next (httplib writes them separately: two sends, two segments, and
-// a second wake-up of the client for every answer). Anything else is sent at once, and the head
-// is sent before any read and by Flush, so a head without a body (HEAD, 100 Continue, a chunked
-// stream's) never waits.
+// Writes: an answer's head that announces a Content-Length, when it is the stream's first write,
+// is held and sent in one send() with the body httplib writes next (httplib writes them
+// separately: two sends, two segments, and a second wake-up of the client for every answer).
+// Anything else is sent at once, and a held head is sent before any read, when httplib asks
+// is_writable (a content provider may wait) and by Flush, so a head without a body (HEAD,
+// 100 Continue, a chunked stream's) never waits.
 class FrontStream : public httplib::Stream {
  public:
   FrontStream(int fd, std::string buffered, double timeout_s, const SocketAddresses* addresses)
@@ -64,7 +65,7 @@ class FrontStream : public httplib::Stream {
   int socket() const override { return fd_; }
 
   // Sends a held head; false when it could not be sent (the connection is then lost).
-  bool Flush();
+  bool Flush() const;
 
   // Bytes handed to httplib so far, the head included.
   std::size_t consumed() const { return consumed_; }
@@ -77,8 +78,12 @@ class FrontStream : public httplib::Stream {
   std::size_t position_ = 0;
   std::size_t consumed_ = 0;
   const double timeout_s_;
-  const SocketAddresses* const addresses_;  // The connection's; outlives the stream.
-  std::string held_;                        // An answer's head, waiting for its body.
+  // The connection's. Read only by get_*_ip_and_port, while the request is processed: the loop
+  // may free the connection once the handler has given it back, before the stream is gone.
+  const SocketAddresses* const addresses_;
+  // An answer's head, waiting for its body; mutable: the const is_writable sends it.
+  mutable std::string held_;
+  bool wrote_ = false;  // Anything written yet: only a first write is held.
 };
 
 }  // namespace ironfit

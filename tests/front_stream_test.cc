@@ -21,6 +21,9 @@ class FrontStreamTest : public ::testing::Test {
     ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, fds_), 0);
     const timeval most = {5, 0};  // A blocking read in a test that goes wrong ends.
     ASSERT_EQ(setsockopt(fds_[1], SOL_SOCKET, SO_RCVTIMEO, &most, sizeof(most)), 0);
+    // A record must fit the send buffer whole: room for the large body's.
+    const int send_bytes = 1 << 20;
+    ASSERT_EQ(setsockopt(fds_[0], SOL_SOCKET, SO_SNDBUF, &send_bytes, sizeof(send_bytes)), 0);
   }
   void TearDown() override {
     close(fds_[0]);
@@ -80,7 +83,7 @@ TEST_F(FrontStreamTest, AHeldHeadIsSentByFlushAndBeforeARead) {
   EXPECT_EQ(Records(), std::vector<std::string>{kHead});
 }
 
-TEST_F(FrontStreamTest, ALargeBodyFollowsItsHeadUncopied) {
+TEST_F(FrontStreamTest, ALargeBodyGoesInASendAfterItsHead) {
   FrontStream stream(fds_[0], "", 1.0, &addresses_);
   const std::string body(80000, 'x');  // Beyond what is joined to the head (64 KiB).
   ASSERT_EQ(stream.write(kHead.data(), kHead.size()), static_cast<ssize_t>(kHead.size()));
@@ -95,10 +98,27 @@ TEST_F(FrontStreamTest, ALargeBodyFollowsItsHeadUncopied) {
       got += records.back();
     }
   });
-  ASSERT_EQ(stream.write(body.data(), body.size()), static_cast<ssize_t>(body.size()));
+  EXPECT_EQ(stream.write(body.data(), body.size()), static_cast<ssize_t>(body.size()));
   reader.join();
   ASSERT_GE(records.size(), 2u);
   EXPECT_EQ(records[0], kHead);
+}
+
+// Only an answer's first write is held: a later one that looks like a head (a body of such
+// text) is sent as it comes.
+TEST_F(FrontStreamTest, OnlyTheFirstWriteIsHeld) {
+  FrontStream stream(fds_[0], "", 1.0, &addresses_);
+  const std::string proceed = "HTTP/1.1 100 Continue\r\n\r\n";
+  ASSERT_EQ(stream.write(proceed.data(), proceed.size()), static_cast<ssize_t>(proceed.size()));
+  ASSERT_EQ(stream.write(kHead.data(), kHead.size()), static_cast<ssize_t>(kHead.size()));
+  EXPECT_EQ(Records(), (std::vector<std::string>{proceed, kHead}));
+}
+
+TEST_F(FrontStreamTest, IsWritableSendsAHeldHead) {
+  FrontStream stream(fds_[0], "", 1.0, &addresses_);
+  ASSERT_EQ(stream.write(kHead.data(), kHead.size()), static_cast<ssize_t>(kHead.size()));
+  EXPECT_TRUE(stream.is_writable());  // As httplib may ask before a content provider writes.
+  EXPECT_EQ(Records(), std::vector<std::string>{kHead});
 }
 
 TEST_F(FrontStreamTest, AddressesAreTheConnections) {

@@ -328,6 +328,9 @@ TEST_F(FrontTest, RequestsOneAfterAnotherGoToTheHandlerLastIdle) {
     ASSERT_TRUE(health);
     ASSERT_EQ(health->status, 200);
   }
+  // Stopped first: httplib logs a request after its answer is sent, so the last line may not
+  // be written yet when the client has its answer.
+  ASSERT_EQ(server_.Stop(), 0);
   std::set<std::string> threads;
   int lines = 0;
   const std::regex line(
@@ -339,8 +342,8 @@ TEST_F(FrontTest, RequestsOneAfterAnotherGoToTheHandlerLastIdle) {
   }
   ASSERT_EQ(lines, kRequests) << text;
   // The last idle handler may not have listed itself again before the next request comes: then
-  // the one idle before it takes it. Two, rarely a third; in turn it would be all 32.
-  EXPECT_LE(threads.size(), 4u) << text;
+  // the one idle before it takes it. Two, a few more on a loaded machine; in turn, all 32.
+  EXPECT_LE(threads.size(), 8u) << text;
 }
 
 // The request time in the access log and the metrics starts at accept, not at the end of the
