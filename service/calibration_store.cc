@@ -234,7 +234,9 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
         failed->status = Status::Unavailable(path_ + ": storing failed: " + e.what());
       }
     } catch (...) {
-      for (PendingInsert* failed : batch) failed->status = Status::Unavailable("storing failed");
+      for (PendingInsert* failed : batch) {
+        failed->status = Status::Unavailable(path_ + ": storing failed");
+      }
     }
     queue_lock.lock();
     committing_ = false;
