@@ -117,7 +117,7 @@ void SendAndClose(int fd, const std::string& bytes) {
 
 SocketAddresses AddressesOf(int fd) {
   SocketAddresses addresses;
-  PeerAddress(fd, &addresses.remote_ip, &addresses.remote_port);
+  addresses.remote = PeerAddress(fd, &addresses.remote_ip, &addresses.remote_port);
   sockaddr_storage address = {};
   socklen_t length = sizeof(address);
   if (getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
@@ -127,7 +127,6 @@ SocketAddresses AddressesOf(int fd) {
 }
 
 bool FrontStream::is_readable() const {
-  // Not Flush: const. read() sends a held head first, and httplib reads after is_readable.
   return position_ < buffer_.size() || WaitReady(fd_, POLLIN, timeout_s_);
 }
 

@@ -38,6 +38,7 @@ void CloseSocket(int fd);
 // Both ends of a connection, found once when it is accepted rather than by two system calls
 // for every request (httplib asks for them per request).
 struct SocketAddresses {
+  std::string remote;  // "ip:port", for the log.
   std::string remote_ip;
   int remote_port = 0;
   std::string local_ip;

@@ -64,7 +64,6 @@ struct Connection {
   std::size_t newlines = 0;  // '\n' in those bytes.
   HeadInfo head;             // Parsed by Scan once the head is whole; the handler reads it.
   int requests = 0;          // Answered on this connection.
-  std::string remote;        // "ip:port", for the log.
   SocketAddresses addresses;
 };
 
@@ -290,15 +289,13 @@ void HttpFront::Loop::Accept() {
     auto connection = std::make_unique<Connection>();
     connection->fd = fd;
     connection->addresses = AddressesOf(fd);
-    connection->remote =
-        connection->addresses.remote_ip + ":" + std::to_string(connection->addresses.remote_port);
     if (open_.load() >= options_.max_connections) {
       const std::string message = "more than " + std::to_string(options_.max_connections) +
                                   " connections are open (--max_connections); try again";
       SendAndClose(fd,
                    CannedAnswer(503, "Service Unavailable", message,
                                 "Retry-After: " + std::to_string(options_.retry_after_s) + "\r\n"));
-      if (log_) log_(503, 0.0, connection->remote);
+      if (log_) log_(503, 0.0, connection->addresses.remote);
       continue;
     }
     ++open_;
@@ -436,7 +433,7 @@ void HttpFront::Loop::Refuse(std::unique_ptr<Connection> connection, int status,
   Closed();
   if (log_) {
     log_(status, std::chrono::duration<double>(Clock::now() - connection->start).count(),
-         connection->remote);
+         connection->addresses.remote);
   }
 }
 
