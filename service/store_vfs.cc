@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <cstring>
 #include <mutex>
+#include <new>
+#include <utility>
 
 namespace ironfit {
 namespace {
@@ -58,11 +60,27 @@ void OnSigbus(int signal_number, siginfo_t* info, void* context) {
   signal(SIGBUS, SIG_DFL);
 }
 
+// A WAL file's writes not yet passed on: one contiguous range of the file (store_vfs.h says why).
+// Below 128 KiB: the unix VFS writes at most 0x1ffff bytes a call and takes a larger count,
+// masked, for a short write (SQLITE_FULL). 64 KiB holds 15 frames of 4 KiB pages.
+struct PendingWrites {
+  static constexpr int kCapacity = 64 * 1024;
+  char bytes[kCapacity];
+  int size = 0;
+  sqlite3_int64 at = 0;  // Where bytes[0] goes.
+  bool failed = false;   // A flush at a barrier failed: the next sync says so.
+};
+
 struct GuardedFile {
   sqlite3_file base;
   sqlite3_file* real;  // Follows this struct in the same allocation.
+  // A WAL file: its writes in waiting (made at the first), and its database's file, which
+  // passes on the barrier. A database file: its WAL file while that is open.
+  PendingWrites* pending;
+  GuardedFile* partner;
 };
-sqlite3_file* Real(sqlite3_file* file) { return reinterpret_cast<GuardedFile*>(file)->real; }
+GuardedFile* Guarded(sqlite3_file* file) { return reinterpret_cast<GuardedFile*>(file); }
+sqlite3_file* Real(sqlite3_file* file) { return Guarded(file)->real; }
 
 int ShmMap(sqlite3_file* file, int page, int page_bytes, int extend, void volatile** out) {
   const int rc = Real(file)->pMethods->xShmMap(Real(file), page, page_bytes, extend, out);
@@ -91,6 +109,67 @@ int ShmUnmap(sqlite3_file* file, int delete_flag) {
   return Real(file)->pMethods->xShmUnmap(Real(file), delete_flag);
 }
 
+std::atomic<int64_t> g_wal_writes{0};
+
+// Passes a WAL file's waiting writes on; SQLITE_OK when there are none.
+int Flush(GuardedFile* wal) {
+  PendingWrites* pending = wal->pending;
+  if (pending == nullptr || pending->size == 0) return SQLITE_OK;
+  const int size = std::exchange(pending->size, 0);
+  g_wal_writes.fetch_add(1, std::memory_order_relaxed);
+  return wal->real->pMethods->xWrite(wal->real, pending->bytes, size, pending->at);
+}
+
+// A WAL write joins those waiting when it continues them; otherwise they go first. An error of
+// the write comes from the flush that passes it on: at the latest the commit's sync, which
+// SQLite makes before it publishes the commit in the wal-index.
+int WalWrite(sqlite3_file* file, const void* data, int n, sqlite3_int64 at) {
+  GuardedFile* wal = Guarded(file);
+  if (wal->pending == nullptr) {
+    wal->pending = new (std::nothrow) PendingWrites;
+    if (wal->pending == nullptr) return SQLITE_IOERR_NOMEM;
+  }
+  PendingWrites* pending = wal->pending;
+  const bool continues = at == pending->at + pending->size;
+  if (pending->size > 0 && (!continues || n > PendingWrites::kCapacity - pending->size)) {
+    const int rc = Flush(wal);
+    if (rc != SQLITE_OK) return rc;
+  }
+  if (n >= PendingWrites::kCapacity) {
+    g_wal_writes.fetch_add(1, std::memory_order_relaxed);
+    return Real(file)->pMethods->xWrite(Real(file), data, n, at);
+  }
+  if (pending->size == 0) pending->at = at;
+  std::memcpy(pending->bytes + pending->size, data, static_cast<std::size_t>(n));
+  pending->size += n;
+  return SQLITE_OK;
+}
+
+// Every other call on a WAL file sees the file with its waiting writes in it.
+#define IRONFIT_FLUSH_FIRST(name, method, signature, arguments)           \
+  int name signature {                                                    \
+    const int rc = Flush(Guarded(file));                                  \
+    return rc != SQLITE_OK ? rc : Real(file)->pMethods->method arguments; \
+  }
+IRONFIT_FLUSH_FIRST(WalRead, xRead, (sqlite3_file * file, void* data, int n, sqlite3_int64 at),
+                    (Real(file), data, n, at))
+IRONFIT_FLUSH_FIRST(WalTruncate, xTruncate, (sqlite3_file * file, sqlite3_int64 size),
+                    (Real(file), size))
+IRONFIT_FLUSH_FIRST(WalFileSize, xFileSize, (sqlite3_file * file, sqlite3_int64* size),
+                    (Real(file), size))
+IRONFIT_FLUSH_FIRST(WalFileControl, xFileControl, (sqlite3_file * file, int op, void* arg),
+                    (Real(file), op, arg))
+#undef IRONFIT_FLUSH_FIRST
+
+int WalSync(sqlite3_file* file, int flags) {
+  GuardedFile* wal = Guarded(file);
+  if (wal->pending != nullptr && std::exchange(wal->pending->failed, false)) {
+    return SQLITE_IOERR_WRITE;
+  }
+  const int rc = Flush(wal);
+  return rc != SQLITE_OK ? rc : Real(file)->pMethods->xSync(Real(file), flags);
+}
+
 #define IRONFIT_FORWARD(name, signature, arguments) \
   int name signature { return Real(file)->pMethods->name arguments; }
 IRONFIT_FORWARD(xRead, (sqlite3_file * file, void* data, int n, sqlite3_int64 at),
@@ -112,11 +191,34 @@ IRONFIT_FORWARD(xFetch, (sqlite3_file * file, sqlite3_int64 at, int n, void** ou
                 (Real(file), at, n, out))
 IRONFIT_FORWARD(xUnfetch, (sqlite3_file * file, sqlite3_int64 at, void* p), (Real(file), at, p))
 #undef IRONFIT_FORWARD
-void ShmBarrier(sqlite3_file* file) { Real(file)->pMethods->xShmBarrier(Real(file)); }
+
+// SQLite publishes new frames in the wal-index after a barrier on the database file: the WAL's
+// waiting writes go out first, so that no reader finds a frame in the index and not in the file.
+// (With synchronous=FULL, as the store runs, the commit's sync has passed them on already.)
+void ShmBarrier(sqlite3_file* file) {
+  GuardedFile* wal = Guarded(file)->partner;
+  if (wal != nullptr && Flush(wal) != SQLITE_OK) {
+    // The barrier cannot fail; the WAL's next sync does, which is every commit's.
+    wal->pending->failed = true;
+  }
+  Real(file)->pMethods->xShmBarrier(Real(file));
+}
+
 int Close(sqlite3_file* file) {
-  const int rc = Real(file)->pMethods->xClose(Real(file));
+  GuardedFile* guarded = Guarded(file);
+  if (guarded->partner != nullptr) guarded->partner->partner = nullptr;
+  const int rc = guarded->real->pMethods->xClose(guarded->real);
   file->pMethods = nullptr;
   return rc;
+}
+
+int WalClose(sqlite3_file* file) {
+  GuardedFile* wal = Guarded(file);
+  const int flushed = Flush(wal);
+  delete wal->pending;
+  wal->pending = nullptr;
+  const int rc = Close(file);
+  return flushed != SQLITE_OK ? flushed : rc;
 }
 
 const sqlite3_io_methods kMethods = {3,
@@ -139,19 +241,55 @@ const sqlite3_io_methods kMethods = {3,
                                      &xFetch,
                                      &xUnfetch};
 
+const sqlite3_io_methods kWalMethods = {3,
+                                        &WalClose,
+                                        &WalRead,
+                                        &WalWrite,
+                                        &WalTruncate,
+                                        &WalSync,
+                                        &WalFileSize,
+                                        &xLock,
+                                        &xUnlock,
+                                        &xCheckReservedLock,
+                                        &WalFileControl,
+                                        &xSectorSize,
+                                        &xDeviceCharacteristics,
+                                        &ShmMap,
+                                        &xShmLock,
+                                        &ShmBarrier,
+                                        &ShmUnmap,
+                                        &xFetch,
+                                        &xUnfetch};
+
+// A WAL file's database file, when both are ours (SQLite opens the database first).
+GuardedFile* DatabaseOf(sqlite3_filename wal_name) {
+  sqlite3_file* database = sqlite3_database_file_object(wal_name);
+  if (database == nullptr || database->pMethods != &kMethods) return nullptr;
+  return Guarded(database);
+}
+
 int Open(sqlite3_vfs*, sqlite3_filename name, sqlite3_file* file, int flags, int* out_flags) {
-  GuardedFile* guarded = reinterpret_cast<GuardedFile*>(file);
+  GuardedFile* guarded = Guarded(file);
   guarded->base.pMethods = nullptr;
   guarded->real = reinterpret_cast<sqlite3_file*>(guarded + 1);
+  guarded->pending = nullptr;
+  guarded->partner = nullptr;
   const int rc = g_real->xOpen(g_real, name, guarded->real, flags, out_flags);
   // SQLite closes a file whose open failed only when pMethods is set.
   const sqlite3_io_methods* methods = guarded->real->pMethods;
-  if (methods != nullptr) {
-    // Only the unix VFS's version-3 files have the shared-memory and fetch methods we wrap.
-    guarded->base.pMethods = methods->iVersion >= 3 ? &kMethods : nullptr;
-    if (guarded->base.pMethods == nullptr) methods->xClose(guarded->real);
+  if (methods == nullptr) return rc == SQLITE_OK ? SQLITE_CANTOPEN : rc;
+  // Only the unix VFS's version-3 files have the shared-memory and fetch methods we wrap.
+  if (methods->iVersion < 3) {
+    methods->xClose(guarded->real);
+    return rc == SQLITE_OK ? SQLITE_CANTOPEN : rc;
   }
-  return guarded->base.pMethods == nullptr && rc == SQLITE_OK ? SQLITE_CANTOPEN : rc;
+  const bool wal = (flags & SQLITE_OPEN_WAL) != 0 && name != nullptr;
+  guarded->base.pMethods = wal ? &kWalMethods : &kMethods;
+  if (wal) {
+    guarded->partner = DatabaseOf(name);
+    if (guarded->partner != nullptr) guarded->partner->partner = guarded;
+  }
+  return rc;
 }
 
 bool Register() {
@@ -178,5 +316,7 @@ const char* GuardedVfsName() {
 }
 
 int GuardedShmFaults() { return g_faults.load(); }
+
+int64_t GuardedWalWrites() { return g_wal_writes.load(std::memory_order_relaxed); }
 
 }  // namespace ironfit

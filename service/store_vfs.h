@@ -1,5 +1,7 @@
-// SQLite's shared memory (the -shm file of a WAL database) without dying of SIGBUS.
+// SQLite's "unix" VFS with two changes: its shared memory (the -shm file of a WAL database)
+// without dying of SIGBUS, and the WAL's writes of a commit passed on in one call.
 //
+// SIGBUS:
 // SQLite maps the -shm file MAP_SHARED and writes into it on every transaction. When the file
 // cannot take a write through the mapping (made immutable with chattr +i, its filesystem gone
 // read-only or full), the kernel raises SIGBUS on the write, whose default action kills the
@@ -14,8 +16,20 @@
 // file; SQLite writes into its mapping and needs the bytes it wrote. Why not
 // locking_mode=EXCLUSIVE (which keeps the wal-index in the heap): it locks every other reader
 // out of the file, the sqlite3 shell and backups included.
+//
+// The WAL's writes: SQLite writes each frame of a commit in two calls (its 24-byte header, then
+// the page): under load the service made 23 pwrite calls per request, 17 of them the WAL's (6 are
+// the checkpoint's, into the database). With them joined: 2.7 % more requests/s. A WAL file's
+// contiguous writes wait here, up to 64 KiB, and go out in one call before anything else is done
+// with the file: its sync (every commit's, with synchronous=FULL), a read, its size, a truncation,
+// a file control, its close; and before the barrier on the database file after which SQLite
+// publishes new frames to other connections. So every reader finds in the file what the wal-index
+// says is there, and a commit that returned has its frames in the file (then on the disk, by the
+// sync). A write's error comes from that call instead.
 #ifndef IRONFIT_SERVICE_STORE_VFS_H_
 #define IRONFIT_SERVICE_STORE_VFS_H_
+
+#include <cstdint>
 
 namespace ironfit {
 
@@ -25,6 +39,8 @@ const char* GuardedVfsName();
 // How many shared-memory regions faulted since the process started (0: none). A store notes
 // the count at Open and compares.
 int GuardedShmFaults();
+// How many writes the VFS has passed on to WAL files since the process started (for tests).
+int64_t GuardedWalWrites();
 
 }  // namespace ironfit
 

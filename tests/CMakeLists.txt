@@ -62,6 +62,7 @@ add_executable(ironfit_tests
   front_stream_test.cc
   service_load.cc
   service_store_test.cc
+  store_vfs_test.cc
   wal_checkpointer_test.cc
   service_test.cc
   sensor_chain_test.cc
