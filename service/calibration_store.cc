@@ -193,7 +193,11 @@ Status SqliteStore::Open(const std::string& path, std::unique_ptr<CalibrationSto
 
 SqliteStore::~SqliteStore() {
   checkpointer_.reset();  // First: the writer's close checkpoints the rest as the last connection.
-  // Every statement is finalized by its owner, so close cannot be refused for open ones.
+  for (sqlite3_stmt* kept : {commit_statements_.begin, commit_statements_.last_created_at,
+                             commit_statements_.insert, commit_statements_.commit}) {
+    sqlite3_finalize(kept);
+  }
+  // Every other statement is finalized by its owner, so close cannot be refused for open ones.
   const int rc = sqlite3_close(db_);
   if (rc != SQLITE_OK) LOG(WARNING) << path_ << ": closing the database: " << sqlite3_errstr(rc);
 }
@@ -256,6 +260,28 @@ Status CalibrationStore::Insert(StoredCalibration* calibration) {
   return Status::Ok();
 }
 
+namespace {
+
+// A statement kept for the connection's life: prepared at its first use.
+Status PrepareKept(sqlite3* db, const std::string& path, const char* sql, sqlite3_stmt** stmt) {
+  if (*stmt != nullptr) return Status::Ok();
+  const int rc = sqlite3_prepare_v3(db, sql, -1, SQLITE_PREPARE_PERSISTENT, stmt, nullptr);
+  if (rc == SQLITE_OK) return Status::Ok();
+  sqlite3_finalize(*stmt);
+  *stmt = nullptr;
+  return Failure(db, path, "prepare a query", rc);
+}
+
+// Steps a kept statement that returns no row (BEGIN, COMMIT) and resets it for the next time.
+Status StepKept(sqlite3* db, const std::string& path, const std::string& what, sqlite3_stmt* stmt) {
+  const int rc = sqlite3_step(stmt);
+  const Status status = rc == SQLITE_DONE ? Status::Ok() : Failure(db, path, what, rc);
+  sqlite3_reset(stmt);
+  return status;
+}
+
+}  // namespace
+
 void SqliteStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto fail_all = [&](const Status& status) {
@@ -263,18 +289,25 @@ void SqliteStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
   };
   Status status = CheckFilesLocked();
   if (!status.ok()) return fail_all(status);
-  status = Exec(db_, path_, "start storing calibrations", "BEGIN IMMEDIATE");
+  CommitStatements& kept = commit_statements_;
+  status = PrepareKept(db_, path_, "BEGIN IMMEDIATE", &kept.begin);
+  if (status.ok()) status = StepKept(db_, path_, "start storing calibrations", kept.begin);
   if (!status.ok()) return fail_all(status);
   // The time is taken under the write lock, and never before the last row's: a row that waited
   // for its batch must not look older than one committed before it.
   std::string last_created_at;
-  {
-    Statement last;
-    status = StepToRow(db_, path_, "read the last calibration's time",
+  status = PrepareKept(db_, path_,
                        "SELECT coalesce(max(created_at), '') FROM calibrations "
                        "WHERE id = (SELECT max(id) FROM calibrations)",
-                       &last);
-    if (status.ok()) last_created_at = ColumnText(last.get(), 0);
+                       &kept.last_created_at);
+  if (status.ok()) {
+    const int rc = sqlite3_step(kept.last_created_at);
+    if (rc == SQLITE_ROW) {
+      last_created_at = ColumnText(kept.last_created_at, 0);
+    } else {
+      status = Failure(db_, path_, "read the last calibration's time", rc);
+    }
+    sqlite3_reset(kept.last_created_at);  // Its read ends here, not at the next batch.
   }
   for (PendingInsert* pending : batch) {
     if (!status.ok()) break;
@@ -282,18 +315,18 @@ void SqliteStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
       pending->created_at = std::max(FormatUtcMs(NowUnixMs()), last_created_at);
     last_created_at = std::max(last_created_at, pending->created_at);
   }
-  Statement stmt;
-  status = Prepare(db_, path_,
-                   "INSERT INTO calibrations(device, created_at, verdict, parameters, "
-                   "calibration, header, samples, samples_bytes, samples_encoding) "
-                   "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'zlib')",
-                   &stmt);
+  if (status.ok()) {
+    status = PrepareKept(db_, path_,
+                         "INSERT INTO calibrations(device, created_at, verdict, parameters, "
+                         "calibration, header, samples, samples_bytes, samples_encoding) "
+                         "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'zlib')",
+                         &kept.insert);
+  }
   for (PendingInsert* pending : batch) {
     if (!status.ok()) break;
     const StoredCalibration& calibration = *pending->calibration;
-    sqlite3_stmt* s = stmt.get();
-    int rc = sqlite3_reset(s);
-    if (rc == SQLITE_OK) rc = BindText(s, 1, calibration.device);
+    sqlite3_stmt* s = kept.insert;
+    int rc = BindText(s, 1, calibration.device);
     if (rc == SQLITE_OK) rc = BindText(s, 2, pending->created_at);
     if (rc == SQLITE_OK) rc = BindText(s, 3, calibration.verdict);
     if (rc == SQLITE_OK) rc = BindText(s, 4, calibration.parameters_json);
@@ -307,16 +340,17 @@ void SqliteStore::CommitBatch(const std::vector<PendingInsert*>& batch) {
       rc = sqlite3_bind_int64(s, 8, static_cast<sqlite3_int64>(calibration.samples_csv.size()));
     }
     if (rc == SQLITE_OK) rc = sqlite3_step(s);
-    if (rc != SQLITE_DONE) {
-      status = Failure(db_, path_, "store the calibration", rc);
-      break;
-    }
+    if (rc != SQLITE_DONE) status = Failure(db_, path_, "store the calibration", rc);
+    // Reset, and the bindings cleared: they point into this batch's strings.
+    sqlite3_reset(s);
+    sqlite3_clear_bindings(s);
+    if (!status.ok()) break;
     pending->calibration->id = sqlite3_last_insert_rowid(db_);
   }
-  stmt.Finalize();
   // With synchronous=FULL the commit returns once the log is on disk: then every row of the
   // batch is durable. A failure anywhere rolls the whole batch back; each caller is told.
-  if (status.ok()) status = Exec(db_, path_, "commit the calibrations", "COMMIT");
+  if (status.ok()) status = PrepareKept(db_, path_, "COMMIT", &kept.commit);
+  if (status.ok()) status = StepKept(db_, path_, "commit the calibrations", kept.commit);
   if (!status.ok()) {
     RollbackIfOpen(db_);
     for (PendingInsert* pending : batch) pending->calibration->id = 0;

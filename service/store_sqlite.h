@@ -14,6 +14,7 @@
 #include "service/wal_checkpointer.h"
 
 struct sqlite3;
+struct sqlite3_stmt;
 
 namespace ironfit {
 
@@ -59,6 +60,16 @@ class SqliteStore final : public CalibrationStore {
   std::string broken_state_;         // Guarded by mutex_: Health's state for broken_.
   std::string last_write_error_;     // Guarded by mutex_: the last commit's failure, if any.
   int shm_faults_at_open_ = 0;
+  // CommitBatch's four statements, prepared at its first commit and kept (guarded by mutex_):
+  // preparing them for every batch cost 1.4 % of the service's CPU (3 % of its requests/s,
+  // measured alternately). Finalized before db_ closes.
+  struct CommitStatements {
+    sqlite3_stmt* begin = nullptr;
+    sqlite3_stmt* last_created_at = nullptr;
+    sqlite3_stmt* insert = nullptr;
+    sqlite3_stmt* commit = nullptr;
+  };
+  CommitStatements commit_statements_;
   // Set by Open once the schema is current; ended before db_ closes.
   std::unique_ptr<WalCheckpointer> checkpointer_;
 };
