@@ -106,6 +106,10 @@ Status Serve(const ServeOptions& options) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, &previous_mask);
   // A client that hangs up mid-answer must not end the process.
   signal(SIGPIPE, SIG_IGN);
+  // The same zone, named: glog's every line calls mktime, and with TZ unset glibc's tzset stats
+  // /etc/localtime each time to see whether it changed (one system call per request). Before
+  // any thread starts: setenv is not thread-safe.
+  setenv("TZ", ":/etc/localtime", /*overwrite=*/0);
 
   std::unique_ptr<CalibrationStore> store;
   status = CalibrationStore::Open(options.db, &store);
