@@ -61,6 +61,7 @@ add_executable(ironfit_tests
   service_front_test.cc
   front_stream_test.cc
   service_load.cc
+  load_connection.cc
   service_store_test.cc
   store_vfs_test.cc
   wal_checkpointer_test.cc
@@ -122,8 +123,9 @@ add_executable(csv_read_benchmark EXCLUDE_FROM_ALL csv_read_benchmark.cc)
 target_link_libraries(csv_read_benchmark PRIVATE ironfit_io benchmark::benchmark)
 
 # Requests per second and latency of `ironfit serve` (tests/service_benchmark.sh runs it).
-add_executable(service_benchmark EXCLUDE_FROM_ALL service_benchmark.cc service_load.cc)
-target_link_libraries(service_benchmark PRIVATE ironfit_solver PkgConfig::HTTPLIB Threads::Threads)
+add_executable(service_benchmark EXCLUDE_FROM_ALL service_benchmark.cc service_load.cc
+  load_connection.cc)
+target_link_libraries(service_benchmark PRIVATE ironfit_solver Threads::Threads)
 
 # The floor that tests/fit_benchmark.sh compares the whole `ironfit fit` run with.
 add_executable(csv_floor EXCLUDE_FROM_ALL csv_floor.cc)
@@ -148,7 +150,7 @@ target_link_libraries(calibrate_benchmark PRIVATE ironfit_pipeline benchmark::be
 
 # Each stage of a service POST's CPU, for the service benchmark's body.
 add_executable(request_stages_benchmark EXCLUDE_FROM_ALL request_stages_benchmark.cc
-  service_load.cc)
+  service_load.cc load_connection.cc)
 target_link_libraries(request_stages_benchmark PRIVATE ironfit_service benchmark::benchmark)
 
 add_custom_target(benchmarks DEPENDS calibrate_benchmark request_stages_benchmark csv_read_benchmark service_benchmark

@@ -8,9 +8,7 @@
 #include <thread>
 
 #include "solver/synthetic.h"
-
-// Last: it brings in <resolv.h>, whose `_res` macro breaks Eigen's headers.
-#include <httplib.h>
+#include "tests/load_connection.h"
 
 namespace ironfit {
 
@@ -66,12 +64,7 @@ LoadResult RunLoad(const LoadOptions& options) {
   std::vector<std::thread> clients;
   for (int c = 0; c < options.clients; ++c) {
     clients.emplace_back([&] {
-      httplib::Client client("127.0.0.1", options.port);
-      client.set_keep_alive(true);
-      client.set_tcp_nodelay(true);
-      client.set_connection_timeout(5);
-      client.set_read_timeout(60);
-      client.set_write_timeout(60);
+      LoadConnection connection(options.port);
       for (;;) {
         if (options.stop != nullptr && options.stop->load()) return;
         const int n = next++;
@@ -81,14 +74,12 @@ LoadResult RunLoad(const LoadOptions& options) {
         answer.device = options.device_prefix + "-" + std::to_string(n % options.devices);
         const std::string path = "/v1/calibrations?device=" + answer.device + "&" + LoadQuery();
         const auto sent_at = std::chrono::steady_clock::now();
-        const httplib::Result reply =
-            client.Post(path.c_str(), bodies[n % bodies.size()], "text/csv");
+        if (!connection.Post(path, bodies[n % bodies.size()], &answer.status, &answer.body)) {
+          answer.status = 0;
+          answer.body.clear();
+        }
         answer.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - sent_at).count();
-        if (reply) {
-          answer.status = reply->status;
-          answer.body = reply->body;
-        }
         sent[n] = 1;
       }
     });
