@@ -56,10 +56,21 @@ std::string CStringLiteral(const std::string& text) {
 // ASCII only, because some embedded toolchains reject other bytes; no "*/" or "/*" (the first
 // ends the comment, the second is an error under -Wall -Werror), no "??" (C99 trigraphs, "??/"
 // is a backslash) and no control characters (a newline would leave the comment's layout).
-std::string CommentText(const std::string& text) {
+// The bytes CommentText copies as they are: printable ASCII other than the three that start a
+// sequence it breaks.
+inline bool IsPlainCommentByte(unsigned char c) {
+  return c >= 0x20 && c < 0x7F && c != '*' && c != '/' && c != '?';
+}
+
+std::string CommentText(std::string_view text) {
   std::string out;
   out.reserve(text.size());
   for (std::size_t i = 0; i < text.size(); ++i) {
+    // A run of plain bytes in one append: most text is all of them.
+    const std::size_t plain_start = i;
+    while (i < text.size() && IsPlainCommentByte(static_cast<unsigned char>(text[i]))) ++i;
+    out.append(text, plain_start, i - plain_start);
+    if (i == text.size()) break;
     const unsigned char c = static_cast<unsigned char>(text[i]);
     const unsigned char next = i + 1 < text.size() ? static_cast<unsigned char>(text[i + 1]) : 0;
     // The lead byte first: a comparison per byte with each sequence was most of a header's time.
@@ -87,21 +98,30 @@ std::string CommentText(const std::string& text) {
   return out;
 }
 
+// White space as the C locale's isspace has it.
+inline bool IsCSpace(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+
 std::string WrappedComment(const std::string& lead, const std::string& text, std::size_t indent) {
   std::string out;
   std::string line = " * " + CommentText(lead);
   const std::size_t line_start = line.size();
   bool first = true;
   // Words split at the C locale's white space, as `istringstream >> word` splits them, by a scan:
-  // a stream per comment was most of a firmware header's formatting.
-  constexpr const char* kSpace = " \t\n\v\f\r";
-  for (std::size_t begin = text.find_first_not_of(kSpace); begin != std::string::npos;) {
-    const std::size_t end = std::min(text.find_first_of(kSpace, begin), text.size());
-    const std::string word = CommentText(text.substr(begin, end - begin));
-    begin = text.find_first_not_of(kSpace, end);
+  // a stream per comment was most of a firmware header's formatting, and then find_first_of's
+  // call of memchr for every byte the most of what was left.
+  const std::string_view all(text);
+  std::size_t begin = 0;
+  for (;;) {
+    while (begin < all.size() && IsCSpace(all[begin])) ++begin;
+    if (begin == all.size()) break;
+    std::size_t end = begin;
+    while (end < all.size() && !IsCSpace(all[end])) ++end;
+    const std::string word = CommentText(all.substr(begin, end - begin));
+    begin = end;
     const bool line_empty = line.size() == line_start;
     if (!line_empty && line.size() + 1 + word.size() > kCommentColumns) {
-      out += line + "\n";
+      out += line;
+      out += '\n';
       line = " * " + std::string(indent, ' ');
       first = true;
     }
@@ -109,7 +129,9 @@ std::string WrappedComment(const std::string& lead, const std::string& text, std
     line += word;
     first = false;
   }
-  return out + line + "\n";
+  out += line;
+  out += '\n';
+  return out;
 }
 
 // Written here rather than with fmt: C code is full of braces, which fmt's templates would

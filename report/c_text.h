@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <map>
 #include <string>
+#include <string_view>
 
 namespace ironfit {
 
@@ -24,7 +25,7 @@ std::string CStringLiteral(const std::string& text);
 
 // Text from users (file names, IMU names, messages) fit for a /* */ comment: ASCII only, no
 // comment delimiters, no trigraphs, no control characters.
-std::string CommentText(const std::string& text);
+std::string CommentText(std::string_view text);
 
 // Joins words that a wrapped comment line must not separate; CommentText turns it into a space.
 inline constexpr char kCommentGlue = '\x1F';
