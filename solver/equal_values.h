@@ -46,6 +46,8 @@ class EqualValueCounts {
     std::size_t capacity = 16;
     while (capacity < 2 * std::min<std::size_t>(expected, 2048)) capacity *= 2;
     Resize(capacity);
+    // The values' room too: growing it from empty was a fifth of the stuck-axis search's time.
+    entries_.reserve(capacity / 2);
   }
 
   void Add(const Value& value) {

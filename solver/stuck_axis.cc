@@ -101,10 +101,15 @@ void SortByValue(std::vector<std::pair<double, std::size_t>>* pairs) {
 // The values of a count seen more than once, sorted by value.
 std::vector<std::pair<double, std::size_t>> RepeatedByValue(
     const EqualValueCounts<double>& counts) {
-  std::vector<std::pair<double, std::size_t>> sorted;
-  counts.ForEach([&sorted](double value, std::size_t count) {
-    if (count > 1) sorted.emplace_back(value, count);
+  // Every value written and the end moved past the repeated ones only: no growth, and no branch
+  // on the count, which a quantised axis's counts would guess wrong about half the time.
+  std::vector<std::pair<double, std::size_t>> sorted(counts.distinct());
+  std::size_t kept = 0;
+  counts.ForEach([&sorted, &kept](double value, std::size_t count) {
+    sorted[kept] = {value, count};
+    kept += count > 1 ? 1 : 0;
   });
+  sorted.resize(kept);
   SortByValue(&sorted);
   return sorted;
 }
