@@ -9,6 +9,7 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "common/count_newlines.h"
 #include "common/parallel_for.h"
 #include "common/stage_timer.h"
 #include "common/utf8.h"
@@ -122,7 +123,7 @@ Status Reader::Read(std::string_view text) {
   std::vector<std::size_t> lines_in_range(ranges.size(), 0);
   ForEachRange(ranges.size(), [&ranges, &lines_in_range](std::size_t k) {
     const std::string_view range = ranges[k];
-    lines_in_range[k] = static_cast<std::size_t>(std::count(range.begin(), range.end(), '\n'));
+    lines_in_range[k] = CountNewlines(range);
     if (!range.empty() && range.back() != '\n') ++lines_in_range[k];
   });
   std::vector<std::size_t> first_slot(ranges.size() + 1, 0);

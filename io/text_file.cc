@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/count_newlines.h"
 #include "common/utf8.h"
 
 namespace ironfit {
@@ -26,7 +27,7 @@ Status CheckUtf8Text(std::string_view text, const std::string& source) {
   if (bad == text.size()) return Status::Ok();
   const std::size_t line_start =
       text.rfind('\n', bad) == std::string_view::npos ? 0 : text.rfind('\n', bad) + 1;
-  const int64_t line = 1 + std::count(text.begin(), text.begin() + line_start, '\n');
+  const int64_t line = 1 + static_cast<int64_t>(CountNewlines(text.substr(0, line_start)));
   // A little of what comes before, so that the bytes can be found in the line.
   const std::size_t from = std::max(line_start, bad >= 16 ? bad - 16 : 0);
   const std::size_t line_end = std::min(text.find('\n', bad), text.size());

@@ -26,6 +26,7 @@
 #include <vector>
 
 // Last: see calibration_service.h.
+#include "common/count_newlines.h"
 #include "service/front_stream.h"
 
 namespace ironfit {
@@ -380,8 +381,8 @@ void HttpFront::Loop::Scan(std::unique_ptr<Connection>& slot) {
   const std::size_t end = bytes.find("\r\n\r\n", from);
   const std::size_t limit = end == std::string::npos ? bytes.size() : end + 2;
   if (limit > connection->scanned) {
-    connection->newlines += static_cast<std::size_t>(
-        std::count(bytes.begin() + connection->scanned, bytes.begin() + limit, '\n'));
+    connection->newlines += CountNewlines(
+        std::string_view(bytes).substr(connection->scanned, limit - connection->scanned));
     connection->scanned = limit;
   }
   const int fd = connection->fd;
