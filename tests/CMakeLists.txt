@@ -64,6 +64,7 @@ add_executable(ironfit_tests
   load_connection.cc
   service_store_test.cc
   store_vfs_test.cc
+  count_newlines_test.cc
   wal_checkpointer_test.cc
   service_test.cc
   sensor_chain_test.cc
