@@ -67,15 +67,15 @@ struct PendingWrites {
   static constexpr int kCapacity = 64 * 1024;
   char bytes[kCapacity];
   int size = 0;
-  sqlite3_int64 at = 0;  // Where bytes[0] goes.
-  bool failed = false;   // A flush at a barrier failed: the next sync says so.
+  sqlite3_int64 at = 0;           // Where bytes[0] goes.
+  bool commit_page_next = false;  // The last write was a commit frame's header.
 };
 
 struct GuardedFile {
   sqlite3_file base;
   sqlite3_file* real;  // Follows this struct in the same allocation.
-  // A WAL file: its writes in waiting (made at the first), and its database's file, which
-  // passes on the barrier. A database file: its WAL file while that is open.
+  // A WAL file: its writes in waiting (made at the first), and its database's file. A database
+  // file: its WAL file while that is open, whose writes go out before the write lock is released.
   PendingWrites* pending;
   GuardedFile* partner;
 };
@@ -120,9 +120,20 @@ int Flush(GuardedFile* wal) {
   return wal->real->pMethods->xWrite(wal->real, pending->bytes, size, pending->at);
 }
 
-// A WAL write joins those waiting when it continues them; otherwise they go first. An error of
-// the write comes from the flush that passes it on: at the latest the commit's sync, which
-// SQLite makes before it publishes the commit in the wal-index.
+// The WAL's frame header is 24 bytes; bytes 4–7 hold the database's size in pages after a
+// commit, and 0 in every other frame (sqlite.org/fileformat2.html, "WAL File Format").
+constexpr int kFrameHeaderBytes = 24;
+bool IsCommitFrameHeader(const void* data, int n) {
+  if (n != kFrameHeaderBytes) return false;
+  uint32_t pages_after_commit = 0;
+  std::memcpy(&pages_after_commit, static_cast<const char*>(data) + 4, sizeof(pages_after_commit));
+  return pages_after_commit != 0;
+}
+
+// A WAL write joins those waiting when it continues them; otherwise they go first. A commit's
+// frames go out with its commit frame's page, in that write, so that its error fails the commit
+// and the frames are in the file before SQLite makes them visible to other connections (in the
+// wal-index, after this write returns; with synchronous=FULL after the sync as well).
 int WalWrite(sqlite3_file* file, const void* data, int n, sqlite3_int64 at) {
   GuardedFile* wal = Guarded(file);
   if (wal->pending == nullptr) {
@@ -130,6 +141,7 @@ int WalWrite(sqlite3_file* file, const void* data, int n, sqlite3_int64 at) {
     if (wal->pending == nullptr) return SQLITE_IOERR_NOMEM;
   }
   PendingWrites* pending = wal->pending;
+  const bool ends_commit = std::exchange(pending->commit_page_next, false);
   const bool continues = at == pending->at + pending->size;
   if (pending->size > 0 && (!continues || n > PendingWrites::kCapacity - pending->size)) {
     const int rc = Flush(wal);
@@ -142,7 +154,8 @@ int WalWrite(sqlite3_file* file, const void* data, int n, sqlite3_int64 at) {
   if (pending->size == 0) pending->at = at;
   std::memcpy(pending->bytes + pending->size, data, static_cast<std::size_t>(n));
   pending->size += n;
-  return SQLITE_OK;
+  pending->commit_page_next = IsCommitFrameHeader(data, n);
+  return ends_commit ? Flush(wal) : SQLITE_OK;
 }
 
 // Every other call on a WAL file sees the file with its waiting writes in it.
@@ -159,16 +172,8 @@ IRONFIT_FLUSH_FIRST(WalFileSize, xFileSize, (sqlite3_file * file, sqlite3_int64*
                     (Real(file), size))
 IRONFIT_FLUSH_FIRST(WalFileControl, xFileControl, (sqlite3_file * file, int op, void* arg),
                     (Real(file), op, arg))
+IRONFIT_FLUSH_FIRST(WalSync, xSync, (sqlite3_file * file, int flags), (Real(file), flags))
 #undef IRONFIT_FLUSH_FIRST
-
-int WalSync(sqlite3_file* file, int flags) {
-  GuardedFile* wal = Guarded(file);
-  if (wal->pending != nullptr && std::exchange(wal->pending->failed, false)) {
-    return SQLITE_IOERR_WRITE;
-  }
-  const int rc = Flush(wal);
-  return rc != SQLITE_OK ? rc : Real(file)->pMethods->xSync(Real(file), flags);
-}
 
 #define IRONFIT_FORWARD(name, signature, arguments) \
   int name signature { return Real(file)->pMethods->name arguments; }
@@ -185,23 +190,28 @@ IRONFIT_FORWARD(xCheckReservedLock, (sqlite3_file * file, int* out), (Real(file)
 IRONFIT_FORWARD(xFileControl, (sqlite3_file * file, int op, void* arg), (Real(file), op, arg))
 IRONFIT_FORWARD(xSectorSize, (sqlite3_file * file), (Real(file)))
 IRONFIT_FORWARD(xDeviceCharacteristics, (sqlite3_file * file), (Real(file)))
-IRONFIT_FORWARD(xShmLock, (sqlite3_file * file, int offset, int n, int flags),
-                (Real(file), offset, n, flags))
 IRONFIT_FORWARD(xFetch, (sqlite3_file * file, sqlite3_int64 at, int n, void** out),
                 (Real(file), at, n, out))
 IRONFIT_FORWARD(xUnfetch, (sqlite3_file * file, sqlite3_int64 at, void* p), (Real(file), at, p))
 #undef IRONFIT_FORWARD
 
-// SQLite publishes new frames in the wal-index after a barrier on the database file: the WAL's
-// waiting writes go out first, so that no reader finds a frame in the index and not in the file.
-// (With synchronous=FULL, as the store runs, the commit's sync has passed them on already.)
-void ShmBarrier(sqlite3_file* file) {
+void ShmBarrier(sqlite3_file* file) { Real(file)->pMethods->xShmBarrier(Real(file)); }
+
+// The WAL's write lock is the wal-index's lock 0 (WAL_WRITE_LOCK in SQLite's wal.c). What still
+// waits when a connection releases it is a transaction's frames without their commit (a page
+// cache spilled, then rolled back): they go out first, while no other writer can write, as SQLite
+// wrote them. Kept any longer, they would land later over the frames of the next writer's
+// commits at the same offsets (another connection's, another process's).
+constexpr int kWalWriteLock = 0;
+int ShmLock(sqlite3_file* file, int offset, int n, int flags) {
   GuardedFile* wal = Guarded(file)->partner;
-  if (wal != nullptr && Flush(wal) != SQLITE_OK) {
-    // The barrier cannot fail; the WAL's next sync does, which is every commit's.
-    wal->pending->failed = true;
+  const bool releases_write_lock =
+      (flags & SQLITE_SHM_UNLOCK) != 0 && offset <= kWalWriteLock && kWalWriteLock < offset + n;
+  if (releases_write_lock && wal != nullptr) {
+    // Not written, they were never part of a commit: nothing to report, and the lock must go.
+    Flush(wal);
   }
-  Real(file)->pMethods->xShmBarrier(Real(file));
+  return Real(file)->pMethods->xShmLock(Real(file), offset, n, flags);
 }
 
 int Close(sqlite3_file* file) {
@@ -235,7 +245,7 @@ const sqlite3_io_methods kMethods = {3,
                                      &xSectorSize,
                                      &xDeviceCharacteristics,
                                      &ShmMap,
-                                     &xShmLock,
+                                     &ShmLock,
                                      &ShmBarrier,
                                      &ShmUnmap,
                                      &xFetch,
@@ -255,7 +265,7 @@ const sqlite3_io_methods kWalMethods = {3,
                                         &xSectorSize,
                                         &xDeviceCharacteristics,
                                         &ShmMap,
-                                        &xShmLock,
+                                        &ShmLock,
                                         &ShmBarrier,
                                         &ShmUnmap,
                                         &xFetch,

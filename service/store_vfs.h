@@ -5,12 +5,12 @@
 // SQLite maps the -shm file MAP_SHARED and writes into it on every transaction. When the file
 // cannot take a write through the mapping (made immutable with chattr +i, its filesystem gone
 // read-only or full), the kernel raises SIGBUS on the write, whose default action kills the
-// server without a line in its log. The VFS here is SQLite's own "unix" VFS with one change:
-// every shared-memory region it maps is registered with a SIGBUS handler, which replaces a
-// faulting region by a private copy of its bytes (so the write that faulted, and SQLite's view
-// of its wal-index, carry on unchanged in memory) and marks the failure. The store checks the
-// mark after each call and refuses from then on (service/calibration_store.h): the process
-// lives, logs why, and answers 503. A SIGBUS anywhere else goes to the handler before ours.
+// server without a line in its log. Every shared-memory region the VFS maps is registered with a
+// SIGBUS handler, which replaces a faulting region by a private copy of its bytes (so the write
+// that faulted, and SQLite's view of its wal-index, carry on unchanged in memory) and marks the
+// failure. The store checks the mark after each call and refuses from then on
+// (service/calibration_store.h): the process lives, logs why, and answers 503. A SIGBUS anywhere
+// else goes to the handler before ours.
 //
 // Why not io/sigbus_guard.h: its pages are zero and read-only, for readers of a truncated
 // file; SQLite writes into its mapping and needs the bytes it wrote. Why not
@@ -20,12 +20,14 @@
 // The WAL's writes: SQLite writes each frame of a commit in two calls (its 24-byte header, then
 // the page): under load the service made 23 pwrite calls per request, 17 of them the WAL's (6 are
 // the checkpoint's, into the database). With them joined: 2.7 % more requests/s. A WAL file's
-// contiguous writes wait here, up to 64 KiB, and go out in one call before anything else is done
-// with the file: its sync (every commit's, with synchronous=FULL), a read, its size, a truncation,
-// a file control, its close; and before the barrier on the database file after which SQLite
-// publishes new frames to other connections. So every reader finds in the file what the wal-index
-// says is there, and a commit that returned has its frames in the file (then on the disk, by the
-// sync). A write's error comes from that call instead.
+// contiguous writes wait here, up to 64 KiB, and go out in one call:
+//  - with a commit frame's page: a commit's frames are in the file when that write returns, before
+//    SQLite makes them visible in the wal-index, and a failed write fails the commit;
+//  - before the connection releases the WAL's write lock: frames of a transaction that spilled
+//    its page cache and rolled back, written while no other writer can write, as SQLite writes
+//    them (kept longer, they would land over the next writer's frames at the same offsets);
+//  - before anything else is done with the WAL file: its sync, a read, its size, a truncation, a
+//    file control, its close.
 #ifndef IRONFIT_SERVICE_STORE_VFS_H_
 #define IRONFIT_SERVICE_STORE_VFS_H_
 

@@ -1,8 +1,9 @@
 // The store's VFS passes a WAL commit's frames on in one write (service/store_vfs.h), and that
 // changes nothing anyone can see: another connection reads every commit as soon as it returns,
-// with WAL restarts after checkpoints and with pages larger than the VFS's buffer, and a process
-// killed right after its commits returned leaves every one of them in the file; without the
-// commit's sync (synchronous=NORMAL), the barrier before SQLite publishes frames passes them on.
+// with WAL restarts after checkpoints and with frames larger than the VFS's buffer, and a process
+// killed right after its commits returned leaves every one of them in the file, also without the
+// commit's sync (synchronous=NORMAL); and a rolled-back transaction's frames never land over
+// another writer's.
 #include "service/store_vfs.h"
 
 #include <gtest/gtest.h>
@@ -46,7 +47,10 @@ class StoreVfsTest : public testing::Test {
     fs::create_directories(dir_);
     path_ = dir_ + "/vfs.db";
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    CloseAll();  // Their close checkpoints: before the files go.
+    fs::remove_all(dir_);
+  }
 
   // A connection through the VFS in the store's modes; the first also makes the table.
   sqlite3* Connect(int page_bytes = 4096, int autocheckpoint_frames = 1000,
@@ -126,13 +130,50 @@ TEST_F(StoreVfsTest, AnotherConnectionReadsEveryCommitThroughWalRestarts) {
   }
 }
 
-TEST_F(StoreVfsTest, WithoutASyncTheBarrierBeforePublishingPassesTheFramesOn) {
-  // synchronous=NORMAL: a commit does not sync the WAL, so only the barrier flushes.
+TEST_F(StoreVfsTest, WithoutASyncACommitsFramesAreInTheFileWhenItReturns) {
+  // synchronous=NORMAL: a commit does not sync the WAL; its commit frame's write passes its frames
+  // on (and, were that missed, the write lock's release).
   sqlite3* writer = Connect(4096, 1000, "NORMAL");
   sqlite3* reader = Connect();
   for (int64_t row = 0; row < 50; ++row) {
     ASSERT_EQ(Insert(writer, row), SQLITE_OK) << sqlite3_errmsg(writer);
     ASSERT_TRUE(SeesRows(reader, row + 1)) << "after commit " << row;
+  }
+}
+
+// A transaction too large for its page cache spills frames into the WAL and may then roll back;
+// its frames may still be waiting in the VFS when it ends. Another writer then commits frames at
+// the same offsets: the rolled-back bytes must never be written over them afterwards (as a
+// barrier of the first connection's next read would, were they still waiting).
+TEST_F(StoreVfsTest, ARolledBackSpillNeverOverwritesAnotherWritersCommits) {
+  sqlite3* spiller = Connect();
+  sqlite3* writer = Connect();
+  sqlite3* reader = Connect();
+  ASSERT_EQ(sqlite3_exec(spiller, "PRAGMA cache_size = 4", nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(Insert(writer, 0), SQLITE_OK);
+  for (int round = 0; round < 5; ++round) {
+    // Everything checkpointed: the spiller's transaction starts the log again from its head, and
+    // its rollback has no page to read back from the log (that read would pass its frames on).
+    ASSERT_EQ(
+        sqlite3_wal_checkpoint_v2(writer, nullptr, SQLITE_CHECKPOINT_RESTART, nullptr, nullptr),
+        SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(spiller, "BEGIN", nullptr, nullptr, nullptr), SQLITE_OK);
+    const std::string big = RowBytes(-1, 300000);  // About 75 pages: spilled, cache of 4.
+    sqlite3_stmt* stmt = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(spiller, "INSERT INTO t (id, b) VALUES (1000000, ?)", -1, &stmt,
+                                 nullptr),
+              SQLITE_OK);
+    sqlite3_bind_blob(stmt, 1, big.data(), static_cast<int>(big.size()), SQLITE_TRANSIENT);
+    EXPECT_EQ(sqlite3_step(stmt), SQLITE_DONE);
+    sqlite3_finalize(stmt);
+    ASSERT_EQ(sqlite3_exec(spiller, "ROLLBACK", nullptr, nullptr, nullptr), SQLITE_OK);
+    // Commits over all the offsets the spill used (16 rows of 21 KB on average).
+    for (int64_t row = 1 + 16 * round; row <= 16 + 16 * round; ++row) {
+      ASSERT_EQ(Insert(writer, row), SQLITE_OK) << sqlite3_errmsg(writer);
+    }
+    // The spiller reads: a read transaction's start passes a barrier on its database file.
+    ASSERT_TRUE(SeesRows(spiller, 17 + 16 * round)) << "round " << round;
+    ASSERT_TRUE(SeesRows(reader, 17 + 16 * round)) << "round " << round;
   }
 }
 
@@ -155,7 +196,9 @@ TEST_F(StoreVfsTest, CommitsThatReturnedSurviveTheProcessKilled) {
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    // Commits, says so, and dies of SIGKILL without closing: nothing of ours runs after.
+    // Commits, says so, and dies of SIGKILL without closing: nothing of ours runs after. A child
+    // that hangs dies of the alarm instead, which the parent reports.
+    alarm(60);
     close(acknowledged[0]);
     sqlite3* db = Connect();
     for (int64_t row = 0; row < 60; ++row) {
