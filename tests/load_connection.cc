@@ -16,7 +16,10 @@
 namespace ironfit {
 namespace {
 
-constexpr int kTimeoutSeconds = 60;  // Without progress, as the clients had before.
+// A send or receive without progress for this long fails (httplib's client had the same for
+// reads and writes; its connect's 5 s does not apply on loopback, where a connect is at once).
+constexpr int kTimeoutSeconds = 60;
+constexpr std::chrono::milliseconds kIdleLook(50);
 constexpr std::size_t kMostHeadBytes = 64 * 1024;
 
 // The value of header `name` (lower case, with its colon) in `head`, or nullptr.
@@ -101,7 +104,17 @@ bool LoadConnection::ReadAnswer(int* status, std::string* answer) {
   } else if (HeaderValue(head, "transfer-encoding:") != nullptr) {
     return false;  // The service answers a POST with a length; chunks are not read here.
   } else {
-    while (ReceiveAtLeast(buffer_.size() + 1)) {
+    // Framed by the connection's end: only a clean end (not a reset or the timeout) ends it.
+    char chunk[16384];
+    for (;;) {
+      const ssize_t n = recv(socket_, chunk, sizeof(chunk), 0);
+      if (n > 0) {
+        buffer_.append(chunk, static_cast<std::size_t>(n));
+      } else if (n == 0) {
+        break;
+      } else if (errno != EINTR) {
+        return false;
+      }
     }
     *answer = std::move(buffer_);
     Close();
@@ -112,24 +125,24 @@ bool LoadConnection::ReadAnswer(int* status, std::string* answer) {
 
 bool LoadConnection::Post(const std::string& target, const std::string& body, int* status,
                           std::string* answer) {
-  // A connection idle for a while may have been closed by the server's keep-alive timeout: one
-  // look (no wait) before it is used again, as httplib's client looks before every request.
-  const auto now = std::chrono::steady_clock::now();
-  if (socket_ >= 0 && now - last_used_ > std::chrono::seconds(1)) {
+  // A connection idle for a while may have been closed by the server's keep-alive timeout (after
+  // an answer of its own, such as a 408): one look, without waiting, before it is used again, as
+  // httplib's client looks before every request. Not between a load's back-to-back requests.
+  if (socket_ >= 0 && std::chrono::steady_clock::now() - last_answer_ > kIdleLook) {
     char byte;
     const ssize_t n = recv(socket_, &byte, 1, MSG_PEEK | MSG_DONTWAIT);
-    if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK)) Close();
+    if (n >= 0 || (errno != EAGAIN && errno != EWOULDBLOCK)) Close();
   }
-  last_used_ = now;
   if (socket_ < 0 && !Connect()) return false;
   std::string request = "POST " + target +
                         " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: text/csv\r\n"
                         "Content-Length: " +
                         std::to_string(body.size()) + "\r\n\r\n";
   request += body;
-  if (SendAll(request) && ReadAnswer(status, answer)) return true;
-  Close();
-  return false;
+  const bool answered = SendAll(request) && ReadAnswer(status, answer);
+  last_answer_ = std::chrono::steady_clock::now();
+  if (!answered) Close();
+  return answered;
 }
 
 }  // namespace ironfit

@@ -34,8 +34,8 @@ class LoadConnection {
 
   const int port_;
   int socket_ = -1;
-  std::string buffer_;  // Received and not yet consumed.
-  std::chrono::steady_clock::time_point last_used_;
+  std::string buffer_;                                 // Received and not yet consumed.
+  std::chrono::steady_clock::time_point last_answer_;  // When the last request ended.
 };
 
 }  // namespace ironfit
