@@ -11,6 +11,15 @@ namespace {
 // Comment lines are wrapped here so that the header reads well beside the firmware's code.
 constexpr std::size_t kCommentColumns = 96;
 
+// The bytes CommentText copies as they are: printable ASCII other than the three that start a
+// sequence it breaks.
+bool IsPlainCommentByte(unsigned char c) {
+  return c >= 0x20 && c < 0x7F && c != '*' && c != '/' && c != '?';
+}
+
+// White space as the C locale's isspace has it.
+bool IsCSpace(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+
 }  // namespace
 
 bool FiniteAsFloat(double value) { return std::isfinite(static_cast<float>(value)); }
@@ -56,12 +65,6 @@ std::string CStringLiteral(const std::string& text) {
 // ASCII only, because some embedded toolchains reject other bytes; no "*/" or "/*" (the first
 // ends the comment, the second is an error under -Wall -Werror), no "??" (C99 trigraphs, "??/"
 // is a backslash) and no control characters (a newline would leave the comment's layout).
-// The bytes CommentText copies as they are: printable ASCII other than the three that start a
-// sequence it breaks.
-inline bool IsPlainCommentByte(unsigned char c) {
-  return c >= 0x20 && c < 0x7F && c != '*' && c != '/' && c != '?';
-}
-
 std::string CommentText(std::string_view text) {
   std::string out;
   out.reserve(text.size());
@@ -97,9 +100,6 @@ std::string CommentText(std::string_view text) {
   }
   return out;
 }
-
-// White space as the C locale's isspace has it.
-inline bool IsCSpace(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
 
 std::string WrappedComment(const std::string& lead, const std::string& text, std::size_t indent) {
   std::string out;
