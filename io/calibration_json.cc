@@ -1,6 +1,8 @@
 #include "io/calibration_json.h"
 
 #include <cmath>
+#include <cstddef>
+#include <utility>
 
 #include "solver/positive_definite.h"
 
@@ -8,6 +10,16 @@ namespace ironfit {
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+// An empty object with room for `members`. Why: ordered_json keeps an object's members in a
+// vector of pair<const std::string, json>, whose move can throw (the key is copied), so each time
+// the vector grows it deep-copies every member already in it, subtrees and all: for the objects
+// built member by member below, that was a third of the calibration document's time.
+Json ObjectWithRoom(std::size_t members) {
+  Json object = Json::object();
+  object.get_ref<Json::object_t&>().reserve(members);
+  return object;
+}
 
 Json VectorToJson(const Eigen::Vector3d& v) { return Json::array({v[0], v[1], v[2]}); }
 
@@ -18,7 +30,7 @@ Json MatrixToJson(const Eigen::Matrix3d& m) {
 }
 
 Json SensorToJson(const SensorChain& chain) {
-  Json sensor;
+  Json sensor = ObjectWithRoom(8);
   sensor["model"] = SensorModelName(chain.model());
   if (chain.spec().has_asa) {
     sensor["asa"] = Json::array({chain.asa()[0], chain.asa()[1], chain.asa()[2]});
@@ -77,7 +89,7 @@ Json FitToJson(const ImuCalibration& imu) {
   } else {
     rule["threshold_ut"] = nullptr;  // No robust stage: nothing is an outlier.
   }
-  entry["outlier_rule"] = rule;
+  entry["outlier_rule"] = std::move(rule);
   if (imu.model_selection) {
     Json candidates = Json::array();
     for (const ModelCandidate& c : imu.model_selection->candidates) {
@@ -89,7 +101,7 @@ Json FitToJson(const ImuCalibration& imu) {
     }
     entry["model_selection"] = {{"criterion", "likelihood ratio, reject below p = 0.001"},
                                 {"reference", EllipsoidModelName(imu.model_selection->reference)},
-                                {"candidates", candidates}};
+                                {"candidates", std::move(candidates)}};
   }
   return entry;
 }
@@ -155,7 +167,7 @@ Json ReferenceToJson(const FieldReference& r) {
 }
 
 Json ImuToJson(const ImuCalibration& imu) {
-  Json entry;
+  Json entry = ObjectWithRoom(20);
   entry["imu"] = imu.imu;
   entry["samples"] = {{"read", imu.samples.read},
                       {"used", imu.samples.used},
@@ -183,10 +195,10 @@ Json ImuToJson(const ImuCalibration& imu) {
     for (const GateResult& g : imu.verdict->gates) {
       Json gate = {{"gate", g.gate}, {"value", g.value}, {"limit", g.limit}, {"passed", g.passed}};
       if (!g.passed) failed.push_back(gate);
-      gates.push_back(gate);
+      gates.push_back(std::move(gate));
     }
-    entry["failed_gates"] = failed;
-    entry["gates"] = gates;
+    entry["failed_gates"] = std::move(failed);
+    entry["gates"] = std::move(gates);
   }
   if (imu.firmware) entry["firmware"] = FirmwareToJson(*imu.firmware);
   if (imu.fit_ok) {
@@ -208,7 +220,7 @@ Json ImuToJson(const ImuCalibration& imu) {
       truth["alignment"] = {{"rotation_error_deg", *imu.alignment_truth_error_deg},
                             {"dip_error_deg", *imu.dip_truth_error_deg}};
     }
-    entry["truth"] = truth;
+    entry["truth"] = std::move(truth);
   }
   entry["warnings"] = imu.warnings;
   return entry;
@@ -247,7 +259,7 @@ Json ResidualStatsToJson(const ResidualStats& stats) {
 
 Json CalibrationToJson(const SensorChain& chain, const std::vector<ImuCalibration>& imus,
                        const CalibrationInput& input) {
-  Json file;
+  Json file = ObjectWithRoom(4);
   file["format"] = kCalibrationFormat;
   file["sensor"] = SensorToJson(chain);
   const auto name_or_null = [](const std::string& name) {
