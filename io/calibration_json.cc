@@ -14,7 +14,7 @@ using Json = nlohmann::ordered_json;
 // An empty object with room for `members`. Why: ordered_json keeps an object's members in a
 // vector of pair<const std::string, json>, whose move can throw (the key is copied), so each time
 // the vector grows it deep-copies every member already in it, subtrees and all: for the objects
-// built member by member below, that was a third of the calibration document's time.
+// built member by member below, that was a fifth of the calibration document's time.
 Json ObjectWithRoom(std::size_t members) {
   Json object = Json::object();
   object.get_ref<Json::object_t&>().reserve(members);
