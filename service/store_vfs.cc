@@ -136,9 +136,10 @@ bool IsCommitFrameHeader(const void* data, int n) {
 // wal-index, after this write returns; with synchronous=FULL after the sync as well).
 int WalWrite(sqlite3_file* file, const void* data, int n, sqlite3_int64 at) {
   GuardedFile* wal = Guarded(file);
-  if (wal->pending == nullptr) {
-    wal->pending = new (std::nothrow) PendingWrites;
-    if (wal->pending == nullptr) return SQLITE_IOERR_NOMEM;
+  if (wal->pending == nullptr) wal->pending = new (std::nothrow) PendingWrites;
+  if (wal->pending == nullptr) {  // No memory for the buffer: written at once, as SQLite writes.
+    g_wal_writes.fetch_add(1, std::memory_order_relaxed);
+    return Real(file)->pMethods->xWrite(Real(file), data, n, at);
   }
   PendingWrites* pending = wal->pending;
   const bool ends_commit = std::exchange(pending->commit_page_next, false);
